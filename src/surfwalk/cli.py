@@ -1,0 +1,47 @@
+"""The `surfwalk` command: view (the default), drive, info.
+
+Each subcommand lives in ``surfwalk.commands.<name>`` with ``register(subparsers)``, which adds its
+parser and sets ``func`` to a ``run(args) -> int``. Errors meant for the user (SurfwalkError) print
+as one line and exit 2; nothing else is caught, so a real bug still shows its traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from surfwalk.commands import drive, info, view
+from surfwalk.errors import SurfwalkError
+
+#: Exit status for a user error (bad file, bad argument, no display): argparse uses the same.
+EXIT_USAGE = 2
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="surfwalk",
+        description="Smooth, ground-hugging locomotion over any triangle surface. "
+        "With no subcommand, opens the viewer on the built-in 'hills' terrain.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="{view,drive,info}")
+    view.register(sub)
+    drive.register(sub)
+    info.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    if not args_list or args_list[0] not in {"view", "drive", "info", "-h", "--help"}:
+        args_list = ["view", *args_list]
+    args = parser.parse_args(args_list)
+    try:
+        return int(args.func(args))
+    except SurfwalkError as exc:
+        print(f"surfwalk {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"surfwalk {args.command}: interrupted", file=sys.stderr)
+        return 130
