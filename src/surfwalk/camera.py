@@ -82,7 +82,8 @@ class FollowCamera:
     def view_matrix(self, model_matrix: ArrayLike) -> Mat:
         """camera_from_world = camera_delta @ camera_transformation @ inverse(model_matrix)."""
         m = _as_matrix(model_matrix, "model_matrix")
-        return self.camera_delta @ self.camera_transformation @ np.linalg.inv(m)
+        view: Mat = self.camera_delta @ self.camera_transformation @ np.linalg.inv(m)
+        return view
 
 
 class OrbitCamera:
@@ -172,7 +173,8 @@ class CameraRig:
 
     def eye_position(self, model_matrix: ArrayLike) -> Mat:
         """The active camera's position (3,) in the world (the inverse view's translation)."""
-        return np.linalg.inv(self.view_matrix(model_matrix))[:3, 3]
+        eye: Mat = np.linalg.inv(self.view_matrix(model_matrix))[:3, 3].astype(np.float64)
+        return eye
 
 
 def _clamp(v: float, lo: float, hi: float) -> float:
