@@ -1,0 +1,46 @@
+"""Motion: key repeat and timing, interpolation modes, the Walker (and the Crowd).
+
+``MODES`` is the viewer's M-key cycle of (mode, per_frame) pairs:
+("none", False), ("linear", True), ("linear", False), ("exponential", True), ("exponential", False).
+"""
+
+from surfwalk.motion.interpolation import (
+    LECTURE_EVENT_RATE_HZ,
+    LECTURE_FPS,
+    LECTURE_POSITION_FACTOR,
+    LECTURE_SLERP_FACTOR,
+    LECTURE_STOP_DISTANCE,
+    LECTURE_STOP_QUAT_DISTANCE,
+    MODE_NAMES,
+    MODES,
+)
+from surfwalk.motion.timing import Clock, FpsMeter, KeyRepeat, events_between
+from surfwalk.motion.walker import (
+    ACTIONS,
+    DEFAULT_STEP_HEIGHT_M,
+    STATUS_NO_GROUND,
+    STATUS_OK,
+    StepCandidate,
+    Walker,
+)
+
+__all__ = [
+    "ACTIONS",
+    "DEFAULT_STEP_HEIGHT_M",
+    "LECTURE_EVENT_RATE_HZ",
+    "LECTURE_FPS",
+    "LECTURE_POSITION_FACTOR",
+    "LECTURE_SLERP_FACTOR",
+    "LECTURE_STOP_DISTANCE",
+    "LECTURE_STOP_QUAT_DISTANCE",
+    "MODES",
+    "MODE_NAMES",
+    "STATUS_NO_GROUND",
+    "STATUS_OK",
+    "Clock",
+    "FpsMeter",
+    "KeyRepeat",
+    "StepCandidate",
+    "Walker",
+    "events_between",
+]
