@@ -1,0 +1,177 @@
+"""A uniform XY grid of triangles for vertical-ray ground queries on any triangle mesh.
+
+Each grid cell lists (CSR layout: ``cell_start``, ``tri_ids``) every triangle whose xy bounding
+box, padded by a small relative margin, overlaps the cell. A query visits the one cell holding
+(x, y), tests each listed triangle with the watertight vertical-ray test (watertight.py) and keeps
+the highest hit at or below z_ref (equal heights: the lowest face index). A point on a cell
+boundary is safe: the cell coordinate is computed by the same monotone formula at build and at
+query time, so a triangle containing the point is listed in whichever cell the point falls in,
+and the padding covers the rest.
+
+The cell size is the mean xy extent of the triangles times ``CELL_SIZE_PER_EXTENT`` (a cell then
+holds a handful of triangles and a triangle lands in about four cells), limited to at most
+``MAX_CELLS_PER_TRIANGLE`` cells per triangle for meshes with a few huge and many tiny triangles.
+
+Vertices are stored as (x - cx, y - cy, z) about the centre (cx, cy) of the mesh's xy bounds,
+subtracted once in float64, so the edge functions work on small numbers even at UTM offsets.
+Degenerate triangles (zero xy-area, vertical ones included) are left out: they are never ground.
+
+All work is in numba kernels (surface/_kernels.py), compiled on first use and cached on disk.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from surfwalk.errors import SurfaceError
+from surfwalk.surface.heightfield import PARALLEL_MIN_BATCH, Hit, _as_batch
+
+CELL_SIZE_PER_EXTENT = 1.0
+"""Grid cell size as a multiple of the triangles' mean xy extent ((width + height) / 2)."""
+
+MAX_CELLS_PER_TRIANGLE = 4.0
+"""Upper bound on the number of grid cells per (non-degenerate) triangle."""
+
+BOX_PAD_REL = 1e-9
+"""Triangle boxes are padded by this times the mesh's xy extent (m/m) before binning."""
+
+SORT_MIN_BATCH = 200_000
+"""Batches of at least this many queries are visited in cell order (better cache use)."""
+
+NO_GROUND: Hit = (math.nan, math.nan, math.nan, math.nan, -1)
+
+
+class GridIndex:
+    """Ground queries on any triangle mesh through a uniform XY grid.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+        Vertex positions (m), finite.
+    faces : (m, 3) int
+        Vertex indices of each triangle.
+    cell_size : float, optional
+        Grid cell size (m); chosen from the triangles when omitted.
+
+    Attributes
+    ----------
+    centre : (2,) float64
+        The (cx, cy) subtracted from x and y of every stored vertex.
+    cell_size : float
+        The grid's cell size (m); ``shape`` is (ny, nx) cells.
+    """
+
+    def __init__(self, vertices: ArrayLike, faces: ArrayLike, cell_size: float | None = None):
+        from surfwalk.surface import _kernels
+
+        v = np.asarray(vertices, dtype=np.float64)
+        f = np.asarray(faces)
+        if v.ndim != 2 or v.shape[1] != 3:
+            raise SurfaceError(f"GridIndex: vertices must have shape (n, 3), got {v.shape}")
+        if f.ndim != 2 or f.shape[1] != 3:
+            raise SurfaceError(f"GridIndex: faces must have shape (m, 3), got {f.shape}")
+        if f.size and (f.min() < 0 or f.max() >= v.shape[0]):
+            raise SurfaceError("GridIndex: faces point outside the vertex array")
+        if not np.isfinite(v).all():
+            raise SurfaceError("GridIndex: vertices contain NaN or inf")
+        self._k = _kernels
+        self.n_faces = int(f.shape[0])
+        if v.shape[0]:
+            lo = v[:, :2].min(axis=0)
+            hi = v[:, :2].max(axis=0)
+            self.centre = 0.5 * (lo + hi)
+        else:
+            self.centre = np.zeros(2)
+        self.cx = float(self.centre[0])
+        self.cy = float(self.centre[1])
+        vxyz = np.empty_like(v)
+        vxyz[:, 0] = v[:, 0] - self.cx
+        vxyz[:, 1] = v[:, 1] - self.cy
+        vxyz[:, 2] = v[:, 2]
+        self.vxyz = vxyz
+        self.faces = np.ascontiguousarray(f, dtype=np.int32)
+
+        total, count, xmin, xmax, ymin, ymax = _kernels.grid_stats(self.vxyz, self.faces)
+        params = np.zeros(_kernels.N_PARAMS, dtype=np.float64)
+        if count == 0:  # nothing can ever be ground: one empty cell
+            self.cell_size = 1.0
+            params[:] = (0.0, 0.0, 1.0, 1, 1)
+            pad = 0.0
+        else:
+            extent = max(xmax - xmin, ymax - ymin)
+            pad = BOX_PAD_REL * max(extent, 1.0)
+            w = xmax - xmin + 2.0 * pad
+            h = ymax - ymin + 2.0 * pad
+            if cell_size is None:
+                s = CELL_SIZE_PER_EXTENT * total / count
+                s = max(s, math.sqrt(w * h / (MAX_CELLS_PER_TRIANGLE * count)))
+            else:
+                if not (math.isfinite(cell_size) and cell_size > 0.0):
+                    raise SurfaceError(f"GridIndex: cell_size must be positive, got {cell_size}")
+                s = float(cell_size)
+            nx = max(1, math.ceil(w / s))
+            ny = max(1, math.ceil(h / s))
+            self.cell_size = s
+            params[:] = (xmin - pad, ymin - pad, 1.0 / s, nx, ny)
+        self.params = params
+        self.shape = (int(params[_kernels.P_NY]), int(params[_kernels.P_NX]))
+        self.cell_start, self.tri_ids = _kernels.grid_build(self.vxyz, self.faces, params, pad)
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes held by the index's arrays."""
+        arrays = (self.vxyz, self.faces, self.cell_start, self.tri_ids, self.params)
+        return int(sum(a.nbytes for a in arrays))
+
+    def query(self, x: float, y: float, z_ref: float = math.inf) -> Hit:
+        """Ground under (x, y) at or below z_ref: (z, nx, ny, nz, face), NaN/-1 for none."""
+        return self._k.grid_query(  # type: ignore[no-any-return]
+            self.vxyz,
+            self.faces,
+            self.cell_start,
+            self.tri_ids,
+            self.params,
+            x - self.cx,
+            y - self.cy,
+            z_ref,
+        )
+
+    def query_batch(
+        self, x: ArrayLike, y: ArrayLike, z_ref: ArrayLike, *, parallel: bool | None = None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
+        """Ground under many points.
+
+        Parameters
+        ----------
+        x, y, z_ref : (N,) float
+            Query points and reference heights (z_ref may be +inf).
+        parallel : bool, optional
+            Force the threaded (True) or the one-thread (False) kernel; by default large
+            batches use all cores and very large ones are visited in cell order.
+
+        Returns
+        -------
+        z : (N,) float64, NaN where there is no ground
+        normal : (N, 3) float64, unit, n_z > 0; NaN where there is no ground
+        face : (N,) int64, -1 where there is no ground
+        """
+        k = self._k
+        xa, ya, za = _as_batch(x, y, z_ref)
+        n = xa.shape[0]
+        oz = np.empty(n, dtype=np.float64)
+        on = np.empty((n, 3), dtype=np.float64)
+        of = np.empty(n, dtype=np.int64)
+        args = (self.vxyz, self.faces, self.cell_start, self.tri_ids, self.params, self.cx, self.cy)
+        if parallel is None:
+            parallel = n >= PARALLEL_MIN_BATCH
+        if not parallel:
+            k.grid_batch_serial(*args, xa, ya, za, oz, on, of)
+        elif n >= SORT_MIN_BATCH:
+            order = k.grid_cell_order(self.params, self.cx, self.cy, xa, ya)
+            k.grid_batch_ordered(*args, xa, ya, za, oz, on, of, order)
+        else:
+            k.grid_batch_parallel(*args, xa, ya, za, oz, on, of)
+        return oz, on, of
