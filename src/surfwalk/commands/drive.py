@@ -1,0 +1,326 @@
+"""``surfwalk drive``: drive a walker headless with a key script; write trajectory.csv and .png.
+
+Every argument is checked, and the output directory prepared, before any driving starts; a bad
+value raises ``UsageError`` / ``ScriptError`` (the CLI prints one line and exits 2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from surfwalk.errors import SurfwalkError, UsageError
+
+#: The default tour of ``hills`` (about 20 s): forward, a left and a right turn, a reverse, and a
+#: climb over the hill ahead of the start.
+DEFAULT_SCRIPT = "w 4s, a 1s, w 3s, d 1.5s, w 3s, s 1.5s, d 0.75s, w 4s, a 0.75s, w 1s"
+DEFAULT_TERRAIN = "hills"
+DEFAULT_OUT = "surfwalk-drive"
+DEFAULT_FPS = 60.0
+DEFAULT_EVENT_RATE_HZ = 12.0
+DEFAULT_HEIGHT_M = 1.0
+DEFAULT_STEP_M = 0.5
+DEFAULT_TURN_DEG = 10.0
+#: Default size (pixels) of rendered frames, and every how many frames one is rendered.
+DEFAULT_FRAME_SIZE = "640x360"
+DEFAULT_FRAME_EVERY = 2
+MODES = ("none", "linear", "exponential")
+CSV_NAME = "trajectory.csv"
+PNG_NAME = "trajectory.png"
+FRAMES_DIR = "frames"
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``drive`` subcommand to the CLI's subparsers."""
+    p = subparsers.add_parser(
+        "drive",
+        help="drive a walker headless with a key script; write trajectory.csv and trajectory.png",
+        description="Drive a walker over a surface with a key script, without a window, and write "
+        "DIR/trajectory.csv (one row per frame) and DIR/trajectory.png (the path over a shaded "
+        "height map; height over ground against time).",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    p.add_argument(
+        "--terrain",
+        default=DEFAULT_TERRAIN,
+        metavar="hills|jacksboro|PATH",
+        help="a built-in terrain name or a mesh / heightmap file",
+    )
+    p.add_argument(
+        "--script",
+        default=DEFAULT_SCRIPT,
+        metavar="TEXT|@FILE",
+        help="keys held for durations: 'w 3s, a 500ms, w+d 2s, wait 1s' (w/s forward/back, a/d "
+        "turn left/right, '+' holds keys together, 'wait' or '-' pauses; s, ms or bare seconds). "
+        "@FILE reads the script from FILE (commas or newlines between items, '#' comments); "
+        "without '@' the argument is always the script text itself",
+    )
+    p.add_argument("--fps", default=str(DEFAULT_FPS), help="frames per second (Hz)")
+    p.add_argument(
+        "--event-rate",
+        default=str(DEFAULT_EVENT_RATE_HZ),
+        help="key events per second while a key is held (Hz)",
+    )
+    p.add_argument("--mode", default="linear", help="interpolation: none, linear or exponential")
+    p.add_argument(
+        "--per-frame",
+        action="store_true",
+        help="the lecture's frame-counted interpolation (default: time-based, frame-rate "
+        "independent)",
+    )
+    p.add_argument("--height", default=str(DEFAULT_HEIGHT_M), help="height over ground (m)")
+    p.add_argument("--step", default=str(DEFAULT_STEP_M), help="forward/back step per event (m)")
+    p.add_argument("--turn-deg", default=str(DEFAULT_TURN_DEG), help="turn per event (degrees)")
+    p.add_argument(
+        "--start",
+        default=None,
+        metavar="X,Y[,HEADING_DEG]",
+        help="start position (m) and heading (degrees counter-clockwise from +x); default: the "
+        "terrain's start",
+    )
+    p.add_argument(
+        "--no-on-ground",
+        action="store_true",
+        help="interpolate on the straight line between targets (the lecture) instead of keeping "
+        "every frame on the ground",
+    )
+    p.add_argument(
+        "--duration",
+        default=None,
+        help="seconds to drive (default: the script's length + 1 s to settle)",
+    )
+    p.add_argument(
+        "--jitter",
+        default="0",
+        help="randomly shift frame times by up to ±JITTER/2 frame periods (0 <= JITTER < 1)",
+    )
+    p.add_argument("--seed", default="0", help="seed of the --jitter offsets")
+    p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output directory")
+    p.add_argument("--no-plot", action="store_true", help="write the CSV only")
+    p.add_argument(
+        "--frames",
+        action="store_true",
+        help="also render PNG frames and an animated GIF into DIR/frames (offscreen OpenGL)",
+    )
+    p.add_argument(
+        "--frame-size",
+        default=DEFAULT_FRAME_SIZE,
+        metavar="WxH",
+        help="size of rendered frames (pixels)",
+    )
+    p.add_argument(
+        "--frame-every",
+        default=str(DEFAULT_FRAME_EVERY),
+        metavar="N",
+        help="render every N-th frame",
+    )
+    p.add_argument(
+        "--progress",
+        action="store_true",
+        help="show progress on stderr even when it is not a terminal",
+    )
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate everything, drive, write the outputs, print what was written."""
+    from surfwalk.drive import run_drive
+    from surfwalk.motion.script import load_script
+    from surfwalk.progress import Progress
+
+    # --- validate every argument before any work ---
+    fps = _number("--fps", args.fps, positive=True)
+    event_rate = _number("--event-rate", args.event_rate, positive=True)
+    step = _number("--step", args.step, positive=True)
+    height = _number("--height", args.height)
+    turn_deg = _number("--turn-deg", args.turn_deg)
+    mode = args.mode.strip().lower()
+    if mode not in MODES:
+        raise UsageError(f"--mode {args.mode!r}: expected one of {', '.join(MODES)}")
+    duration = (
+        None if args.duration is None else _number("--duration", args.duration, positive=True)
+    )
+    jitter = _number("--jitter", args.jitter)
+    if not 0.0 <= jitter < 1.0:
+        raise UsageError(f"--jitter {args.jitter!r}: must be in [0, 1) (a fraction of a frame)")
+    seed = _integer("--seed", args.seed, minimum=0)
+    frame_size = _frame_size(args.frame_size) if args.frames else None
+    frame_every = _integer("--frame-every", args.frame_every, minimum=1)
+    script = load_script(args.script)
+    start_arg = None if args.start is None else _start(args.start)
+    write_frames = _frames_writer() if args.frames else None
+    out = _prepare_out(args.out)
+    surface, terrain_name = _terrain(args.terrain)
+    start = _resolve_start(surface, start_arg)
+
+    # --- drive ---
+    show = args.progress or None
+    with Progress("driving", enabled=False if args.quiet else show) as progress:
+        traj = run_drive(
+            surface,
+            script,
+            fps,
+            duration=duration,
+            start=start,
+            height=height,
+            step=step,
+            turn=math.radians(turn_deg),
+            event_rate=event_rate,
+            mode=mode,
+            per_frame=args.per_frame,
+            on_ground=not args.no_on_ground,
+            jitter=jitter,
+            seed=seed,
+            progress=progress,
+        )
+    traj.info["terrain"] = terrain_name
+    written = [traj.write_csv(out / CSV_NAME)]
+    if not args.no_plot:
+        from surfwalk.plot import write_plot
+
+        written.append(write_plot(traj, surface, out / PNG_NAME, title_terrain=terrain_name))
+    frames: list[Path] = []
+    if write_frames is not None:
+        assert frame_size is not None
+        with Progress("rendering", enabled=False if args.quiet else show) as progress:
+            frames = list(
+                write_frames(
+                    surface,
+                    traj,
+                    out / FRAMES_DIR,
+                    size=frame_size,
+                    every=frame_every,
+                    progress=progress,
+                )
+            )
+
+    # --- report ---
+    if not args.quiet:
+        timing = "per frame" if args.per_frame else "time-based"
+        not_ok = sorted({st for st in traj.status if st != "ok"})
+        print(
+            f"surfwalk drive: {terrain_name}, mode {mode} ({timing}), "
+            f"{traj.t[-1]:.2f} s at {fps:g} fps, {len(traj)} frames"
+        )
+        print(f"  wrote {written[0]} ({len(traj)} rows)")
+        for p in written[1:]:
+            print(f"  wrote {p}")
+        if frames:
+            gifs = [f for f in frames if f.suffix.lower() == ".gif"]
+            print(
+                f"  wrote {len(frames) - len(gifs)} frames in {out / FRAMES_DIR}"
+                + "".join(f", {g}" for g in gifs)
+            )
+        print(
+            f"  distance travelled {traj.distance_travelled:.2f} m, "
+            f"end at x={traj.position[-1, 0]:.2f} y={traj.position[-1, 1]:.2f} "
+            f"z={traj.position[-1, 2]:.2f}, max |height error| {traj.max_abs_height_error:.3g} m"
+        )
+        if not_ok:
+            n = sum(1 for st in traj.status if st != "ok")
+            print(f"  {n} frames with a refused step: {'; '.join(not_ok)}")
+    return 0
+
+
+def _number(name: str, text: str, positive: bool = False) -> float:
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        raise UsageError(f"{name} {text!r}: not a number") from None
+    if not math.isfinite(v):
+        raise UsageError(f"{name} {text!r}: must be finite")
+    if positive and v <= 0.0:
+        raise UsageError(f"{name} {text!r}: must be > 0")
+    return v
+
+
+def _integer(name: str, text: str, minimum: int) -> int:
+    try:
+        v = int(text)
+    except (TypeError, ValueError):
+        raise UsageError(f"{name} {text!r}: not an integer") from None
+    if v < minimum:
+        raise UsageError(f"{name} {text!r}: must be >= {minimum}")
+    return v
+
+
+def _frame_size(text: str) -> tuple[int, int]:
+    parts = text.lower().split("x")
+    try:
+        w, h = (int(p) for p in parts)
+    except ValueError:
+        raise UsageError(f"--frame-size {text!r}: expected WIDTHxHEIGHT, e.g. 640x360") from None
+    if w <= 0 or h <= 0:
+        raise UsageError(f"--frame-size {text!r}: width and height must be > 0")
+    return w, h
+
+
+def _start(text: str) -> tuple[float, float, float | None]:
+    parts = [p.strip() for p in text.split(",")]
+    if len(parts) not in (2, 3):
+        raise UsageError(f"--start {text!r}: expected X,Y or X,Y,HEADING_DEG")
+    try:
+        vals = [float(p) for p in parts]
+    except ValueError:
+        raise UsageError(f"--start {text!r}: expected numbers X,Y[,HEADING_DEG]") from None
+    if not all(math.isfinite(v) for v in vals):
+        raise UsageError(f"--start {text!r}: values must be finite")
+    heading = math.radians(vals[2]) if len(vals) == 3 else None
+    return vals[0], vals[1], heading
+
+
+def _resolve_start(
+    surface: Any, start: tuple[float, float, float | None] | None
+) -> tuple[float, float, float] | None:
+    if start is None:
+        return None
+    x, y, heading = start
+    if surface.ground(x, y) is None:
+        raise UsageError(f"--start {x:g},{y:g}: no ground there (bounds {_bounds_text(surface)})")
+    if heading is None:
+        from surfwalk.motion.walker import default_start_of
+
+        try:
+            heading = default_start_of(surface)[2]
+        except SurfwalkError:
+            heading = 0.0
+    return x, y, heading
+
+
+def _bounds_text(surface: Any) -> str:
+    (x0, y0, _), (x1, y1, _) = surface.bounds
+    return f"x {x0:g}..{x1:g}, y {y0:g}..{y1:g}"
+
+
+def _terrain(arg: str) -> tuple[Any, str]:
+    from surfwalk.surface.terrains import resolve_terrain
+
+    surface = resolve_terrain(arg)
+    name = arg if not (os.sep in arg or Path(arg).suffix) else Path(arg).name
+    return surface, name
+
+
+def _prepare_out(arg: str) -> Path:
+    out = Path(arg)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {arg}: exists and is not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as exc:
+        raise UsageError(f"--out {arg}: cannot write there: {exc.strerror or exc}") from None
+    return out
+
+
+def _frames_writer() -> Any:
+    try:
+        from surfwalk.viewer.frames import write_frames
+    except ImportError as exc:
+        raise UsageError(f"--frames: the offscreen frame writer is not available ({exc})") from None
+    return write_frames
