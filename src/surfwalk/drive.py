@@ -98,6 +98,8 @@ class Trajectory:
     per_frame: list[bool]
     keys: list[str]
     status: list[str]
+    start_position: Vec | None = None
+    """(3,) where the walker was before the first frame's events (None: the first row)."""
     info: dict[str, Any] = field(default_factory=dict)
 
     def __len__(self) -> int:
@@ -111,10 +113,13 @@ class Trajectory:
 
     @property
     def distance_travelled(self) -> float:
-        """Length of the path (m), summed over the frames' 3-D segments."""
-        if len(self) < 2:
+        """Length of the path (m): 3-D segments from the start position through every frame."""
+        pts = self.position
+        if self.start_position is not None:
+            pts = np.vstack((self.start_position, pts))
+        if len(pts) < 2:
             return 0.0
-        return float(np.linalg.norm(np.diff(self.position, axis=0), axis=1).sum())
+        return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
 
     @property
     def max_abs_height_error(self) -> float:
@@ -193,6 +198,7 @@ def drive_walker(
     per_frame: list[bool] = []
     keys: list[str] = []
     status: list[str] = []
+    start = np.array(walker.position, dtype=np.float64)
     k = 0
     for i, t in enumerate(ts):
         # 1. the script's key events up to this frame, each at its own time
@@ -219,7 +225,7 @@ def drive_walker(
         if progress is not None:
             progress(i + 1, n)
     return Trajectory(
-        ts.copy(), pos, quat, target, ground, float(height), modes, per_frame, keys, status
+        ts.copy(), pos, quat, target, ground, float(height), modes, per_frame, keys, status, start
     )
 
 
