@@ -1,0 +1,260 @@
+"""Read surfaces from files: triangle meshes through trimesh, heightmaps through numpy or Pillow.
+
+The format follows the file's suffix (case-insensitive):
+
+- meshes ``.obj .ply .stl .off .glb .gltf``, read with trimesh and ``process=False``, so the
+  file's vertices and faces are kept as they are (no welding, no reordering, no faces dropped).
+  A scene is flattened: every mesh node's geometry is mapped through its node transform, in
+  the scene graph's order (a mirroring transform also reverses the winding, so normals stay
+  outward). Non-triangle faces are triangulated by trimesh; points and lines are ignored.
+- Axes: surfwalk is Z-up. glTF is Y-up by specification, so for ``.glb``/``.gltf`` the default
+  is ``up="y"``, converted to Z-up by ``(x, y, z) -> (x, -z, y)`` (a +90° rotation about x, as
+  Panda3D maps Y-up models). Every other format defaults to ``up="z"`` (kept as is). Pass
+  ``up`` to override.
+- heightmaps ``.npy .npz .png``: ``.npy`` one array; ``.npz`` the array named ``key`` or else
+  the first one; always ``allow_pickle=False`` (loading never executes data). PNG must be
+  grayscale, 8-bit (mode L) or 16-bit (I;16); the height is ``z_scale * pixel value`` (raw
+  integers 0..255 or 0..65535, not normalised). An RGB(A) or palette PNG is accepted only when
+  its three channels are equal (gray stored as colour); alpha is ignored; a real colour image
+  is an error. A heightmap with NaN or inf values is an error.
+
+Every problem with a file raises a one-line :class:`~surfwalk.errors.SurfaceError` that starts
+with the file's path.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from surfwalk.errors import SurfaceError
+from surfwalk.surface.surface import Start, Surface
+
+MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+HEIGHTMAP_SUFFIXES = (".npy", ".npz", ".png")
+Y_UP_SUFFIXES = (".glb", ".gltf")
+UP_AXES = ("y", "z")
+
+#: Default heightmap cell size when none is given (m per pixel).
+DEFAULT_CELL_SIZE_M = 1.0
+
+#: Start poses (x, y, heading) of files we know, by the file's sha256: Roaming Ralph's
+#: `start_point` from its egg file (see shared/data/README.md), heading 0.
+KNOWN_STARTS: dict[str, Start] = {
+    # ralph_world_ground.ply
+    "5f3f79ece0d676da50641db5e9d70a7c8af1eec2abab9ea0f679b20d94e8cb0e": (-107.575, 26.6066, 0.0),
+    # ralph_world_all.ply
+    "77d4eee7aa59b9a0ac6660eaa500e61a70aaec271fc1ca426036d6c068db5419": (-107.575, 26.6066, 0.0),
+}
+
+#: PIL modes read directly as grayscale heights.
+_GRAY_MODES = ("L", "I;16", "I;16B", "I;16L", "I;16N", "I", "F")
+#: PIL modes accepted only when their colour channels are equal.
+_COLOUR_MODES = ("RGB", "RGBA", "LA", "P", "PA")
+
+
+def _one_line(exc: BaseException) -> str:
+    """An exception as one short line (trimesh and numpy messages can span lines)."""
+    text = str(exc).strip().splitlines()
+    first = text[0] if text else ""
+    return f"{type(exc).__name__}: {first}" if first else type(exc).__name__
+
+
+def _check_file(path: Path, suffixes: Sequence[str]) -> str:
+    """The lower-case suffix of an existing file, or a SurfaceError."""
+    suffix = path.suffix.lower()
+    if suffix not in suffixes:
+        known = " ".join(suffixes)
+        shown = suffix or "(none)"
+        raise SurfaceError(f"{path}: unknown file format {shown!r} (known: {known})")
+    if not path.exists():
+        raise SurfaceError(f"{path}: no such file")
+    if not path.is_file():
+        raise SurfaceError(f"{path}: not a file")
+    return suffix
+
+
+def default_up(path: str | Path) -> str:
+    """The up axis a mesh file is read with by default: "y" for glTF/GLB, else "z"."""
+    return "y" if Path(path).suffix.lower() in Y_UP_SUFFIXES else "z"
+
+
+def read_mesh(
+    path: str | Path, up: str | None = None
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Raw triangles of a mesh file, Z-up, not validated (may hold NaN; see :func:`load_surface`).
+
+    Returns
+    -------
+    vertices : (n, 3) float64
+    faces : (m, 3) int64, m >= 1
+    """
+    import trimesh
+
+    p = Path(path)
+    suffix = _check_file(p, MESH_SUFFIXES)
+    axis = default_up(p) if up is None else up
+    if axis not in UP_AXES:
+        raise SurfaceError(f"{p}: up must be one of {', '.join(UP_AXES)}, got {up!r}")
+    try:
+        scene = trimesh.load_scene(str(p), file_type=suffix[1:], process=False)
+    except Exception as exc:  # trimesh raises many kinds on a corrupt file
+        raise SurfaceError(f"{p}: cannot read as {suffix[1:].upper()}: {_one_line(exc)}") from exc
+    parts_v: list[NDArray[np.float64]] = []
+    parts_f: list[NDArray[np.int64]] = []
+    offset = 0
+    for node in scene.graph.nodes_geometry:
+        transform, geom_name = scene.graph[node]
+        geom = scene.geometry.get(geom_name)
+        if not isinstance(geom, trimesh.Trimesh) or len(geom.faces) == 0:
+            continue
+        v = np.array(geom.vertices, dtype=np.float64)
+        f = np.array(geom.faces, dtype=np.int64).reshape(-1, 3)
+        m = np.asarray(transform, dtype=np.float64)
+        if not np.array_equal(m, np.eye(4)):  # identity: keep the file's values bit for bit
+            v = v @ m[:3, :3].T + m[:3, 3]
+            if np.linalg.det(m[:3, :3]) < 0:  # a mirror reverses the winding
+                f = f[:, ::-1]
+        parts_v.append(v)
+        parts_f.append(f + offset)
+        offset += len(v)
+    if not parts_f:
+        raise SurfaceError(f"{p}: empty mesh (no triangles)")
+    vertices = np.concatenate(parts_v) if len(parts_v) > 1 else parts_v[0]
+    faces = np.concatenate(parts_f) if len(parts_f) > 1 else parts_f[0]
+    if axis == "y":
+        vertices = np.column_stack([vertices[:, 0], -vertices[:, 2], vertices[:, 1]])
+    return vertices, faces
+
+
+def read_heightmap(path: str | Path, key: str | None = None) -> NDArray[np.float64]:
+    """The raw 2-D array of a heightmap file as float64 (not checked for NaN; any ndim)."""
+    p = Path(path)
+    suffix = _check_file(p, HEIGHTMAP_SUFFIXES)
+    if key is not None and suffix != ".npz":
+        raise SurfaceError(f"{p}: key applies to .npz files only")
+    if suffix == ".png":
+        data = _read_png(p)
+    else:
+        data = _read_numpy(p, suffix, key)
+    if data.dtype.kind not in "iuf":
+        raise SurfaceError(f"{p}: heightmap must hold numbers, got dtype {data.dtype}")
+    return np.asarray(data, dtype=np.float64)
+
+
+def _read_numpy(p: Path, suffix: str, key: str | None) -> NDArray[Any]:
+    try:
+        loaded = np.load(p, allow_pickle=False)
+    except Exception as exc:  # ValueError (pickled/corrupt), OSError, EOFError, zipfile errors
+        raise SurfaceError(f"{p}: cannot read as {suffix[1:]}: {_one_line(exc)}") from exc
+    if suffix == ".npy":
+        if not isinstance(loaded, np.ndarray):
+            raise SurfaceError(f"{p}: not a .npy array file")
+        return loaded
+    if not isinstance(loaded, np.lib.npyio.NpzFile):
+        raise SurfaceError(f"{p}: not a .npz archive")
+    with loaded as archive:
+        names = list(archive.files)
+        if not names:
+            raise SurfaceError(f"{p}: .npz archive holds no arrays")
+        if key is not None and key not in names:
+            raise SurfaceError(f"{p}: no array {key!r} in the archive (it has: {', '.join(names)})")
+        try:
+            return np.asarray(archive[names[0] if key is None else key])
+        except Exception as exc:  # object arrays (pickle refused), corrupt members
+            raise SurfaceError(f"{p}: cannot read array from .npz: {_one_line(exc)}") from exc
+
+
+def _read_png(p: Path) -> NDArray[Any]:
+    from PIL import Image
+
+    try:
+        with Image.open(p) as img:
+            img.load()
+            mode = img.mode
+            if mode in _GRAY_MODES:
+                return np.array(img)
+            if mode not in _COLOUR_MODES:
+                raise SurfaceError(f"{p}: PNG mode {mode} is not a grayscale heightmap")
+            rgb = np.array(img.convert("RGBA" if mode in ("P", "PA") else img.mode))
+    except SurfaceError:
+        raise
+    except Exception as exc:  # PIL.UnidentifiedImageError, truncated or corrupt data
+        raise SurfaceError(f"{p}: cannot read as PNG: {_one_line(exc)}") from exc
+    if mode in ("LA",):
+        return rgb[..., 0]
+    if not (np.array_equal(rgb[..., 0], rgb[..., 1]) and np.array_equal(rgb[..., 0], rgb[..., 2])):
+        raise SurfaceError(
+            f"{p}: PNG is a colour image (mode {mode}); a heightmap must be grayscale (8 or 16 bit)"
+        )
+    return rgb[..., 0]
+
+
+def known_start(path: str | Path) -> Start | None:
+    """The start pose recorded for this exact file (by sha256), or None."""
+    digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    return KNOWN_STARTS.get(digest)
+
+
+def load_surface(
+    path: str | Path,
+    *,
+    cell_size: float | Sequence[float] | None = None,
+    origin: Sequence[float] | None = None,
+    z_scale: float = 1.0,
+    up: str | None = None,
+    key: str | None = None,
+    name: str | None = None,
+) -> Surface:
+    """A Surface from a file; the suffix decides mesh or heightmap (see the module docstring).
+
+    Parameters
+    ----------
+    path : file path
+    cell_size : float or (dx, dy), heightmaps only
+        Metres per pixel along x and y (default 1.0).
+    origin : (x0, y0), heightmaps only
+        South-west corner in metres (default (0, 0)).
+    z_scale : float
+        Vertical scale, for heightmaps and meshes (mesh z is multiplied by it).
+    up : "y" or "z", meshes only
+        The file's up axis (default "y" for glTF/GLB, "z" otherwise).
+    key : str, .npz only
+        The array to read (default: the first).
+    name : str
+        The surface's name (default: the file name).
+    """
+    p = Path(path)
+    label = str(p)
+    display = p.name if name is None else name
+    suffix = p.suffix.lower()
+    if suffix not in MESH_SUFFIXES + HEIGHTMAP_SUFFIXES:
+        _check_file(p, MESH_SUFFIXES + HEIGHTMAP_SUFFIXES)
+    if not (isinstance(z_scale, int | float) and math.isfinite(z_scale)):
+        raise SurfaceError(f"{label}: z_scale must be a finite number, got {z_scale!r}")
+    if suffix in HEIGHTMAP_SUFFIXES:
+        if up is not None:
+            raise SurfaceError(f"{label}: up applies to mesh files only")
+        z = read_heightmap(p, key=key)
+        return Surface.from_heightmap(
+            z,
+            cell_size=DEFAULT_CELL_SIZE_M if cell_size is None else cell_size,
+            origin=(0.0, 0.0) if origin is None else origin,
+            z_scale=z_scale,
+            name=display,
+            label=label,
+        )
+    if cell_size is not None or origin is not None or key is not None:
+        _check_file(p, MESH_SUFFIXES)
+        raise SurfaceError(f"{label}: cell_size, origin and key apply to heightmaps only")
+    vertices, faces = read_mesh(p, up=up)
+    if z_scale != 1.0:
+        vertices = vertices * np.array([1.0, 1.0, float(z_scale)])
+    start = known_start(p) if z_scale == 1.0 and (up is None or up == default_up(p)) else None
+    return Surface(vertices, faces, name=display, default_start=start, label=label)
