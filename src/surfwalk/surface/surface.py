@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from surfwalk.errors import SurfaceError, UsageError
 from surfwalk.surface import reference
+from surfwalk.surface.grid_index import GridIndex
 from surfwalk.surface.heightfield import HeightfieldIndex, heightfield_mesh
 
 #: Ground-query paths: "auto" picks the O(1) heightfield lookup for a surface made from a
@@ -90,15 +91,6 @@ class _ReferenceIndex:
         self, x: NDArray[np.float64], y: NDArray[np.float64], z_ref: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
         return reference.ground_reference(self.vertices, self.faces, np.column_stack([x, y]), z_ref)
-
-
-def _grid_index_class() -> Any:
-    """GridIndex from surface.grid_index, or None while that module does not exist."""
-    try:
-        from surfwalk.surface.grid_index import GridIndex
-    except ImportError:
-        return None
-    return GridIndex
 
 
 def _pair(value: float | Sequence[float], what: str, name: str) -> tuple[float, float]:
@@ -368,7 +360,7 @@ class Surface:
             if self._heightfield is not None:
                 method = "heightfield"
             else:
-                method = "grid" if _grid_index_class() is not None else "reference"
+                method = "grid"
         index = self._indexes.get(method)
         if index is not None:
             return index
@@ -380,12 +372,7 @@ class Surface:
                 )
             index = HeightfieldIndex(hf.z, hf.dx, hf.dy, hf.x0, hf.y0)
         elif method == "grid":
-            grid_index = _grid_index_class()
-            if grid_index is None:
-                raise UsageError(
-                    "ground method 'grid' is not available (surface.grid_index missing)"
-                )
-            index = grid_index(self._vertices, self._faces)
+            index = GridIndex(self._vertices, self._faces)
         else:
             index = _ReferenceIndex(self._vertices, self._faces)
         self._indexes[method] = index
