@@ -17,36 +17,120 @@ world_from_body for ``model`` / ``target``); they reach the GPU only through ``g
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
+import moderngl
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
+
+from surfwalk.pose import perspective
+from surfwalk.viewer import meshes
+from surfwalk.viewer.gl import matrix_bytes, program
+from surfwalk.viewer.terrain_mesh import (
+    LOD_MAX_ERROR_PX,
+    GpuTerrain,
+    build_chunks,
+    draw_ranges,
+    select_levels,
+)
 
 if TYPE_CHECKING:
-    import moderngl
-
     from surfwalk.surface import Surface
 
-#: Background colour (linear RGB 0..1): a pale sky blue, also the colour fog fades to.
+Mat = NDArray[np.float64]
+
+#: Background colour (RGB 0..1): a pale sky blue, also the colour fog fades to.
 SKY_RGB = (0.62, 0.76, 0.90)
+#: Direction towards the sun (world, normalized below): from the north-west, 50 degrees up, the
+#: hill-shading convention, so slopes facing north-west are lit.
+SUN_AZIMUTH_RAD = math.radians(135.0)
+SUN_ELEVATION_RAD = math.radians(50.0)
+#: Vertical field of view of ``Renderer.projection`` (radians).
+FOV_Y_RAD = math.radians(60.0)
+#: Near clip plane (m) of ``Renderer.projection``: the follow camera is metres from the sphere.
+NEAR_M = 0.1
+#: Far clip plane: this many terrain diagonals (m) ...
+FAR_DIAGONALS = 2.0
+#: ... and never nearer than this (m).
+FAR_MIN_M = 100.0
+#: Fog reaches 1 - 1/e of its maximum at this many terrain diagonals from the eye ...
+FOG_DIAGONALS = 0.75
+#: ... and never hides more than this fraction of a colour (subtle).
+FOG_MAX = 0.7
+#: Grid lines on the terrain every this many metres, darkening by this fraction.
+GRID_SPACING_M = 10.0
+GRID_STRENGTH = 0.12
+#: Blob shadow under the walker: darkens the ground by up to this fraction.
+SHADOW_STRENGTH = 0.45
+#: Colours (RGB 0..1) of the walker, its heading nose and stripe, the ghost, the trail.
+WALKER_RGB = (0.90, 0.30, 0.15)
+MARK_RGB = (1.00, 0.93, 0.35)
+GHOST_RGB = (0.85, 0.92, 1.00)
+TRAIL_RGB = (1.00, 0.85, 0.20)
+#: The ghost's opacity.
+GHOST_ALPHA = 0.35
+#: The heading stripe's half width on the unit sphere (body y).
+STRIPE_HALF_WIDTH = 0.16
+#: The ghost is drawn only when the target is this far from the current pose: metres, in units of
+#: the sphere radius, or radians of rotation (else it would z-fight with the sphere).
+GHOST_MIN_OFFSET_RADII = 0.02
+GHOST_MIN_ANGLE_RAD = math.radians(0.5)
+#: The trail lies this many sphere radii above the ground (the centre is one radius above it).
+TRAIL_LIFT_RADII = 0.06
+#: Trail ribbon half width in sphere radii.
+TRAIL_HALF_WIDTH_RADII = 0.12
+#: Trail opacity at its oldest and newest points.
+TRAIL_ALPHA_RANGE = (0.05, 0.85)
+#: Floats per crowd instance: position 3, quaternion 4.
+CROWD_INSTANCE_FLOATS = 7
 
 
 @dataclass
 class FrameStats:
     """What the last ``draw`` drew (for the HUD and the benchmark)."""
 
-    triangles: int = 0  #: terrain triangles submitted
+    triangles: int = 0  #: terrain triangles submitted (skirts included)
     chunks: int = 0  #: terrain chunks drawn (after frustum culling)
     chunks_total: int = 0  #: terrain chunks in the mesh
+
+
+def _sun_direction() -> tuple[float, float, float]:
+    ce = math.cos(SUN_ELEVATION_RAD)
+    return (
+        ce * math.cos(SUN_AZIMUTH_RAD),
+        ce * math.sin(SUN_AZIMUTH_RAD),
+        math.sin(SUN_ELEVATION_RAD),
+    )
+
+
+def _translation(v: ArrayLike) -> Mat:
+    m = np.eye(4)
+    m[:3, 3] = np.asarray(v, dtype=np.float64)
+    return m
+
+
+def _set(prog: moderngl.Program, name: str, value: Any) -> None:
+    """Set a uniform the compiler kept (unused uniforms are optimized away)."""
+    try:
+        uniform = prog[name]
+    except KeyError:
+        return
+    if isinstance(value, bytes):
+        uniform.write(value)  # type: ignore[union-attr]
+    else:
+        uniform.value = value  # type: ignore[union-attr]
 
 
 class Renderer:
     """Draws a Surface and the walker(s) into the context's screen or into its own framebuffer.
 
-    ``offscreen=False`` draws into ``ctx.screen`` (the glfw window's default framebuffer);
-    ``offscreen=True`` draws into a framebuffer the renderer owns (sized by ``resize``), as for
-    EGL standalone contexts, frames and benchmarks.
+    ``offscreen=False`` draws into ``ctx.screen`` (the glfw window's default framebuffer; call
+    ``read_pixels`` before swapping buffers); ``offscreen=True`` draws into a framebuffer the
+    renderer owns (sized by ``resize``), as for EGL standalone contexts, frames and benchmarks.
+    ``lod`` (settable): level of detail for heightfield terrains; ``lod_error_px``: the largest
+    screen error (pixels) a coarser chunk may show.
     """
 
     def __init__(
@@ -58,28 +142,122 @@ class Renderer:
         offscreen: bool = False,
         size: tuple[int, int] = (1280, 720),
     ) -> None:
-        raise NotImplementedError
+        self.ctx = ctx
+        self.lod = lod
+        self.lod_error_px = LOD_MAX_ERROR_PX
+        self.stats = FrameStats()
+        self._offscreen = offscreen
+        self._fbo: moderngl.Framebuffer | None = None
+        self._size = (0, 0)
+        self._read_buffer = np.empty((0, 0, 3), dtype=np.uint8)
+
+        vertices = np.asarray(surface.vertices, dtype=np.float64)
+        self.chunks = build_chunks(vertices, surface.faces, surface.vertex_normals)
+        self._centre = self.chunks.centre
+        lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+        self._diagonal = float(np.linalg.norm(hi - lo))
+        self._z_range = (float(lo[2] - self._centre[2]), float(hi[2] - self._centre[2]))
+
+        self._terrain_prog = program(ctx, "terrain.vert.glsl", "terrain.frag.glsl")
+        self._object_prog = program(ctx, "object.vert.glsl", "object.frag.glsl")
+        self._crowd_prog = program(ctx, "crowd.vert.glsl", "object.frag.glsl")
+        self._trail_prog = program(ctx, "trail.vert.glsl", "trail.frag.glsl")
+        self._terrain = GpuTerrain(ctx, self.chunks, self._terrain_prog)
+
+        walker = meshes.walker_mesh()
+        self._walker_vbo = ctx.buffer(walker.tobytes())
+        self._walker_vertices = len(walker)
+        self._walker_vao = ctx.vertex_array(
+            self._object_prog,
+            [(self._walker_vbo, "3f 3f 1f", "in_position", "in_normal", "in_mark")],
+        )
+        crowd = meshes.crowd_mesh()
+        self._crowd_vbo = ctx.buffer(crowd.tobytes())
+        self._crowd_vertices = len(crowd)
+        self._crowd_capacity = 0
+        self._crowd_ibo: moderngl.Buffer | None = None
+        self._crowd_vao: moderngl.VertexArray | None = None
+        self._trail_capacity = 0
+        self._trail_vbo: moderngl.Buffer | None = None
+        self._trail_vao: moderngl.VertexArray | None = None
+
+        self._set_common_uniforms()
+        self.resize(*size)
+
+    # ------------------------------------------------------------------ set-up
+
+    def _set_common_uniforms(self) -> None:
+        sun = _sun_direction()
+        fog_distance = max(FOG_DIAGONALS * self._diagonal, 1.0)
+        for prog in (self._terrain_prog, self._object_prog, self._crowd_prog):
+            _set(prog, "u_sun", sun)
+            _set(prog, "u_sky", SKY_RGB)
+            _set(prog, "u_fog_distance", fog_distance)
+            _set(prog, "u_fog_max", FOG_MAX)
+        t = self._terrain_prog
+        _set(t, "u_z_range", self._z_range)
+        offset = np.mod(self._centre[:2], GRID_SPACING_M)
+        _set(t, "u_grid_offset", (float(offset[0]), float(offset[1])))
+        _set(t, "u_grid_spacing", GRID_SPACING_M)
+        _set(t, "u_grid_strength", GRID_STRENGTH)
+        _set(t, "u_shadow_strength", SHADOW_STRENGTH)
+        for prog in (self._object_prog, self._crowd_prog):
+            _set(prog, "u_mark_color", MARK_RGB)
+            _set(prog, "u_stripe_half_width", STRIPE_HALF_WIDTH)
+        _set(self._trail_prog, "u_color", TRAIL_RGB)
+        _set(self._trail_prog, "u_alpha_range", TRAIL_ALPHA_RANGE)
 
     @property
     def size(self) -> tuple[int, int]:
         """(width, height) of the viewport in pixels."""
-        raise NotImplementedError
+        return self._size
+
+    @property
+    def centre(self) -> NDArray[np.float64]:
+        """World position (3,) of the terrain's local origin (GPU positions are relative to it)."""
+        return self._centre.copy()
 
     def resize(self, width: int, height: int) -> None:
         """Set the viewport (and the offscreen framebuffer) size; 0 x 0 is allowed."""
-        raise NotImplementedError
+        width, height = max(0, int(width)), max(0, int(height))
+        if (width, height) == self._size and (self._fbo is not None or not self._offscreen):
+            return
+        self._size = (width, height)
+        if self._offscreen:
+            if self._fbo is not None:
+                for att in (*self._fbo.color_attachments, self._fbo.depth_attachment):
+                    if att is not None:
+                        att.release()
+                self._fbo.release()
+                self._fbo = None
+            if width > 0 and height > 0:
+                color = self.ctx.renderbuffer((width, height), components=4)
+                depth = self.ctx.depth_renderbuffer((width, height))
+                self._fbo = self.ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
 
-    def projection(self, width: int | None = None, height: int | None = None) -> NDArray[np.float64]:
+    def _target(self) -> moderngl.Framebuffer:
+        if self._offscreen:
+            assert self._fbo is not None
+            return self._fbo
+        return self.ctx.screen if self.ctx.screen is not None else self.ctx.detect_framebuffer()
+
+    def projection(self, width: int | None = None, height: int | None = None) -> Mat:
         """A perspective projection for this terrain (near/far from its size), aspect width/height."""
-        raise NotImplementedError
+        w = self._size[0] if width is None else width
+        h = self._size[1] if height is None else height
+        aspect = w / h if w > 0 and h > 0 else 1.0
+        far = max(FAR_MIN_M, FAR_DIAGONALS * self._diagonal)
+        return perspective(FOV_Y_RAD, aspect, NEAR_M, far)
+
+    # ------------------------------------------------------------------ drawing
 
     def draw(
         self,
-        view: NDArray[np.float64],
-        proj: NDArray[np.float64],
+        view: Mat,
+        proj: Mat,
         *,
-        model: NDArray[np.float64],
-        target: NDArray[np.float64] | None = None,
+        model: Mat,
+        target: Mat | None = None,
         trail: NDArray[np.float64] | None = None,
         sphere_radius: float = 1.0,
         crowd_positions: NDArray[np.float64] | None = None,
@@ -91,17 +269,197 @@ class Renderer:
 
         view: (4, 4) camera_from_world; proj: (4, 4) clip_from_camera; model / target: (4, 4)
         world_from_body of the walker and of its target pose (the ghost; None: no ghost);
-        trail: (N, 3) past positions (a line strip; None or N < 2: none); sphere_radius (m): the
-        sphere's centre is ``model``'s origin; crowd_positions (N, 3) / crowd_orientations (N, 4)
-        (w, x, y, z): instanced small spheres of ``crowd_radius`` (default: sphere_radius); eye (3,):
-        camera position in world (default: from ``view``), for LOD and fog.
+        trail: (N, 3) past centre positions (a ribbon on the ground; None or N < 2: none);
+        sphere_radius (m): the sphere's centre is ``model``'s origin; crowd_positions (N, 3) /
+        crowd_orientations (N, 4) (w, x, y, z): instanced small spheres of ``crowd_radius``
+        (default: sphere_radius); eye (3,): camera position in world (default: from ``view``), for
+        level of detail and fog.
         """
-        raise NotImplementedError
+        width, height = self._size
+        if width == 0 or height == 0:
+            self.stats = FrameStats(chunks_total=self.chunks.chunks)
+            return
+        ctx = self.ctx
+        fbo = self._target()
+        fbo.use()
+        fbo.viewport = (0, 0, width, height)
+        fbo.depth_mask = True
+        ctx.disable(moderngl.BLEND | moderngl.CULL_FACE)
+        ctx.enable(moderngl.DEPTH_TEST)
+        fbo.clear(*SKY_RGB, 1.0, depth=1.0)
+
+        view = np.asarray(view, dtype=np.float64)
+        proj = np.asarray(proj, dtype=np.float64)
+        model = np.asarray(model, dtype=np.float64)
+        world_from_local = _translation(self._centre)
+        local_from_world = _translation(-self._centre)
+        clip_from_local = proj @ view @ world_from_local
+        clip_bytes = matrix_bytes(clip_from_local)
+        eye_world = np.linalg.inv(view)[:3, 3] if eye is None else np.asarray(eye, np.float64)
+        eye_local = tuple(float(v) for v in eye_world - self._centre)
+        walker_local = model[:3, 3] - self._centre
+        radius = float(sphere_radius)
+
+        # Terrain: culled chunks at their level of detail.
+        focal_px = float(proj[1, 1]) * height / 2.0
+        level = select_levels(
+            self.chunks,
+            clip_from_local,
+            eye_local,
+            focal_px,
+            walker_local,
+            lod=self.lod,
+            max_error_px=self.lod_error_px,
+        )
+        t = self._terrain_prog
+        _set(t, "u_clip_from_local", clip_bytes)
+        _set(t, "u_eye", eye_local)
+        _set(t, "u_walker", tuple(float(v) for v in walker_local))
+        _set(t, "u_walker_radius", radius)
+        triangles = self._terrain.render(draw_ranges(self.chunks, level))
+        self.stats = FrameStats(
+            triangles=triangles,
+            chunks=int(np.count_nonzero(level >= 0)),
+            chunks_total=self.chunks.chunks,
+        )
+
+        # Opaque objects: the walker and the crowd.
+        scale = np.diag([radius, radius, radius, 1.0])
+        o = self._object_prog
+        _set(o, "u_clip_from_local", clip_bytes)
+        _set(o, "u_eye", eye_local)
+        ctx.enable(moderngl.CULL_FACE)
+        self._draw_walker(local_from_world @ model @ scale, WALKER_RGB, 1.0)
+        if crowd_positions is not None and len(crowd_positions) > 0:
+            self._draw_crowd(
+                clip_bytes,
+                eye_local,
+                crowd_positions,
+                crowd_orientations,
+                radius if crowd_radius is None else float(crowd_radius),
+            )
+
+        # Translucent: the trail, then the ghost; they test depth but do not write it.
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        fbo.depth_mask = False
+        if trail is not None and len(trail) >= 2:
+            ctx.disable(moderngl.CULL_FACE)
+            self._draw_trail(clip_bytes, np.asarray(trail, dtype=np.float64), radius)
+            ctx.enable(moderngl.CULL_FACE)
+        if target is not None and self._ghost_visible(
+            model, np.asarray(target, np.float64), radius
+        ):
+            self._draw_walker(
+                local_from_world @ np.asarray(target, np.float64) @ scale, GHOST_RGB, GHOST_ALPHA
+            )
+        fbo.depth_mask = True
+        ctx.disable(moderngl.BLEND | moderngl.CULL_FACE)
+
+    @staticmethod
+    def _ghost_visible(model: Mat, target: Mat, radius: float) -> bool:
+        offset = float(np.linalg.norm(target[:3, 3] - model[:3, 3]))
+        r = model[:3, :3].T @ target[:3, :3]
+        angle = math.acos(max(-1.0, min(1.0, (float(np.trace(r)) - 1.0) / 2.0)))
+        return offset > GHOST_MIN_OFFSET_RADII * radius or angle > GHOST_MIN_ANGLE_RAD
+
+    def _draw_walker(
+        self, local_from_body: Mat, color: tuple[float, float, float], alpha: float
+    ) -> None:
+        o = self._object_prog
+        _set(o, "u_local_from_body", matrix_bytes(local_from_body))
+        _set(o, "u_color", color)
+        _set(o, "u_alpha", alpha)
+        self._walker_vao.render(moderngl.TRIANGLES, vertices=self._walker_vertices)
+
+    def _draw_crowd(
+        self,
+        clip_bytes: bytes,
+        eye_local: tuple[float, ...],
+        positions: ArrayLike,
+        orientations: ArrayLike | None,
+        radius: float,
+    ) -> None:
+        pos = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+        n = len(pos)
+        quat = (
+            np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
+            if orientations is None
+            else np.asarray(orientations, dtype=np.float64).reshape(n, 4)
+        )
+        data = np.concatenate([pos - self._centre, quat], axis=1).astype(np.float32)
+        if n > self._crowd_capacity:
+            if self._crowd_vao is not None and self._crowd_ibo is not None:
+                self._crowd_vao.release()
+                self._crowd_ibo.release()
+            self._crowd_capacity = max(n, 2 * self._crowd_capacity)
+            self._crowd_ibo = self.ctx.buffer(
+                reserve=self._crowd_capacity * CROWD_INSTANCE_FLOATS * 4, dynamic=True
+            )
+            self._crowd_vao = self.ctx.vertex_array(
+                self._crowd_prog,
+                [
+                    (self._crowd_vbo, "3f 3f 1f", "in_position", "in_normal", "in_mark"),
+                    (self._crowd_ibo, "3f 4f/i", "in_offset", "in_quat"),
+                ],
+            )
+        assert self._crowd_ibo is not None and self._crowd_vao is not None
+        self._crowd_ibo.write(data.tobytes())
+        c = self._crowd_prog
+        _set(c, "u_clip_from_local", clip_bytes)
+        _set(c, "u_eye", eye_local)
+        _set(c, "u_radius", radius)
+        _set(c, "u_alpha", 1.0)
+        self._crowd_vao.render(moderngl.TRIANGLES, vertices=self._crowd_vertices, instances=n)
+
+    def _draw_trail(self, clip_bytes: bytes, trail: NDArray[np.float64], radius: float) -> None:
+        # The centres are one radius above the ground: lay the ribbon just above the ground.
+        ground = trail - np.array([0.0, 0.0, radius * (1.0 - TRAIL_LIFT_RADII)]) - self._centre
+        ribbon = meshes.trail_ribbon(ground, TRAIL_HALF_WIDTH_RADII * radius)
+        if len(ribbon) < 4:
+            return
+        if len(ribbon) > self._trail_capacity:
+            if self._trail_vao is not None and self._trail_vbo is not None:
+                self._trail_vao.release()
+                self._trail_vbo.release()
+            self._trail_capacity = max(len(ribbon), 2 * self._trail_capacity)
+            self._trail_vbo = self.ctx.buffer(reserve=self._trail_capacity * 4 * 4, dynamic=True)
+            self._trail_vao = self.ctx.vertex_array(
+                self._trail_prog, [(self._trail_vbo, "3f 1f", "in_position", "in_age")]
+            )
+        assert self._trail_vbo is not None and self._trail_vao is not None
+        self._trail_vbo.write(ribbon.tobytes())
+        _set(self._trail_prog, "u_clip_from_local", clip_bytes)
+        self._trail_vao.render(moderngl.TRIANGLE_STRIP, vertices=len(ribbon))
 
     def read_pixels(self) -> NDArray[np.uint8]:
         """The framebuffer drawn into, as (H, W, 3) uint8 RGB, top row first."""
-        raise NotImplementedError
+        width, height = self._size
+        if width == 0 or height == 0:
+            return np.zeros((height, width, 3), dtype=np.uint8)
+        # Into a kept buffer (no new bytes object per frame), then flip rows: GL's first row is
+        # the bottom one.
+        if self._read_buffer.shape != (height, width, 3):
+            self._read_buffer = np.empty((height, width, 3), dtype=np.uint8)
+        self._target().read_into(
+            self._read_buffer, viewport=(0, 0, width, height), components=3, alignment=1
+        )
+        return self._read_buffer[::-1].copy()
 
     def release(self) -> None:
         """Free the GPU objects (the context stays)."""
-        raise NotImplementedError
+        self._terrain.release()
+        for obj in (
+            self._walker_vao,
+            self._walker_vbo,
+            self._crowd_vao,
+            self._crowd_ibo,
+            self._crowd_vbo,
+            self._trail_vao,
+            self._trail_vbo,
+        ):
+            if obj is not None:
+                obj.release()
+        for prog in (self._terrain_prog, self._object_prog, self._crowd_prog, self._trail_prog):
+            prog.release()
+        self.resize(0, 0)

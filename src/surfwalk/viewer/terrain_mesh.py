@@ -1,0 +1,462 @@
+"""GPU terrain: the surface split into chunks, frustum culling, and level of detail.
+
+Software OpenGL (llvmpipe) runs the vertex stage on one thread, so the lever is fewer vertices.
+
+- **Heightfields** (vertices in the grid order of ``docs/ARCHITECTURE.md``, faces of its SW–NE
+  triangulation) are split into ``CHUNK_CELLS`` x ``CHUNK_CELLS`` chunks. Each chunk has index
+  ranges at the strides ``LOD_STRIDES`` (the grid subsampled every s-th row and column, the same
+  SW–NE split), all into one shared vertex buffer. Stride 1 is exactly the surface's triangles.
+  The stride of a chunk is chosen per frame by its geometric error seen from the eye (geomipmapping,
+  de Boer 2000): the largest stride whose maximum vertical error, projected to the screen, stays
+  under ``LOD_MAX_ERROR_PX`` pixels. The chunk under the walker and its 8 neighbours are always at
+  stride 1, so the sphere stands visually on the very triangles the ground query used. Cracks
+  between chunks at different strides are hidden by skirts: a strip hanging down from every inner
+  chunk edge, deeper than the largest edge error.
+- **Other meshes** (Roaming Ralph's scene) are binned by triangle centroid into an XY grid of
+  chunks of about ``MESH_TRIANGLES_PER_CHUNK`` triangles, drawn at full detail.
+
+Every chunk is frustum culled by its bounding box. Positions are float32 relative to the terrain's
+centre (``TerrainChunks.centre``, float64 world) so large world coordinates keep their precision.
+The chunking and selection are numpy only; ``GpuTerrain`` holds the GL buffers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+if TYPE_CHECKING:
+    import moderngl
+
+#: Heightfield chunk size in grid cells per side (a multiple of the largest LOD stride).
+CHUNK_CELLS = 32
+#: Grid strides of the detail levels, finest first (each divides CHUNK_CELLS).
+LOD_STRIDES = (1, 2, 4, 8)
+#: A chunk drawn coarser may be off by at most this many pixels on screen (vertical error).
+LOD_MAX_ERROR_PX = 2.0
+#: Skirts hang this many times the largest edge error below a chunk edge (margin for safety).
+SKIRT_DEPTH_FACTOR = 1.5
+#: Smallest skirt depth, as a fraction of a grid cell (a flat terrain still gets a skirt).
+SKIRT_MIN_CELLS = 0.05
+#: Non-heightfield meshes: aim for about this many triangles per chunk ...
+MESH_TRIANGLES_PER_CHUNK = 4096
+#: ... with at most this many chunks along x and along y.
+MESH_MAX_CHUNKS_PER_AXIS = 32
+#: Relative tolerance when recognising a regular grid in the vertex positions.
+GRID_RTOL = 1e-9
+#: Floats per terrain vertex: position 3, normal 3.
+TERRAIN_VERTEX_FLOATS = 6
+
+
+@dataclass
+class TerrainChunks:
+    """The terrain ready for the GPU (numpy arrays; no GL).
+
+    vertices: (n, 6) float32 local position and unit normal; indices: (i,) uint32 into vertices;
+    centre: (3,) float64, world = local + centre; lo, hi: (k, 3) float64 local bounding box of each
+    chunk (skirts included); first, count: (L, k) int64, the index range of chunk j at level l
+    (level-major, so neighbouring chunks at one level are contiguous); error: (L, k) float64
+    largest vertical error (m) of chunk j drawn at level l (0 at level 0); chunk_rc: (k, 2) int64
+    chunk row/column in the chunk grid (heightfields) or XY bin (meshes); grid: (rows, cols) of the
+    heightfield vertex grid, or None for a mesh; cell: (dx, dy) grid cell (m), or None.
+    """
+
+    vertices: NDArray[np.float32]
+    indices: NDArray[np.uint32]
+    centre: NDArray[np.float64]
+    lo: NDArray[np.float64]
+    hi: NDArray[np.float64]
+    first: NDArray[np.int64]
+    count: NDArray[np.int64]
+    error: NDArray[np.float64]
+    chunk_rc: NDArray[np.int64]
+    grid: tuple[int, int] | None
+    cell: tuple[float, float] | None
+    triangles: int  #: triangles of the surface itself (stride 1, no skirts)
+
+    @property
+    def levels(self) -> int:
+        """Number of detail levels (1 for a mesh)."""
+        return int(self.first.shape[0])
+
+    @property
+    def chunks(self) -> int:
+        """Number of chunks."""
+        return int(self.first.shape[1])
+
+
+def heightfield_faces(rows: int, cols: int) -> NDArray[np.int64]:
+    """The faces of the ARCHITECTURE.md grid triangulation: (2·(rows-1)·(cols-1), 3)."""
+    r, c = np.meshgrid(np.arange(rows - 1), np.arange(cols - 1), indexing="ij")
+    nw = r * cols + c
+    sw = nw + cols
+    f = np.stack([np.stack([sw, sw + 1, nw + 1], -1), np.stack([sw, nw + 1, nw], -1)], axis=2)
+    return f.reshape(-1, 3)
+
+
+def grid_shape(vertices: ArrayLike, faces: ArrayLike) -> tuple[int, int] | None:
+    """(rows, cols) when vertices and faces are a heightfield in the ARCHITECTURE.md grid
+    convention (any face order, any winding), else None."""
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces)
+    n = len(v)
+    if n < 4:
+        return None
+    same_y = np.flatnonzero(v[:, 1] != v[0, 1])
+    cols = int(same_y[0]) if len(same_y) else n
+    if cols < 2 or n % cols:
+        return None
+    rows = n // cols
+    if rows < 2 or len(f) != 2 * (rows - 1) * (cols - 1):
+        return None
+    x = v[:, 0].reshape(rows, cols)
+    y = v[:, 1].reshape(rows, cols)
+    dx = x[0, 1] - x[0, 0]
+    dy = y[0, 0] - y[1, 0]
+    if not (dx > 0 and dy > 0):
+        return None
+    tol_x = GRID_RTOL * max(1.0, float(np.abs(x).max()))
+    tol_y = GRID_RTOL * max(1.0, float(np.abs(y).max()))
+    expect_x = x[0, 0] + dx * np.arange(cols)
+    expect_y = y[0, 0] - dy * np.arange(rows)
+    if np.abs(x - expect_x[None, :]).max() > tol_x * cols:
+        return None
+    if np.abs(y - expect_y[:, None]).max() > tol_y * rows:
+        return None
+    expect = heightfield_faces(rows, cols)
+    if not np.array_equal(f, expect):
+        canon = np.sort(f, axis=1)
+        canon = canon[np.lexsort(canon.T[::-1])]
+        ref = np.sort(expect, axis=1)
+        ref = ref[np.lexsort(ref.T[::-1])]
+        if not np.array_equal(canon, ref):
+            return None
+    return rows, cols
+
+
+def _samples(start: int, end: int, stride: int) -> NDArray[np.int64]:
+    """Grid lines start, start+stride, ... and always the last line ``end``."""
+    return np.unique(np.concatenate([np.arange(start, end, stride), [end]]))
+
+
+def _coarse_error(z: NDArray[np.float64], stride: int) -> NDArray[np.float64]:
+    """|z - the surface of the grid subsampled every ``stride`` lines| at every vertex (R, C)."""
+    rows, cols = z.shape
+    rs = _samples(0, rows - 1, stride)
+    cs = _samples(0, cols - 1, stride)
+    a = np.clip(np.searchsorted(rs, np.arange(rows), side="right") - 1, 0, len(rs) - 2)
+    b = np.clip(np.searchsorted(cs, np.arange(cols), side="right") - 1, 0, len(cs) - 2)
+    r_n, r_s = rs[a], rs[a + 1]  # north and south sample rows of each row's coarse cell
+    c_w, c_e = cs[b], cs[b + 1]
+    # u runs east from the west line, v north from the south line, both in [0, 1].
+    u = ((np.arange(cols) - c_w) / (c_e - c_w))[None, :]
+    v = ((r_s - np.arange(rows)) / (r_s - r_n))[:, None]
+    z_nw = z[np.ix_(r_n, c_w)]
+    z_ne = z[np.ix_(r_n, c_e)]
+    z_sw = z[np.ix_(r_s, c_w)]
+    z_se = z[np.ix_(r_s, c_e)]
+    # Split along SW–NE: triangle (SW, SE, NE) where u >= v, (SW, NE, NW) where v > u.
+    lower = z_sw + u * (z_se - z_sw) + v * (z_ne - z_se)
+    upper = z_sw + v * (z_nw - z_sw) + u * (z_ne - z_nw)
+    coarse = np.where(u >= v, lower, upper)
+    return np.abs(z - coarse)
+
+
+def _chunk_triangles(
+    rows_s: NDArray[np.int64], cols_s: NDArray[np.int64], cols: int
+) -> NDArray[np.int64]:
+    """Triangles of the sub-grid on sample rows ``rows_s`` x columns ``cols_s`` (SW–NE split)."""
+    r, c = np.meshgrid(rows_s, cols_s, indexing="ij")
+    idx = r * cols + c
+    nw, ne = idx[:-1, :-1], idx[:-1, 1:]
+    sw, se = idx[1:, :-1], idx[1:, 1:]
+    f = np.stack([np.stack([sw, se, ne], -1), np.stack([sw, ne, nw], -1)], axis=2)
+    return f.reshape(-1, 3)
+
+
+def _skirt(edge: NDArray[np.int64], skirt_of: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Triangles of the strip between an edge polyline and its lowered copy."""
+    e0, e1 = edge[:-1], edge[1:]
+    s0, s1 = skirt_of[e0], skirt_of[e1]
+    return np.concatenate([np.stack([e0, s0, e1], -1), np.stack([e1, s0, s1], -1)])
+
+
+def chunk_heightfield(
+    vertices: NDArray[np.float64], normals: NDArray[np.float64], rows: int, cols: int
+) -> TerrainChunks:
+    """Chunks with LOD levels and skirts for a grid-ordered heightfield (see module docstring)."""
+    z = vertices[:, 2].reshape(rows, cols)
+    centre = 0.5 * (vertices.min(axis=0) + vertices.max(axis=0))
+    cell = (float(vertices[1, 0] - vertices[0, 0]), float(vertices[0, 1] - vertices[cols, 1]))
+    strides = [s for s in LOD_STRIDES if s <= max(1, min(rows, cols) - 1)]
+    errors = [np.zeros_like(z)] + [_coarse_error(z, s) for s in strides[1:]]
+
+    # Chunk boundary lines (inner ones carry skirts) and the lowered skirt vertices.
+    r_lines = _samples(0, rows - 1, CHUNK_CELLS)
+    c_lines = _samples(0, cols - 1, CHUNK_CELLS)
+    on_line = np.zeros((rows, cols), dtype=bool)
+    on_line[r_lines[1:-1], :] = True
+    on_line[:, c_lines[1:-1]] = True
+    edge_error = max((float(e[on_line].max()) for e in errors if on_line.any()), default=0.0)
+    depth = max(SKIRT_DEPTH_FACTOR * edge_error, SKIRT_MIN_CELLS * min(cell))
+    flat_line = np.flatnonzero(on_line.reshape(-1))
+    skirt_of = np.full(rows * cols, -1, dtype=np.int64)
+    skirt_of[flat_line] = rows * cols + np.arange(len(flat_line))
+    skirt_pos = vertices[flat_line] - np.array([0.0, 0.0, depth])
+    all_pos = np.concatenate([vertices, skirt_pos]) - centre
+    all_nrm = np.concatenate([normals, normals[flat_line]])
+
+    n_cr, n_cc = len(r_lines) - 1, len(c_lines) - 1
+    k = n_cr * n_cc
+    levels = len(strides)
+    tri_lists: list[list[NDArray[np.int64]]] = [[] for _ in range(levels)]
+    error = np.zeros((levels, k))
+    lo = np.empty((k, 3))
+    hi = np.empty((k, 3))
+    chunk_rc = np.empty((k, 2), dtype=np.int64)
+    for i in range(n_cr):
+        r0, r1 = int(r_lines[i]), int(r_lines[i + 1])
+        for j in range(n_cc):
+            c0, c1 = int(c_lines[j]), int(c_lines[j + 1])
+            ch = i * n_cc + j
+            chunk_rc[ch] = (i, j)
+            block = z[r0 : r1 + 1, c0 : c1 + 1]
+            has_skirt = r0 > 0 or r1 < rows - 1 or c0 > 0 or c1 < cols - 1
+            x0 = vertices[r0 * cols + c0, 0]
+            x1 = vertices[r0 * cols + c1, 0]
+            y0 = vertices[r1 * cols + c0, 1]
+            y1 = vertices[r0 * cols + c0, 1]
+            lo[ch] = (x0, y0, block.min() - (depth if has_skirt else 0.0))
+            hi[ch] = (x1, y1, block.max())
+            for lvl, s in enumerate(strides):
+                rs, cs = _samples(r0, r1, s), _samples(c0, c1, s)
+                parts = [_chunk_triangles(rs, cs, cols)]
+                # Skirts on inner edges: north (row r0), south (r1), west (c0), east (c1).
+                if r0 > 0:
+                    parts.append(_skirt(r0 * cols + cs, skirt_of))
+                if r1 < rows - 1:
+                    parts.append(_skirt(r1 * cols + cs, skirt_of))
+                if c0 > 0:
+                    parts.append(_skirt(rs * cols + c0, skirt_of))
+                if c1 < cols - 1:
+                    parts.append(_skirt(rs * cols + c1, skirt_of))
+                tri_lists[lvl].append(np.concatenate(parts))
+                error[lvl, ch] = errors[lvl][r0 : r1 + 1, c0 : c1 + 1].max()
+    return _pack(
+        all_pos,
+        all_nrm,
+        tri_lists,
+        centre,
+        lo - centre,
+        hi - centre,
+        error,
+        chunk_rc,
+        grid=(rows, cols),
+        cell=cell,
+        triangles=2 * (rows - 1) * (cols - 1),
+    )
+
+
+def chunk_mesh(
+    vertices: NDArray[np.float64], faces: NDArray[np.int64], normals: NDArray[np.float64]
+) -> TerrainChunks:
+    """Chunks (full detail only) of any triangle mesh, binned by centroid on an XY grid."""
+    centre = 0.5 * (vertices.min(axis=0) + vertices.max(axis=0))
+    m = len(faces)
+    per_axis = int(
+        np.clip(np.ceil(np.sqrt(m / MESH_TRIANGLES_PER_CHUNK)), 1, MESH_MAX_CHUNKS_PER_AXIS)
+    )
+    tri = vertices[faces]  # (m, 3, 3)
+    cen = tri.mean(axis=1)
+    xy_lo = vertices[:, :2].min(axis=0)
+    span = np.maximum(vertices[:, :2].max(axis=0) - xy_lo, 1e-12)
+    bins = np.clip(((cen[:, :2] - xy_lo) / span * per_axis).astype(np.int64), 0, per_axis - 1)
+    key = bins[:, 1] * per_axis + bins[:, 0]
+    order = np.argsort(key, kind="stable")
+    key_sorted = key[order]
+    used, starts = np.unique(key_sorted, return_index=True)
+    tri_lo = tri.min(axis=1)[order]
+    tri_hi = tri.max(axis=1)[order]
+    lo = np.minimum.reduceat(tri_lo, starts, axis=0)
+    hi = np.maximum.reduceat(tri_hi, starts, axis=0)
+    ends = np.append(starts[1:], m)
+    sorted_faces = faces[order]
+    lists = [[sorted_faces[a:b] for a, b in zip(starts, ends, strict=True)]]
+    chunk_rc = np.stack([used // per_axis, used % per_axis], axis=1)
+    return _pack(
+        vertices - centre,
+        normals,
+        lists,
+        centre,
+        lo - centre,
+        hi - centre,
+        np.zeros((1, len(used))),
+        chunk_rc,
+        grid=None,
+        cell=None,
+        triangles=m,
+    )
+
+
+def _pack(
+    pos: NDArray[np.float64],
+    nrm: NDArray[np.float64],
+    tri_lists: list[list[NDArray[np.int64]]],
+    centre: NDArray[np.float64],
+    lo: NDArray[np.float64],
+    hi: NDArray[np.float64],
+    error: NDArray[np.float64],
+    chunk_rc: NDArray[np.int64],
+    *,
+    grid: tuple[int, int] | None,
+    cell: tuple[float, float] | None,
+    triangles: int,
+) -> TerrainChunks:
+    levels, k = len(tri_lists), len(tri_lists[0])
+    counts = np.array([[3 * len(t) for t in lvl] for lvl in tri_lists], dtype=np.int64)
+    first = (np.cumsum(counts.reshape(-1)) - counts.reshape(-1)).reshape(levels, k)
+    indices = np.concatenate([t.reshape(-1) for lvl in tri_lists for t in lvl]).astype(np.uint32)
+    verts = np.concatenate([pos, nrm], axis=1).astype(np.float32)
+    return TerrainChunks(
+        vertices=np.ascontiguousarray(verts),
+        indices=indices,
+        centre=centre.astype(np.float64),
+        lo=lo,
+        hi=hi,
+        first=first,
+        count=counts,
+        error=error,
+        chunk_rc=chunk_rc,
+        grid=grid,
+        cell=cell,
+        triangles=triangles,
+    )
+
+
+def build_chunks(vertices: ArrayLike, faces: ArrayLike, normals: ArrayLike) -> TerrainChunks:
+    """Heightfield chunks with LOD when the arrays are a grid heightfield, else mesh chunks."""
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    n = np.asarray(normals, dtype=np.float64)
+    shape = grid_shape(v, f)
+    if shape is not None:
+        return chunk_heightfield(v, n, *shape)
+    return chunk_mesh(v, f, n)
+
+
+def frustum_visible(
+    lo: NDArray[np.float64], hi: NDArray[np.float64], clip_from_local: NDArray[np.float64]
+) -> NDArray[np.bool_]:
+    """(k,) True where the box [lo, hi] may intersect the view frustum of ``clip_from_local``.
+
+    A box is culled when all 8 corners lie outside one of the 6 clip planes (-w <= x, y, z <= w);
+    the test is linear in the corners, so it holds for corners behind the eye too.
+    """
+    sel = np.array([[(i >> a) & 1 for a in range(3)] for i in range(8)], dtype=bool)  # (8, 3)
+    corners = np.where(sel[None, :, :], hi[:, None, :], lo[:, None, :])  # (k, 8, 3)
+    clip = corners @ clip_from_local[:3, :3].T + clip_from_local[:3, 3]
+    w = corners @ clip_from_local[3, :3] + clip_from_local[3, 3]
+    outside = np.zeros(len(lo), dtype=bool)
+    for axis in range(3):
+        outside |= np.all(clip[:, :, axis] > w, axis=1)
+        outside |= np.all(clip[:, :, axis] < -w, axis=1)
+    return ~outside
+
+
+def box_distance(
+    lo: NDArray[np.float64], hi: NDArray[np.float64], p: ArrayLike
+) -> NDArray[np.float64]:
+    """(k,) Euclidean distance from point p (3,) to each box [lo, hi] (0 inside)."""
+    q = np.asarray(p, dtype=np.float64)
+    d = np.maximum(np.maximum(lo - q, q - hi), 0.0)
+    return np.sqrt((d * d).sum(axis=1))
+
+
+def select_levels(
+    chunks: TerrainChunks,
+    clip_from_local: NDArray[np.float64],
+    eye_local: ArrayLike,
+    focal_px: float,
+    walker_local: ArrayLike | None,
+    *,
+    lod: bool = True,
+    max_error_px: float = LOD_MAX_ERROR_PX,
+) -> NDArray[np.int64]:
+    """The level to draw each chunk at this frame, -1 where the chunk is culled.
+
+    focal_px: the projection's focal length in pixels (proj[1, 1] · viewport height / 2), so an
+    error e (m) at distance d (m) covers e / d · focal_px pixels.
+    """
+    visible = frustum_visible(chunks.lo, chunks.hi, clip_from_local)
+    level = np.zeros(chunks.chunks, dtype=np.int64)
+    if lod and chunks.levels > 1:
+        dist = np.maximum(box_distance(chunks.lo, chunks.hi, eye_local), 1e-9)
+        ok = chunks.error / dist[None, :] * focal_px <= max_error_px  # (L, k)
+        # The coarsest level whose error is small enough (level 0 always is: error 0).
+        level = chunks.levels - 1 - np.argmax(ok[::-1], axis=0)
+        if walker_local is not None:
+            w = np.asarray(walker_local, dtype=np.float64)
+            here = np.flatnonzero(
+                np.all((chunks.lo[:, :2] <= w[:2]) & (w[:2] <= chunks.hi[:, :2]), axis=1)
+            )
+            for ch in here:
+                near = np.all(np.abs(chunks.chunk_rc - chunks.chunk_rc[ch]) <= 1, axis=1)
+                level[near] = 0
+    level[~visible] = -1
+    return level
+
+
+def draw_ranges(chunks: TerrainChunks, level: NDArray[np.int64]) -> list[tuple[int, int]]:
+    """(first, count) index ranges for the chosen levels, neighbours merged into one range."""
+    chosen = np.flatnonzero(level >= 0)
+    if len(chosen) == 0:
+        return []
+    lv = level[chosen]
+    first = chunks.first[lv, chosen]
+    count = chunks.count[lv, chosen]
+    order = np.argsort(first)
+    first, count = first[order], count[order]
+    ranges: list[tuple[int, int]] = []
+    start, end = int(first[0]), int(first[0] + count[0])
+    for f, c in zip(first[1:].tolist(), count[1:].tolist(), strict=True):
+        if f == end:
+            end += c
+        else:
+            ranges.append((start, end - start))
+            start, end = f, f + c
+    ranges.append((start, end - start))
+    return ranges
+
+
+class GpuTerrain:
+    """The chunks' vertex and index buffers and one vertex array for ``program``."""
+
+    def __init__(self, ctx: moderngl.Context, chunks: TerrainChunks, program: moderngl.Program):
+        self.chunks = chunks
+        self._vbo = ctx.buffer(chunks.vertices.tobytes())
+        self._ibo = ctx.buffer(chunks.indices.tobytes())
+        self.vao = ctx.vertex_array(
+            program,
+            [(self._vbo, "3f 3f", "in_position", "in_normal")],
+            self._ibo,
+            index_element_size=4,
+        )
+
+    def render(self, ranges: list[tuple[int, int]]) -> int:
+        """Draw the index ranges; returns the number of triangles submitted."""
+        import moderngl
+
+        total = 0
+        for first, count in ranges:
+            self.vao.render(moderngl.TRIANGLES, vertices=count, first=first)
+            total += count // 3
+        return total
+
+    def release(self) -> None:
+        """Free the GL objects."""
+        self.vao.release()
+        self._vbo.release()
+        self._ibo.release()
