@@ -1,0 +1,193 @@
+"""``surfwalk view`` (also ``surfwalk`` with no subcommand): the real-time window.
+
+The viewer (moderngl, glfw) is imported inside ``run`` only, so ``surfwalk --help`` and
+``surfwalk drive`` work on a machine without OpenGL.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+from surfwalk.errors import UsageError
+from surfwalk.motion.interpolation import (
+    DEFAULT_STEP_M,
+    DEFAULT_TURN_RAD,
+    LECTURE_EVENT_RATE_HZ,
+    MODE_LINEAR,
+    MODE_NAMES,
+)
+from surfwalk.motion.walker import DEFAULT_HEIGHT_M
+
+#: Default window size, "WxH" in screen coordinates.
+DEFAULT_SIZE = "1280x720"
+#: Smallest window side accepted by --size (pixels).
+MIN_SIDE_PX = 16
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """'1280x720' → (1280, 720); argparse reports anything else."""
+    m = re.fullmatch(r"\s*(\d+)\s*[xX×]\s*(\d+)\s*", text)
+    if m is None:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT like 1280x720, got {text!r}")
+    w, h = int(m[1]), int(m[2])
+    if w < MIN_SIDE_PX or h < MIN_SIDE_PX:
+        raise argparse.ArgumentTypeError(f"each side must be at least {MIN_SIDE_PX}, got {text!r}")
+    return w, h
+
+
+def _number(kind: type, minimum: float, *, strict: bool) -> Any:
+    def parse(text: str) -> float | int:
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not math.isfinite(value) or value < minimum or (strict and value == minimum):
+            rel = ">" if strict else ">="
+            raise argparse.ArgumentTypeError(f"must be {rel} {minimum:g}, got {text!r}")
+        return value
+
+    return parse
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``view`` parser and set its ``func``."""
+    p = subparsers.add_parser(
+        "view",
+        help="open the real-time window (the default)",
+        description="The lecture's navigation program in a window: W/S forward/back, A/D turn, "
+        "1 interpolation, M mode, 2 camera, V vsync, H help, F12 screenshot, R reset, Esc quit.",
+    )
+    p.add_argument("--terrain", default="hills", help="hills | jacksboro | PATH (default hills)")
+    p.add_argument("--mode", choices=MODE_NAMES, default=MODE_LINEAR, help="interpolation mode")
+    p.add_argument(
+        "--per-frame",
+        action="store_true",
+        help="the lecture's frame-counted interpolation (default: time-based)",
+    )
+    p.add_argument(
+        "--event-rate",
+        type=_number(float, 0.0, strict=True),
+        default=LECTURE_EVENT_RATE_HZ,
+        help=f"key events per second while a key is held (default {LECTURE_EVENT_RATE_HZ:g})",
+    )
+    p.add_argument(
+        "--height",
+        type=_number(float, 0.0, strict=False),
+        default=DEFAULT_HEIGHT_M,
+        help=f"height over ground in m, also the sphere's radius (default {DEFAULT_HEIGHT_M:g})",
+    )
+    p.add_argument(
+        "--step",
+        type=_number(float, 0.0, strict=True),
+        default=DEFAULT_STEP_M,
+        help=f"metres per forward/back event (default {DEFAULT_STEP_M:g})",
+    )
+    p.add_argument(
+        "--turn-deg",
+        type=_number(float, 0.0, strict=True),
+        default=math.degrees(DEFAULT_TURN_RAD),
+        help=f"degrees per turn event (default {math.degrees(DEFAULT_TURN_RAD):g})",
+    )
+    p.add_argument(
+        "--size",
+        type=parse_size,
+        default=parse_size(DEFAULT_SIZE),
+        metavar="WxH",
+        help=f"window size (default {DEFAULT_SIZE})",
+    )
+    p.add_argument(
+        "--vsync",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="wait for the display refresh (default on; V toggles)",
+    )
+    p.add_argument(
+        "--fps-cap",
+        type=_number(float, 0.0, strict=False),
+        default=0.0,
+        metavar="N",
+        help="sleep to hold at most N frames per second (for displays where vsync does nothing, "
+        "such as Xvfb); 0 = uncapped (default)",
+    )
+    p.add_argument(
+        "--record", type=Path, metavar="FILE", help="write one JSON line per frame to FILE"
+    )
+    p.add_argument(
+        "--script",
+        metavar="SCRIPT",
+        help='drive the window with a key script, as `surfwalk drive` ("w 3s, a 0.5s" or @FILE)',
+    )
+    p.add_argument(
+        "--exit-after-script",
+        action="store_true",
+        help="close the window when the script is over (and the motion settled)",
+    )
+    p.add_argument(
+        "--crowd",
+        type=_number(int, 0, strict=False),
+        default=0,
+        metavar="N",
+        help="also N walkers around the start, driven by the same keys",
+    )
+    p.add_argument(
+        "--max-frames",
+        type=_number(int, 0, strict=True),
+        metavar="N",
+        help="close after N frames",
+    )
+    p.add_argument(
+        "--max-seconds",
+        type=_number(float, 0.0, strict=True),
+        metavar="S",
+        help="close after S seconds",
+    )
+    p.add_argument(
+        "--screenshot-dir",
+        type=Path,
+        default=Path("."),
+        metavar="DIR",
+        help="where F12 saves screenshots (default: the current directory)",
+    )
+    p.add_argument(
+        "--no-lod", dest="lod", action="store_false", help="draw the terrain at full detail"
+    )
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Open the window; 0 on a clean exit (Esc, close button, --max-*, script end)."""
+    from surfwalk.motion.script import load_script
+
+    if args.exit_after_script and args.script is None:
+        raise UsageError("--exit-after-script: needs --script")
+    if not args.screenshot_dir.is_dir():
+        raise UsageError(f"--screenshot-dir {args.screenshot_dir}: not a directory")
+    script = load_script(args.script) if args.script is not None else None
+
+    from surfwalk.viewer.app import ViewOptions, run_view  # imports moderngl and glfw
+
+    options = ViewOptions(
+        terrain=args.terrain,
+        mode=args.mode,
+        per_frame=args.per_frame,
+        event_rate=args.event_rate,
+        height=args.height,
+        step=args.step,
+        turn_deg=args.turn_deg,
+        size=args.size,
+        vsync=args.vsync,
+        fps_cap=args.fps_cap,
+        record=args.record,
+        script=script,
+        exit_after_script=args.exit_after_script,
+        crowd=args.crowd,
+        max_frames=args.max_frames,
+        max_seconds=args.max_seconds,
+        screenshot_dir=args.screenshot_dir,
+        lod=args.lod,
+    )
+    return run_view(options)

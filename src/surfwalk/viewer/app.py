@@ -1,0 +1,548 @@
+"""The viewer's main loop: the lecture's navigation program in a real window.
+
+One frame, as in the lecture's main_navigation.cpp (``App.frame``)::
+
+    poll input → key events to the walker → update(t) → camera → draw → HUD → swap (+ frame cap)
+
+The app owns the one wall clock (``surfwalk.motion.timing.Clock``). Key events are stamped with it
+when glfw delivers them and handed to the walker with that time; the walker makes its own key
+events at its event rate from the press and release times, so in the time-based modes the frame
+rate never changes how far or how fast the object moves. ``--fps-cap`` sleeps to hold a frame rate
+where vsync does nothing (Xvfb, some drivers); 0 renders as fast as it can.
+
+The mouse acts on the orbit camera only (press 2 first): a drag in the follow camera does nothing,
+so the lecture's attached camera can never be knocked off by accident. Each switch to the orbit
+camera centres it on the walker, keeping its last distance and angles.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import math
+import time
+from collections import deque
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import moderngl
+import numpy as np
+from numpy.typing import NDArray
+from PIL import Image
+
+from surfwalk import pose
+from surfwalk.camera import CameraRig, OrbitCamera
+from surfwalk.errors import UsageError
+from surfwalk.motion import MODES, Clock, FpsMeter, Walker
+from surfwalk.motion.script import Script, ScriptEvent
+from surfwalk.viewer import input as keys
+from surfwalk.viewer.hud import Hud
+from surfwalk.viewer.record import Recorder
+from surfwalk.viewer.window import Window
+
+Mat = NDArray[np.float64]
+
+#: Default window size (screen coordinates).
+DEFAULT_SIZE = (1280, 720)
+#: Fallback projection while no renderer is available: vertical field of view (rad), near, far (m).
+FALLBACK_FOVY_RAD = math.radians(60.0)
+FALLBACK_NEAR_M = 0.1
+FALLBACK_FAR_M = 10_000.0
+#: Clear colour (RGB 0..1) while no renderer is available.
+FALLBACK_CLEAR_RGB = (0.62, 0.76, 0.90)
+#: The HUD's text is rebuilt at most this often (s) unless a command changed something.
+HUD_REFRESH_S = 0.1
+#: Orbit camera: radians of azimuth / elevation per screen coordinate dragged.
+ORBIT_RAD_PER_PX = 0.005
+#: Orbit camera: distance factor per wheel step towards the scene (< 1 comes closer).
+ZOOM_PER_STEP = 0.9
+#: Orbit camera when first used: distance (m) and elevation (rad) around the walker.
+ORBIT_START_DISTANCE_M = 30.0
+ORBIT_START_ELEVATION_RAD = math.radians(40.0)
+#: Trail: a new point when the walker is this far (m) from the last one; at most this many points.
+TRAIL_SPACING_M = 0.25
+TRAIL_POINTS = 400
+#: With ``--exit-after-script`` the window stays this long (s) after the script's last event,
+#: so the last interpolation settles on screen.
+SCRIPT_SETTLE_S = 1.0
+#: Crowd members are placed on a ring of this radius per sqrt(member) (m) around the start.
+CROWD_SPACING_M = 3.0
+
+
+@dataclass
+class ViewOptions:
+    """What ``surfwalk view`` was asked for (the CLI's options, parsed)."""
+
+    terrain: str = "hills"
+    mode: str = "linear"
+    per_frame: bool = False
+    event_rate: float = 12.0
+    height: float = 1.0
+    step: float = 0.5
+    turn_deg: float = 10.0
+    size: tuple[int, int] = DEFAULT_SIZE
+    vsync: bool = True
+    fps_cap: float = 0.0
+    record: Path | None = None
+    script: Script | None = None
+    exit_after_script: bool = False
+    crowd: int = 0
+    max_frames: int | None = None
+    max_seconds: float | None = None
+    screenshot_dir: Path = Path(".")
+    lod: bool = True
+
+
+class FrameCap:
+    """Sleeps so that frames start at most ``fps`` times per second (0: never sleeps).
+
+    Deadlines advance by exactly one period, so the average rate is held even when single sleeps
+    overshoot; after a stall the schedule restarts from now instead of racing to catch up.
+    """
+
+    def __init__(self, fps: float, clock: Clock) -> None:
+        if not (math.isfinite(fps) and fps >= 0.0):
+            raise UsageError(f"--fps-cap: must be a number >= 0, got {fps}")
+        self.fps = float(fps)
+        self.clock = clock
+        self._deadline: float | None = None
+
+    def wait(self) -> None:
+        """Sleep until the next frame may start."""
+        if self.fps <= 0.0:
+            return
+        period = 1.0 / self.fps
+        now = self.clock.now()
+        if self._deadline is None or now - self._deadline > period:
+            self._deadline = now
+        self._deadline += period
+        if self._deadline > now:
+            time.sleep(self._deadline - now)
+
+
+class ScriptPlayer:
+    """A key script's events, played from time ``t0`` (s) on the app's clock."""
+
+    def __init__(self, script: Script, t0: float) -> None:
+        self.script = script
+        self.t0 = t0
+        self._next = 0
+
+    def due(self, t: float) -> Iterator[ScriptEvent]:
+        """The events with t0 + event.t <= t not yet returned, with absolute times."""
+        events = self.script.events
+        while self._next < len(events) and self.t0 + events[self._next].t <= t:
+            ev = events[self._next]
+            self._next += 1
+            yield ScriptEvent(self.t0 + ev.t, ev.kind, ev.action)
+
+    @property
+    def done_at(self) -> float:
+        """Absolute time (s) of the script's end."""
+        return self.t0 + self.script.duration
+
+
+def screenshot_name(now: dt.datetime) -> str:
+    """``surfwalk-YYYYmmdd-HHMMSS-ffff.png`` (ffff: ten-thousandths of a second)."""
+    return f"surfwalk-{now:%Y%m%d-%H%M%S}-{now.microsecond // 100:04d}.png"
+
+
+def mode_label(mode: str, per_frame: bool) -> str:
+    """'linear, time-based' / 'exponential, frame-counted' / 'none'."""
+    if mode == "none":
+        return "none"
+    return f"{mode}, {'frame-counted' if per_frame else 'time-based'}"
+
+
+def next_mode(mode: str, per_frame: bool) -> tuple[str, bool]:
+    """The (mode, per_frame) after this one in ``MODES`` (the M key); MODES[0] if not listed."""
+    pairs = [(m, bool(p)) for m, p in MODES]
+    try:
+        i = pairs.index((mode, bool(per_frame)))
+    except ValueError:
+        return pairs[0]
+    return pairs[(i + 1) % len(pairs)]
+
+
+def _make_renderer(ctx: moderngl.Context, surface: Any, lod: bool) -> Any | None:
+    """C1's Renderer drawing into the window, or None while it is not implemented yet."""
+    try:
+        from surfwalk.viewer.renderer import Renderer
+
+        return Renderer(ctx, surface, lod=lod)
+    except NotImplementedError:
+        return None
+
+
+class App:
+    """The running viewer: a window, a walker, the camera rig, the renderer and the HUD."""
+
+    def __init__(
+        self,
+        window: Window,
+        ctx: moderngl.Context,
+        surface: Any,
+        walker: Walker,
+        options: ViewOptions,
+        *,
+        terrain_name: str,
+        crowd: Any | None = None,
+    ) -> None:
+        self.window, self.ctx, self.surface, self.walker = window, ctx, surface, walker
+        self.options, self.terrain_name, self.crowd = options, terrain_name, crowd
+        self.clock = Clock()
+        self.fps = FpsMeter()
+        self.cap = FrameCap(options.fps_cap, self.clock)
+        self.input = keys.Input(self.clock.now)
+        window.set_handler(self.input)
+        self.rig = CameraRig(
+            orbit=OrbitCamera(
+                walker.position,
+                ORBIT_START_DISTANCE_M,
+                walker.heading - math.pi,
+                ORBIT_START_ELEVATION_RAD,
+            )
+        )
+        self.renderer = _make_renderer(ctx, surface, options.lod)
+        self.hud = Hud(ctx, scale=window.content_scale)
+        self.recorder = Recorder(options.record) if options.record else None
+        self.script: ScriptPlayer | None = None
+        self.sphere_radius = max(walker.height, 0.0) or 1.0
+        self.trail: deque[Mat] = deque(maxlen=TRAIL_POINTS)
+        self.show_help = False
+        self.frame_index = 0
+        self._fb_size = (0, 0)
+        self._hud_t = -math.inf
+        self._screenshot_wanted = False
+        self._t_start = 0.0
+
+    # -- the loop ----------------------------------------------------------------------------------
+
+    def run(self) -> int:
+        """Show frames until Esc, the window's close button, or a --max-* / script limit; 0."""
+        self._t_start = self.clock.now()
+        if self.options.script is not None:
+            self.script = ScriptPlayer(self.options.script, self._t_start)
+        try:
+            while not self.window.should_close and not self._limit_reached():
+                self.frame()
+        finally:
+            if self.recorder is not None:
+                self.recorder.close()
+            self.hud.release()
+            if self.renderer is not None:
+                self.renderer.release()
+        return 0
+
+    def frame(self) -> None:
+        """One frame: input → walker → camera → draw → HUD → record → swap → cap."""
+        self.window.poll()  # glfw runs the input callbacks here, stamping each key with the clock
+        t = self.clock.now()
+        got = self.input.drain()
+        events = [*self._script_events(t), *got.events]
+        changed = self.apply(events, got)  # key events to the walker (with their own times)
+        self.walker.update(t)
+        if self.crowd is not None:
+            self.crowd.update(t)
+        self.fps.tick(t)
+        self._extend_trail()
+        view, proj, eye = self.camera()
+        screenshot = None
+        if self.window.drawable:  # a minimised window has a 0 x 0 framebuffer: draw nothing
+            self.draw(view, proj, eye)
+            self.update_hud(t, force=changed)
+            self.hud.draw(self._fb_size)
+            if self._screenshot_wanted:
+                screenshot = self.save_screenshot()
+        self._screenshot_wanted = False
+        self.record(t, events, view, proj, eye, screenshot)
+        self.window.swap()
+        self.frame_index += 1
+        self.cap.wait()
+
+    def _limit_reached(self) -> bool:
+        o = self.options
+        if o.max_frames is not None and self.frame_index >= o.max_frames:
+            return True
+        t = self.clock.now() - self._t_start
+        if o.max_seconds is not None and t >= o.max_seconds:
+            return True
+        if o.exit_after_script and self.script is not None:
+            return self.clock.now() >= self.script.done_at + SCRIPT_SETTLE_S
+        return False
+
+    def _script_events(self, t: float) -> list[keys.KeyEvent]:
+        if self.script is None:
+            return []
+        return [
+            keys.KeyEvent(ev.t, ev.action, ev.kind, f"script:{ev.action}")
+            for ev in self.script.due(t)
+        ]
+
+    # -- input → commands ---------------------------------------------------------------------------
+
+    def apply(self, events: Sequence[keys.KeyEvent], got: keys.FrameInput) -> bool:
+        """Carry out the commands and mouse motion; True if anything the HUD shows changed."""
+        w = self.walker
+        for ev in events:
+            if ev.command in keys.HELD_COMMANDS:
+                for member in self._walkers():
+                    if ev.kind == "press":
+                        member.press(ev.command, ev.t)
+                    else:
+                        member.release(ev.command, ev.t)
+            elif ev.command == keys.TOGGLE_INTERPOLATION:
+                for member in self._walkers():
+                    member.interpolating = not w.interpolating
+            elif ev.command == keys.CYCLE_MODE:
+                mode, per_frame = next_mode(w.mode, w.per_frame)
+                for member in self._walkers():
+                    member.mode, member.per_frame = mode, per_frame
+            elif ev.command == keys.TOGGLE_CAMERA:
+                if self.rig.toggle() == "orbit":
+                    self.rig.orbit.target = w.position
+            elif ev.command == keys.TOGGLE_VSYNC:
+                self.window.vsync = not self.window.vsync
+            elif ev.command == keys.TOGGLE_HELP:
+                self.show_help = not self.show_help
+            elif ev.command == keys.SCREENSHOT:
+                self._screenshot_wanted = True
+            elif ev.command == keys.RESET:
+                for member in self._walkers():
+                    member.reset()
+                self.trail.clear()
+            elif ev.command == keys.QUIT:
+                self.window.request_close()
+        self._mouse(got)
+        return bool(events)
+
+    def _walkers(self) -> list[Any]:
+        """The walker, and the crowd when there is one (all driven by the same keys)."""
+        return [self.walker] if self.crowd is None else [self.walker, self.crowd]
+
+    def _mouse(self, got: keys.FrameInput) -> None:
+        if self.rig.active != "orbit":
+            return
+        orbit = self.rig.orbit
+        dx, dy = got.orbit_px
+        if dx or dy:
+            orbit.orbit(-dx * ORBIT_RAD_PER_PX, dy * ORBIT_RAD_PER_PX)
+        px, py = got.pan_px
+        if px or py:
+            # The picture moves with the cursor: the visible height at the target's distance is
+            # 2·tan(fovy/2)·distance, spread over the window's height in screen coordinates.
+            _, height = self.window.window_size
+            per_px = 2.0 / self._projection()[1, 1] / max(height, 1)
+            orbit.pan(-px * per_px, py * per_px)
+        if got.scroll:
+            orbit.zoom(ZOOM_PER_STEP**got.scroll)
+
+    # -- camera and drawing ------------------------------------------------------------------------
+
+    def _projection(self) -> Mat:
+        w, h = self._fb_size if self._fb_size[1] > 0 else self.options.size
+        if self.renderer is not None:
+            return np.asarray(self.renderer.projection(w, h), dtype=np.float64)
+        return pose.perspective(FALLBACK_FOVY_RAD, w / h, FALLBACK_NEAR_M, FALLBACK_FAR_M)
+
+    def camera(self) -> tuple[Mat, Mat, Mat]:
+        """(view, projection, eye) for this frame; the aspect is the framebuffer's."""
+        size = self.window.framebuffer_size
+        if size != self._fb_size and size[0] > 0 and size[1] > 0:
+            self._fb_size = size
+            if self.renderer is not None:
+                self.renderer.resize(*size)
+        view = self.rig.view_matrix(self.walker.model_matrix)
+        eye = pose.invert_rigid(view)[:3, 3]
+        return view, self._projection(), eye
+
+    def _extend_trail(self) -> None:
+        p = self.walker.position
+        if not self.trail or float(np.linalg.norm(p - self.trail[-1])) >= TRAIL_SPACING_M:
+            self.trail.append(p)
+
+    def draw(self, view: Mat, proj: Mat, eye: Mat) -> None:
+        """The scene: terrain, walker, ghost of the target while interpolating, trail, crowd."""
+        fw, fh = self._fb_size
+        self.ctx.viewport = (0, 0, fw, fh)
+        if self.renderer is None:
+            self.ctx.clear(*FALLBACK_CLEAR_RGB)
+            return
+        w = self.walker
+        crowd_p = crowd_q = None
+        if self.crowd is not None:
+            crowd_p, crowd_q = self.crowd.positions, self.crowd.orientations
+        self.renderer.draw(
+            view,
+            proj,
+            model=w.model_matrix,
+            target=None if w.settled else w.target_matrix,
+            trail=np.array(self.trail) if len(self.trail) >= 2 else None,
+            sphere_radius=self.sphere_radius,
+            crowd_positions=crowd_p,
+            crowd_orientations=crowd_q,
+            eye=eye,
+        )
+
+    def hud_lines(self) -> list[str]:
+        """The HUD's text: fps, mode, interpolation, vsync, camera, pose, ground, status."""
+        w = self.walker
+        x, y, z = w.position
+        ground = w.ground
+        cap = f" (cap {self.options.fps_cap:g})" if self.options.fps_cap > 0 else ""
+        fps = self.fps.fps
+        frame_ms = f"{1000.0 / fps:5.1f} ms" if fps > 0.0 else "  -  ms"
+        lines = [
+            f"fps       {fps:6.1f}  ({frame_ms} per frame)",
+            f"terrain   {self.terrain_name}{self._triangles_label()}",
+            f"mode      {mode_label(w.mode, w.per_frame)}",
+            f"interp    {'on' if w.interpolating else 'off'}",
+            f"vsync     {'on' if self.window.vsync else 'off'}{cap}",
+            f"camera    {self.rig.active}",
+            f"position  {x:8.2f} {y:8.2f} {z:8.2f} m",
+            f"heading   {math.degrees(w.heading):6.1f} deg",
+        ]
+        if ground is None:
+            lines.append("ground    none")
+        else:
+            lines.append(f"ground    {w.height_over_ground:5.2f} m over triangle {ground.face}")
+        if self.crowd is not None:
+            lines.append(f"crowd     {len(self.crowd)} walkers")
+        lines.append(f"status    {w.status}")
+        lines.append("H / F1    help")
+        return lines
+
+    def _triangles_label(self) -> str:
+        stats = getattr(self.renderer, "stats", None)
+        n = getattr(stats, "triangles", None)
+        return "" if n is None else f", {n:,} triangles drawn"
+
+    def update_hud(self, t: float, *, force: bool) -> None:
+        """Rebuild the HUD's text (at most every HUD_REFRESH_S unless ``force``)."""
+        if force or t - self._hud_t >= HUD_REFRESH_S:
+            self.hud.set_status(self.hud_lines())
+            self._hud_t = t
+        self.hud.set_help(keys.help_lines() if self.show_help else None)
+
+    def save_screenshot(self) -> Path:
+        """Write the frame just drawn (scene and HUD) as a PNG; print and return its path."""
+        fw, fh = self._fb_size
+        data = self.ctx.screen.read(viewport=(0, 0, fw, fh), components=3, alignment=1)
+        image = Image.frombytes("RGB", (fw, fh), data).transpose(Image.Transpose.FLIP_TOP_BOTTOM)
+        directory = self.options.screenshot_dir
+        path = directory / screenshot_name(dt.datetime.now())
+        n = 1
+        while path.exists():
+            path = directory / f"{path.stem.rsplit('~', 1)[0]}~{n}.png"
+            n += 1
+        image.save(path)
+        print(f"screenshot: {path}", flush=True)
+        return path
+
+    def record(
+        self,
+        t: float,
+        events: Sequence[keys.KeyEvent],
+        view: Mat,
+        proj: Mat,
+        eye: Mat,
+        screenshot: Path | None,
+    ) -> None:
+        """One line of --record (see surfwalk.viewer.record for the fields)."""
+        if self.recorder is None:
+            return
+        w = self.walker
+        ground = w.ground
+        self.recorder.write(
+            {
+                "frame": self.frame_index,
+                "t": t,
+                "position": w.position,
+                "orientation": w.orientation,
+                "target_position": w.target_position,
+                "target_orientation": w.target_orientation,
+                "mode": w.mode,
+                "per_frame": w.per_frame,
+                "interpolating": w.interpolating,
+                "camera": self.rig.active,
+                "fps": self.fps.fps,
+                "vsync": self.window.vsync,
+                "fps_cap": self.options.fps_cap,
+                "keys_down": sorted(w.actions_down),
+                "events": [
+                    {"t": e.t, "command": e.command, "kind": e.kind, "key": e.key} for e in events
+                ],
+                "height_over_ground": None if ground is None else w.height_over_ground,
+                "face": None if ground is None else int(ground.face),
+                "status": w.status,
+                "view": view,
+                "proj": proj,
+                "eye": eye,
+                "viewport": list(self._fb_size),
+                "sphere_radius": self.sphere_radius,
+                "help": self.show_help,
+                "screenshot": None if screenshot is None else str(screenshot),
+                "crowd": 0 if self.crowd is None else len(self.crowd),
+            }
+        )
+
+
+def terrain_label(arg: str) -> str:
+    """The terrain's name for the title: a built-in name as given, a file by its name."""
+    return Path(arg).name if ("/" in arg or "." in arg) else arg
+
+
+def make_crowd(surface: Any, walker: Walker, n: int, options: ViewOptions) -> Any | None:
+    """``n`` walkers in a ``surfwalk.motion.crowd.Crowd`` around the start (None for n = 0)."""
+    if n <= 0:
+        return None
+    try:
+        from surfwalk.motion.crowd import Crowd
+    except ImportError:
+        raise UsageError("--crowd: surfwalk.motion.crowd is not available yet") from None
+    # Members on a sunflower spiral around the walker's start, all with its heading.
+    k = np.arange(1, n + 1, dtype=np.float64)
+    golden_angle = math.pi * (3.0 - math.sqrt(5.0))
+    r = CROWD_SPACING_M * np.sqrt(k)
+    x0, y0, _ = walker.position
+    starts = np.column_stack(
+        (
+            x0 + r * np.cos(k * golden_angle),
+            y0 + r * np.sin(k * golden_angle),
+            np.full(n, walker.heading),
+        )
+    )
+    return Crowd(
+        surface,
+        starts,
+        height=options.height,
+        step=options.step,
+        turn=math.radians(options.turn_deg),
+        event_rate=options.event_rate,
+        mode=options.mode,
+        per_frame=options.per_frame,
+    )
+
+
+def run_view(options: ViewOptions) -> int:
+    """Open the window on ``options.terrain`` and run until Esc; the exit status (0)."""
+    from surfwalk.surface.terrains import resolve_terrain
+    from surfwalk.viewer import gl
+
+    surface = resolve_terrain(options.terrain)
+    walker = Walker(
+        surface,
+        height=options.height,
+        step=options.step,
+        turn=math.radians(options.turn_deg),
+        event_rate=options.event_rate,
+        mode=options.mode,
+        per_frame=options.per_frame,
+    )
+    crowd = make_crowd(surface, walker, options.crowd, options)
+    name = terrain_label(options.terrain)
+    with Window(f"surfwalk — {name}", options.size, vsync=options.vsync) as window:
+        ctx = gl.window_context()
+        app = App(window, ctx, surface, walker, options, terrain_name=name, crowd=crowd)
+        return app.run()
