@@ -1,106 +1,18 @@
-"""Stand-in surfaces with exact analytic ground, and real Surfaces made from heightmaps.
-
-The analytic stand-ins have the one method a Walker needs (``ground(x, y, z_ref)``, plus
-``ground_batch`` for the crowd) and answer from a closed formula, so tests have an independent
-reference for the ground height.
-"""
+"""Fixtures for the motion tests (helpers live in motion_support.py, importable by name)."""
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable
-from typing import NamedTuple
-
-import numpy as np
 import pytest
-
-
-class Hit(NamedTuple):
-    z: float
-    normal: np.ndarray
-    face: int
-
-
-class AnalyticSurface:
-    """Ground z = f(x, y) on the rectangle [x0, x1] x [y0, y1] (closed); nothing outside.
-
-    ``z_ref`` is honoured: a point whose ground is above z_ref has no ground (one layer only).
-    """
-
-    def __init__(
-        self,
-        f: Callable[[np.ndarray, np.ndarray], np.ndarray],
-        grad: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]],
-        bounds: tuple[float, float, float, float],
-        default_start: tuple[float, float, float] = (0.0, 0.0, 0.0),
-    ) -> None:
-        self.f, self.grad, self.rect = f, grad, bounds
-        self.default_start = default_start
-        self.calls = 0
-
-    def _inside(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        x0, x1, y0, y1 = self.rect
-        return (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
-
-    def ground(self, x: float, y: float, z_ref: float = math.inf) -> Hit | None:
-        self.calls += 1
-        xa, ya = np.array([x]), np.array([y])
-        if not self._inside(xa, ya)[0]:
-            return None
-        z = float(self.f(xa, ya)[0])
-        if z > z_ref:
-            return None
-        gx, gy = self.grad(xa, ya)
-        n = np.array([-gx[0], -gy[0], 1.0])
-        return Hit(z, n / np.linalg.norm(n), 0)
-
-    def ground_batch(
-        self, xy: np.ndarray, z_ref: float | np.ndarray | None = None
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        xy = np.asarray(xy, dtype=np.float64)
-        x, y = xy[:, 0], xy[:, 1]
-        zr = np.full(len(x), math.inf) if z_ref is None else np.broadcast_to(z_ref, x.shape)
-        z = self.f(x, y).astype(np.float64)
-        ok = self._inside(x, y) & (z <= zr)
-        gx, gy = self.grad(x, y)
-        n = np.column_stack([-gx, -gy, np.ones_like(x)])
-        n /= np.linalg.norm(n, axis=1)[:, None]
-        z = np.where(ok, z, np.nan)
-        n[~ok] = np.nan
-        return z, n, np.where(ok, 0, -1).astype(np.int64)
-
-
-def plane(slope_x: float = 0.0, half: float = 100.0) -> AnalyticSurface:
-    """z = slope_x · x on [-half, half]²."""
-    return AnalyticSurface(
-        lambda x, y: slope_x * x + 0.0 * y,
-        lambda x, y: (np.full_like(x, slope_x), np.zeros_like(y)),
-        (-half, half, -half, half),
-    )
-
-
-#: Radius of curvature of the dome stand-in (m).
-DOME_RADIUS_M = 20.0
-
-
-def dome(radius: float = DOME_RADIUS_M, half: float = 10.0) -> AnalyticSurface:
-    """A spherical cap z = sqrt(R² − x² − y²) − R (convex: chords cut under it) on [-half, half]²."""
-
-    def f(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        return np.sqrt(radius**2 - x**2 - y**2) - radius
-
-    def grad(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        s = np.sqrt(radius**2 - x**2 - y**2)
-        return -x / s, -y / s
-
-    return AnalyticSurface(f, grad, (-half, half, -half, half))
+from motion_support import AnalyticSurface, dome, plane
 
 
 @pytest.fixture
 def flat() -> AnalyticSurface:
+    """z = 0 on [-100, 100]²."""
     return plane()
 
 
 @pytest.fixture
 def curved() -> AnalyticSurface:
+    """A convex spherical cap of radius 20 m on [-10, 10]²."""
     return dome()

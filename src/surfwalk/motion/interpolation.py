@@ -11,9 +11,11 @@ new target p_t, q_t. The modes, as in the lecture ("Locomotion on a Surface"):
     jump: the pose is the target.
 ``linear``
     p = p_0 + (p_t − p_0)·v, q = slerp(q_0, q_t, v). ``per_frame=True`` is the lecture's
-    frame-counted split v = i·event_rate/fps (i = update calls since the event; 5 frames per event
-    at 60 fps and 12 Hz, so v = i/5); ``per_frame=False`` is v = (t − t_event)·event_rate. Both clamp
-    v at 1.
+    frame-counted split v = i·event_rate/fps (i = update calls after the one that processed the
+    event, which shows p_0; 5 frames per event at 60 fps and 12 Hz, so v = i/5 and the target is
+    reached on the 5th frame, as in the lecture's figure); ``per_frame=False`` is
+    v = (t − t_event)·event_rate. Both clamp v at 1; at exactly 60 fps with events on frame times
+    the two agree.
 ``exponential``
     ``per_frame=True`` is GLSphereInt3D::interpolateMat exactly: every frame the position moves
     8 % of the remaining vector and q = slerp(q, q_t, 0.25), while distance > 0.01 or the

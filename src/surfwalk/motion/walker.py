@@ -111,7 +111,8 @@ class _Segment:
     t0: float
     p0: Vec
     q0: Vec
-    frames: int = 0  # update() calls since t0 (the lecture's i)
+    frames: int = 0  # the lecture's i: update() calls after the one that started the segment
+    fresh: bool = True  # no update() has run since the segment started
 
 
 def _finite(name: str, value: float) -> float:
@@ -372,6 +373,10 @@ class Walker:
         for i, action in enumerate(ACTIONS):
             events.extend((te, i, action) for te in self._keys[action].pop_until(t))
         events.sort()
+        if events and self._per_frame and self.effective_mode == interp.MODE_LINEAR:
+            # This frame first ends its share of the running split (so with events every 5th
+            # frame, the 5th shows p_t as in the lecture's figure); the new segments start there.
+            self._advance_to(t)
         for te, _, action in events:
             self._process_event(te, action)
         self._t = t
@@ -425,7 +430,11 @@ class Walker:
         elif not self._per_frame:
             p, q = self._line_pose_at(t)
         elif mode == interp.MODE_LINEAR:
-            seg.frames += 1
+            # The update that starts a segment shows p_0 (i = 0); the i-th after it v = i·rate/fps.
+            if seg.fresh:
+                seg.fresh = False
+            else:
+                seg.frames += 1
             v = float(
                 interp.linear_fraction_per_frame(seg.frames, self.event_rate, self.assumed_fps)
             )
