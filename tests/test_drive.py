@@ -204,10 +204,24 @@ def test_progress_draws_only_when_enabled() -> None:
         p(i, 1000)
     p.close()
     assert buf.getvalue() == ""
-    buf = io.StringIO()
+    buf = io.StringIO()  # asked for on a non-terminal: a line every 10 %
     with Progress("driving", stream=buf, enabled=True) as p:
         for i in range(1, 1001):
             p(i, 1000)
-    text = buf.getvalue()
-    assert text.endswith("driving: 100% (1000/1000)\n")
+    lines = buf.getvalue().splitlines()
+    assert lines == [f"driving: {pct:3d}% ({max(1, pct * 10)}/1000)" for pct in range(0, 101, 10)]
+
+    class Tty(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    tty = Tty()  # a terminal: on by default, redrawn in place at each percent
+    with Progress("driving", stream=tty) as p:
+        for i in range(1, 1001):
+            p(i, 1000)
+    text = tty.getvalue()
+    assert text.endswith("\rdriving: 100% (1000/1000)\n")
     assert text.count("\r") == 101  # 0 % .. 100 %, one redraw each
+    with Progress("driving", stream=Tty()) as p:
+        p(1, 10)  # too short a run to bother
+        assert p.stream.getvalue() == ""

@@ -30,13 +30,16 @@ HILLSHADE_VERT_EXAG = 2.0
 #: at least ``MAP_MIN_MARGIN_M``), clipped to the surface; the whole surface if the path covers it.
 MAP_MARGIN_FRACTION = 0.6
 MAP_MIN_MARGIN_M = 20.0
-#: A heading arrow is drawn on the map every this many seconds of the drive.
-ARROW_EVERY_S = 2.0
+#: The map marks the path's position every this many seconds, labelled with the time.
+TIME_MARK_EVERY_S = 5.0
+#: Contour lines on the map, about this many between the lowest and highest ground shown.
+MAP_CONTOURS = 12
 #: The height-over-ground axis spans at least this much (m) around the wanted height, so float
 #: noise around an exact height does not fill the plot.
-HEIGHT_AXIS_MIN_SPAN_M = 0.5
+HEIGHT_AXIS_MIN_SPAN_M = 0.01
 #: Colours of the held keys along the time axis.
 KEY_COLOURS = {"forward": "tab:green", "back": "tab:red", "left": "tab:blue", "right": "tab:orange"}
+KEY_LABELS = {"forward": "w", "back": "s", "left": "a", "right": "d"}
 
 
 def height_grid(
@@ -82,9 +85,18 @@ def height_grid(
 
 
 def write_plot(
-    trajectory: Trajectory, surface: Any, path: str | Path, title_terrain: str = ""
+    trajectory: Trajectory,
+    surface: Any,
+    path: str | Path,
+    title_terrain: str = "",
+    compare: Trajectory | None = None,
+    compare_label: str = "",
 ) -> Path:
-    """Draw the figure for ``trajectory`` on ``surface`` into ``path`` (PNG) and return the path."""
+    """Draw the figure for ``trajectory`` on ``surface`` into ``path`` (PNG) and return the path.
+
+    ``compare``: another drive (e.g. the same script without on-ground interpolation) whose height
+    over ground is drawn in grey for comparison, labelled ``compare_label``.
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -96,10 +108,13 @@ def write_plot(
     traj = trajectory
     fig: Figure = plt.figure(figsize=FIGURE_SIZE_IN, dpi=FIGURE_DPI)
     try:
-        grid = fig.add_gridspec(2, 2, width_ratios=(1.05, 1.0), hspace=0.3, wspace=0.25)
+        grid = fig.add_gridspec(
+            3, 2, width_ratios=(1.05, 1.0), height_ratios=(3.0, 1.0, 3.0), hspace=0.45, wspace=0.25
+        )
         ax_map = fig.add_subplot(grid[:, 0])
         ax_z = fig.add_subplot(grid[0, 1])
-        ax_h = fig.add_subplot(grid[1, 1], sharex=ax_z)
+        ax_k = fig.add_subplot(grid[1, 1], sharex=ax_z)
+        ax_h = fig.add_subplot(grid[2, 1], sharex=ax_z)
 
         # --- map: shaded relief around the path ---
         view = _map_window(traj, surface)
@@ -132,22 +147,33 @@ def write_plot(
                 extent[3] + half_y,
             )
             ax_map.imshow(rgb, extent=edges, origin="upper", interpolation="bilinear")
+            if z.shape[0] >= 2 and z.shape[1] >= 2:
+                cs = ax_map.contour(
+                    np.ma.masked_invalid(z),
+                    levels=MAP_CONTOURS,
+                    extent=extent,
+                    origin="upper",
+                    colors="black",
+                    linewidths=0.4,
+                    alpha=0.45,
+                )
+                ax_map.clabel(cs, fontsize=7, fmt="%g m", inline=True)
             sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
             cbar = fig.colorbar(sm, ax=ax_map, fraction=0.04, pad=0.02)
             cbar.set_label("ground height (m)")
         xy = traj.position[:, :2]
-        ax_map.plot(xy[:, 0], xy[:, 1], color="crimson", lw=1.8, label="path", zorder=3)
+        ax_map.plot(xy[:, 0], xy[:, 1], color="crimson", lw=2.5, label="path", zorder=3)
         targets = _distinct_rows(traj.target_position[:, :2])
         ax_map.plot(
             targets[:, 0],
             targets[:, 1],
             ".",
             color="black",
-            ms=2.5,
+            ms=1.5,
             label="targets (one per key event)",
             zorder=4,
         )
-        _heading_arrows(ax_map, traj)
+        _time_marks(ax_map, traj)
         ax_map.plot(*xy[0], "o", ms=9, mfc="lime", mec="black", label="start", zorder=5)
         ax_map.plot(*xy[-1], "s", ms=9, mfc="red", mec="black", label="end", zorder=5)
         ax_map.set_xlim(view[0], view[1])
@@ -174,7 +200,7 @@ def write_plot(
         ax_z.legend(loc="best", fontsize=8)
         ax_z.set_title("elevation", fontsize=11)
         ax_z.grid(alpha=0.3)
-        _key_spans(ax_z, traj)
+        _key_bars(ax_k, traj)
 
         # --- height over ground against time ---
         hog = traj.position[:, 2] - traj.ground_z
@@ -190,15 +216,19 @@ def write_plot(
             ls="--",
             label="target over its ground",
         )
+        shown = [hog]
+        if compare is not None:
+            cmp_hog = compare.position[:, 2] - compare.ground_z
+            ax_h.plot(compare.t, cmp_hog, color="grey", lw=1.0, label=compare_label or "compare")
+            shown.append(cmp_hog)
         ax_h.plot(t, hog, color="crimson", lw=1.5, label="object over ground")
-        _height_limits(ax_h, traj.height, hog)
+        _height_limits(ax_h, traj.height, np.concatenate(shown))
         ax_h.set_xlabel("time (s)")
         ax_h.set_ylabel("height over ground (m)")
         ax_h.grid(alpha=0.3)
         ax_h.legend(loc="best", fontsize=8)
         err = traj.max_abs_height_error
         ax_h.set_title(f"height over ground (max |error| {err:.3g} m)", fontsize=11)
-        _key_spans(ax_h, traj, legend=True)
 
         info = traj.info
         timing = "per frame" if info.get("per_frame") else "time-based"
@@ -245,49 +275,40 @@ def _ground_under(surface: Any, points: NDArray[np.float64]) -> NDArray[np.float
     return np.asarray(z, dtype=np.float64)
 
 
-def _heading_arrows(ax: Any, traj: Trajectory) -> None:
-    if len(traj) < 2:
-        return
-    span = float(traj.t[-1] - traj.t[0])
-    n = max(1, int(span / ARROW_EVERY_S))
-    idx = np.searchsorted(traj.t, traj.t[0] + np.arange(n + 1) * ARROW_EVERY_S)
-    idx = np.unique(np.clip(idx, 0, len(traj) - 1))
-    w, x, y, z = traj.orientation[idx].T
-    # body x axis in the world (first column of the rotation matrix), projected on XY
-    fx = 1.0 - 2.0 * (y * y + z * z)
-    fy = 2.0 * (x * y + w * z)
-    ax.quiver(
-        traj.position[idx, 0],
-        traj.position[idx, 1],
-        fx,
-        fy,
-        color="white",
-        edgecolor="black",
-        linewidth=0.5,
-        angles="xy",
-        scale_units="inches",
-        scale=6.0,
-        width=0.003,
-        zorder=4,
-    )
+def _time_marks(ax: Any, traj: Trajectory) -> None:
+    """Small labelled circles on the path at 5 s, 10 s, ... (to read the map against time)."""
+    marks = np.arange(TIME_MARK_EVERY_S, traj.t[-1], TIME_MARK_EVERY_S)
+    for tm in marks:
+        i = int(np.searchsorted(traj.t, tm))
+        x, y = traj.position[i, :2]
+        ax.plot(x, y, "o", ms=5, mfc="white", mec="black", zorder=5)
+        ax.annotate(
+            f"{tm:g} s",
+            (x, y),
+            xytext=(5, 5),
+            textcoords="offset points",
+            fontsize=8,
+            zorder=6,
+            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.7},
+        )
 
 
-def _key_spans(ax: Any, traj: Trajectory, legend: bool = False) -> None:
-    """Shade the times during which each key was held."""
-    seen: set[str] = set()
-    for action, colour in KEY_COLOURS.items():
-        held = np.array([action in k.split("+") for k in traj.keys])
-        if not held.any():
-            continue
-        edges = np.flatnonzero(np.diff(np.concatenate(([0], held.astype(np.int8), [0]))))
-        for a, b in zip(edges[::2], edges[1::2], strict=True):
-            t0 = traj.t[a]
-            t1 = traj.t[min(b, len(traj) - 1)]
-            label = f"{action} held" if legend and action not in seen else None
-            seen.add(action)
-            ax.axvspan(t0, t1, color=colour, alpha=0.12, lw=0, label=label)
-    if legend and seen:
-        ax.legend(loc="best", fontsize=8)
+def _key_bars(ax: Any, traj: Trajectory) -> None:
+    """One row per action: bars over the times its key was held."""
+    names = list(KEY_COLOURS)
+    for row, action in enumerate(names):
+        held = np.array([action in k.split("+") for k in traj.keys], dtype=np.int8)
+        edges = np.flatnonzero(np.diff(np.concatenate(([0], held, [0]))))
+        spans = [
+            (float(traj.t[a]), float(traj.t[min(b, len(traj) - 1)] - traj.t[a]))
+            for a, b in zip(edges[::2], edges[1::2], strict=True)
+        ]
+        ax.broken_barh(spans, (row - 0.35, 0.7), color=KEY_COLOURS[action])
+    ax.set_yticks(range(len(names)), [f"{KEY_LABELS[a]} {a}" for a in names], fontsize=8)
+    ax.set_ylim(len(names) - 0.5, -0.5)
+    ax.set_title("keys held", fontsize=10)
+    ax.grid(axis="x", alpha=0.3)
+    ax.tick_params(axis="x", labelbottom=False)
 
 
 def _height_limits(ax: Any, height: float, values: NDArray[np.float64]) -> None:

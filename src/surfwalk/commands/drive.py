@@ -15,9 +15,10 @@ from typing import Any
 
 from surfwalk.errors import SurfwalkError, UsageError
 
-#: The default tour of ``hills`` (about 20 s): forward, a left and a right turn, a reverse, and a
-#: climb over the hill ahead of the start.
-DEFAULT_SCRIPT = "w 4s, a 1s, w 3s, d 1.5s, w 3s, s 1.5s, d 0.75s, w 4s, a 0.75s, w 1s"
+#: The default tour of ``hills`` (19 s of keys, 20 s with the settle time), from the terrain's start
+#: (0, 0) facing east: forward down the slope, back up, a 180 degree turn left in place, forward
+#: west, a small right turn, a left and a right curve, then the long climb north-west up the hill.
+DEFAULT_SCRIPT = "w 2s, s 1s, a 1.5s, w 3s, d 0.25s, w+a 0.5s, w 1s, w+d 0.75s, w 9s"
 DEFAULT_TERRAIN = "hills"
 DEFAULT_OUT = "surfwalk-drive"
 DEFAULT_FPS = 60.0
@@ -183,7 +184,34 @@ def run(args: argparse.Namespace) -> int:
     if not args.no_plot:
         from surfwalk.plot import write_plot
 
-        written.append(write_plot(traj, surface, out / PNG_NAME, title_terrain=terrain_name))
+        compare = None
+        if not args.no_on_ground:
+            # the same drive on the lecture's straight lines, to show what on-ground changes
+            compare = run_drive(
+                surface,
+                script,
+                fps,
+                duration=duration,
+                start=start,
+                height=height,
+                step=step,
+                turn=math.radians(turn_deg),
+                event_rate=event_rate,
+                mode=mode,
+                per_frame=args.per_frame,
+                on_ground=False,
+                jitter=jitter,
+                seed=seed,
+            )
+        png = write_plot(
+            traj,
+            surface,
+            out / PNG_NAME,
+            title_terrain=terrain_name,
+            compare=compare,
+            compare_label="straight line between targets (--no-on-ground, the lecture)",
+        )
+        written.append(png)
     frames: list[Path] = []
     if write_frames is not None:
         assert frame_size is not None
