@@ -155,9 +155,10 @@ def run(args: argparse.Namespace) -> int:
     script = load_script(args.script)
     start_arg = None if args.start is None else _start(args.start)
     write_frames = _frames_writer() if args.frames else None
-    out = _prepare_out(args.out)
+    _check_out(args.out)
     surface, terrain_name = _terrain(args.terrain)
     start = _resolve_start(surface, start_arg)
+    out = _prepare_out(args.out)  # the first change on disk: everything above is checked
 
     # --- drive ---
     show = args.progress or None
@@ -333,10 +334,22 @@ def _terrain(arg: str) -> tuple[Any, str]:
     return surface, name
 
 
-def _prepare_out(arg: str) -> Path:
+def _check_out(arg: str) -> None:
+    """--out must be a directory or creatable as one (checked without creating anything)."""
     out = Path(arg)
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {arg}: exists and is not a directory")
+    parent = out
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if parent.exists() and not parent.is_dir():
+        raise UsageError(f"--out {arg}: cannot create it, {parent} is not a directory")
+
+
+def _prepare_out(arg: str) -> Path:
+    """Create --out (with parents) and check a file can be written in it."""
+    out = Path(arg)
+    _check_out(arg)
     try:
         out.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryFile(dir=out):

@@ -1,0 +1,173 @@
+"""`surfwalk drive` end to end: through cli.main and as `python -m surfwalk`; every bad argument."""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from surfwalk.cli import main
+
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+PLANE_Z = 2.0
+
+
+@pytest.fixture(scope="module")
+def plane_npy(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A flat 41 x 41 heightmap at z = PLANE_Z (1 m cells by default: 40 m x 40 m)."""
+    path = tmp_path_factory.mktemp("terrain") / "plane.npy"
+    np.save(path, np.full((41, 41), PLANE_Z))
+    return path
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    with path.open(newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+def test_drive_through_main_writes_csv_and_png(
+    plane_npy: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "keep.txt").write_text("mine", encoding="utf-8")
+    rc = main(
+        [
+            "drive",
+            "--terrain",
+            str(plane_npy),
+            "--script",
+            "w 0.5s, a 0.25s",
+            "--fps",
+            "30",
+            "--start",
+            "10,5,90",
+            "--out",
+            str(out),
+        ]
+    )
+    assert rc == 0
+    printed = capsys.readouterr()
+    assert str(out / "trajectory.csv") in printed.out
+    assert str(out / "trajectory.png") in printed.out
+    assert printed.err == ""  # not a terminal: no progress line
+    rows = _rows(out / "trajectory.csv")
+    # script 0.75 s + 1 s settle at 30 fps: ceil(1.75 * 30) + 1 frames
+    assert len(rows) == math.ceil(1.75 * 30) + 1
+    last = rows[-1]
+    # heading 90 degrees (north): 6 forward events x 0.5 m = 3 m along +y, then 3 left turns
+    assert float(last["x"]) == pytest.approx(10.0, abs=1e-9)
+    assert float(last["y"]) == pytest.approx(8.0, abs=1e-9)
+    assert float(last["z"]) == pytest.approx(PLANE_Z + 1.0, abs=1e-12)
+    assert abs(float(last["height_error"])) < 1e-12
+    with Image.open(out / "trajectory.png") as im:
+        assert im.format == "PNG" and im.size[0] > 500
+    assert (out / "keep.txt").read_text(encoding="utf-8") == "mine"
+
+
+def test_no_plot_and_quiet(plane_npy: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]):
+    out = tmp_path / "nested" / "dir"
+    rc = main(
+        ["drive", "--terrain", str(plane_npy), "--script", "w 100ms", "--no-plot", "--quiet",
+         "--mode", "exponential", "--per-frame", "--out", str(out)]
+    )  # fmt: skip
+    assert rc == 0
+    printed = capsys.readouterr()
+    assert printed.out == "" and printed.err == ""
+    assert (out / "trajectory.csv").exists() and not (out / "trajectory.png").exists()
+    rows = _rows(out / "trajectory.csv")
+    assert rows[0]["mode"] == "exponential" and rows[0]["per_frame"] == "1"
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = SRC + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
+def test_python_m_surfwalk_drive_subprocess(tmp_path: Path) -> None:
+    out = tmp_path / "sub"
+    proc = subprocess.run(
+        [sys.executable, "-m", "surfwalk", "drive", "--script", "w 0.5s", "--fps", "20",
+         "--out", str(out)],
+        capture_output=True, text=True, env=_env(), cwd=tmp_path, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert "trajectory.csv" in proc.stdout and "distance travelled" in proc.stdout
+    assert len(_rows(out / "trajectory.csv")) == math.ceil(1.5 * 20) + 1
+    assert (out / "trajectory.png").stat().st_size > 10_000
+
+
+@pytest.fixture()
+def a_file(tmp_path: Path) -> Path:
+    f = tmp_path / "a_file.txt"
+    f.write_text("not a directory", encoding="utf-8")
+    return f
+
+
+BAD_ARGS = [
+    (["--fps", "0"], "--fps"),
+    (["--fps", "-30"], "--fps"),
+    (["--fps", "abc"], "--fps"),
+    (["--fps", "inf"], "--fps"),
+    (["--event-rate", "0"], "--event-rate"),
+    (["--step", "0"], "--step"),
+    (["--step", "-0.5"], "--step"),
+    (["--height", "nan"], "--height"),
+    (["--turn-deg", "x"], "--turn-deg"),
+    (["--mode", "fast"], "--mode"),
+    (["--start", "1"], "--start"),
+    (["--start", "a,b"], "--start"),
+    (["--start", "1,2,3,4"], "--start"),
+    (["--start", "1e6,0"], "--start"),
+    (["--terrain", "no-such-terrain"], "no-such-terrain"),
+    (["--terrain", "/nonexistent/ground.obj"], "ground.obj"),
+    (["--script", "w 1s, x 2s"], "--script"),
+    (["--script", "w -1s"], "--script"),
+    (["--script", "@/nonexistent/tour.txt"], "tour.txt"),
+    (["--jitter", "1.5"], "--jitter"),
+    (["--duration", "0"], "--duration"),
+    (["--frame-every", "0"], "--frame-every"),
+    (["--seed", "-1"], "--seed"),
+]
+
+
+@pytest.mark.parametrize(("extra", "named"), BAD_ARGS)
+def test_bad_argument_is_one_line_exit_2(
+    extra: list[str], named: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "never"
+    rc = main(["drive", "--out", str(out), *extra])
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("surfwalk drive: error:")
+    assert named in err
+    assert "Traceback" not in err
+    assert not out.exists()  # validated before any work
+
+
+def test_out_that_is_a_file_or_under_a_file(
+    a_file: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    for out in (a_file, a_file / "sub"):
+        assert main(["drive", "--script", "w 0.1s", "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "--out" in err and str(a_file) in err
+    assert a_file.read_text(encoding="utf-8") == "not a directory"
+
+
+def test_bad_argument_in_subprocess_has_no_traceback(tmp_path: Path) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "surfwalk", "drive", "--step", "-1", "--out", str(tmp_path / "o")],
+        capture_output=True, text=True, env=_env(), cwd=tmp_path, timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and "--step" in proc.stderr
+    assert "Traceback" not in proc.stderr and proc.stdout == ""
