@@ -13,6 +13,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from surfwalk.drive import SETTLE_S
 from surfwalk.errors import SurfwalkError, UsageError
 
 #: The default tour of ``hills`` (19 s of keys, 20 s with the settle time), from the terrain's start
@@ -42,89 +43,111 @@ def register(subparsers: Any) -> None:
         help="drive a walker headless with a key script; write trajectory.csv and trajectory.png",
         description="Drive a walker over a surface with a key script, without a window, and write "
         "DIR/trajectory.csv (one row per frame) and DIR/trajectory.png (the path over a shaded "
-        "height map; height over ground against time).",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        "height map; height over ground against time). With no options: a ~20 s tour of hills "
+        "into ./surfwalk-drive/.",
     )
-    p.add_argument(
+    d = " (default: %(default)s)"
+    opt = p.add_argument
+    opt(
         "--terrain",
         default=DEFAULT_TERRAIN,
         metavar="hills|jacksboro|PATH",
-        help="a built-in terrain name or a mesh / heightmap file",
+        help="a built-in terrain name or a mesh / heightmap file" + d,
     )
-    p.add_argument(
+    opt(
         "--script",
         default=DEFAULT_SCRIPT,
         metavar="TEXT|@FILE",
         help="keys held for durations: 'w 3s, a 500ms, w+d 2s, wait 1s' (w/s forward/back, a/d "
         "turn left/right, '+' holds keys together, 'wait' or '-' pauses; s, ms or bare seconds). "
         "@FILE reads the script from FILE (commas or newlines between items, '#' comments); "
-        "without '@' the argument is always the script text itself",
+        "without '@' the argument is always the script text itself" + d,
     )
-    p.add_argument("--fps", default=str(DEFAULT_FPS), help="frames per second (Hz)")
-    p.add_argument(
+    opt("--fps", default=f"{DEFAULT_FPS:g}", metavar="HZ", help="frames per second" + d)
+    opt(
         "--event-rate",
-        default=str(DEFAULT_EVENT_RATE_HZ),
-        help="key events per second while a key is held (Hz)",
+        default=f"{DEFAULT_EVENT_RATE_HZ:g}",
+        metavar="HZ",
+        help="key events per second while a key is held" + d,
     )
-    p.add_argument("--mode", default="linear", help="interpolation: none, linear or exponential")
-    p.add_argument(
+    opt(
+        "--mode",
+        default="linear",
+        metavar="none|linear|exponential",
+        help="interpolation between key events" + d,
+    )
+    opt(
         "--per-frame",
         action="store_true",
         help="the lecture's frame-counted interpolation (default: time-based, frame-rate "
         "independent)",
     )
-    p.add_argument("--height", default=str(DEFAULT_HEIGHT_M), help="height over ground (m)")
-    p.add_argument("--step", default=str(DEFAULT_STEP_M), help="forward/back step per event (m)")
-    p.add_argument("--turn-deg", default=str(DEFAULT_TURN_DEG), help="turn per event (degrees)")
-    p.add_argument(
+    opt("--height", default=f"{DEFAULT_HEIGHT_M:g}", metavar="M", help="height over ground" + d)
+    opt(
+        "--step",
+        default=f"{DEFAULT_STEP_M:g}",
+        metavar="M",
+        help="forward/back step per key event" + d,
+    )
+    opt("--turn-deg", default=f"{DEFAULT_TURN_DEG:g}", metavar="DEG", help="turn per key event" + d)
+    opt(
         "--start",
         default=None,
         metavar="X,Y[,HEADING_DEG]",
-        help="start position (m) and heading (degrees counter-clockwise from +x); default: the "
-        "terrain's start",
+        help="start position (m) and heading (degrees counter-clockwise from +x; default: the "
+        "terrain's start)",
     )
-    p.add_argument(
+    opt(
         "--no-on-ground",
         action="store_true",
         help="interpolate on the straight line between targets (the lecture) instead of keeping "
         "every frame on the ground",
     )
-    p.add_argument(
+    opt(
         "--duration",
         default=None,
-        help="seconds to drive (default: the script's length + 1 s to settle)",
+        metavar="S",
+        help=f"seconds to drive (default: the script's length + {SETTLE_S:g} s to settle)",
     )
-    p.add_argument(
+    opt(
         "--jitter",
         default="0",
-        help="randomly shift frame times by up to ±JITTER/2 frame periods (0 <= JITTER < 1)",
+        metavar="FRACTION",
+        help="shift frame times randomly by up to ±FRACTION/2 frame periods, 0 <= FRACTION < 1, "
+        "to show frame-rate independence" + d,
     )
-    p.add_argument("--seed", default="0", help="seed of the --jitter offsets")
-    p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output directory")
-    p.add_argument("--no-plot", action="store_true", help="write the CSV only")
-    p.add_argument(
+    opt("--seed", default="0", metavar="N", help="seed of the --jitter offsets" + d)
+    opt(
+        "--out",
+        default=DEFAULT_OUT,
+        metavar="DIR",
+        help="output directory, created if needed; only trajectory.csv, trajectory.png and "
+        "frames/ in it are written" + d,
+    )
+    opt("--no-plot", action="store_true", help="write the CSV only")
+    opt(
         "--frames",
         action="store_true",
         help="also render PNG frames and an animated GIF into DIR/frames (offscreen OpenGL)",
     )
-    p.add_argument(
+    opt(
         "--frame-size",
         default=DEFAULT_FRAME_SIZE,
         metavar="WxH",
-        help="size of rendered frames (pixels)",
+        help="size of rendered frames in pixels" + d,
     )
-    p.add_argument(
+    opt(
         "--frame-every",
         default=str(DEFAULT_FRAME_EVERY),
         metavar="N",
-        help="render every N-th frame",
+        help="render every N-th frame" + d,
     )
-    p.add_argument(
+    opt(
         "--progress",
         action="store_true",
         help="show progress on stderr even when it is not a terminal",
     )
-    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    opt("--quiet", action="store_true", help="print nothing but errors")
     p.set_defaults(func=run)
 
 
@@ -132,6 +155,7 @@ def run(args: argparse.Namespace) -> int:
     """Validate everything, drive, write the outputs, print what was written."""
     from surfwalk.drive import run_drive
     from surfwalk.motion.script import load_script
+    from surfwalk.motion.walker import STATUS_OK
     from surfwalk.progress import Progress
 
     # --- validate every argument before any work ---
@@ -231,7 +255,7 @@ def run(args: argparse.Namespace) -> int:
     # --- report ---
     if not args.quiet:
         timing = "per frame" if args.per_frame else "time-based"
-        not_ok = sorted({st for st in traj.status if st != "ok"})
+        not_ok = sorted({st for st in traj.status if st != STATUS_OK})
         print(
             f"surfwalk drive: {terrain_name}, mode {mode} ({timing}), "
             f"{traj.t[-1]:.2f} s at {fps:g} fps, {len(traj)} frames"
@@ -251,7 +275,7 @@ def run(args: argparse.Namespace) -> int:
             f"z={traj.position[-1, 2]:.2f}, max |height error| {traj.max_abs_height_error:.3g} m"
         )
         if not_ok:
-            n = sum(1 for st in traj.status if st != "ok")
+            n = sum(1 for st in traj.status if st != STATUS_OK)
             print(f"  {n} frames with a refused step: {'; '.join(not_ok)}")
     return 0
 
