@@ -56,9 +56,9 @@ FAR_DIAGONALS = 2.0
 #: ... and never nearer than this (m).
 FAR_MIN_M = 100.0
 #: Fog reaches 1 - 1/e of its maximum at this many terrain diagonals from the eye ...
-FOG_DIAGONALS = 0.75
+FOG_DIAGONALS = 1.5
 #: ... and never hides more than this fraction of a colour (subtle).
-FOG_MAX = 0.7
+FOG_MAX = 0.6
 #: Grid lines on the terrain every this many metres, darkening by this fraction.
 GRID_SPACING_M = 10.0
 GRID_STRENGTH = 0.12
@@ -316,7 +316,7 @@ class Renderer:
         _set(t, "u_eye", eye_local)
         _set(t, "u_walker", tuple(float(v) for v in walker_local))
         _set(t, "u_walker_radius", radius)
-        triangles = self._terrain.render(draw_ranges(self.chunks, level))
+        triangles = self._terrain.render(draw_ranges(self.chunks, level, eye_local))
         self.stats = FrameStats(
             triangles=triangles,
             chunks=int(np.count_nonzero(level >= 0)),

@@ -31,7 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 if TYPE_CHECKING:
     import moderngl
 
-#: Heightfield chunk size in grid cells per side (a multiple of the largest LOD stride).
+#: Heightfield chunk size in grid cells per side (a multiple of the largest LOD stride), at most.
 CHUNK_CELLS = 32
 #: Grid strides of the detail levels, finest first (each divides CHUNK_CELLS).
 LOD_STRIDES = (1, 2, 4, 8)
@@ -47,21 +47,28 @@ MESH_TRIANGLES_PER_CHUNK = 4096
 MESH_MAX_CHUNKS_PER_AXIS = 32
 #: Relative tolerance when recognising a regular grid in the vertex positions.
 GRID_RTOL = 1e-9
-#: Floats per terrain vertex: position 3, normal 3.
-TERRAIN_VERTEX_FLOATS = 6
+#: Floats per terrain vertex: position 3, normal 3, skirt drop 1.
+TERRAIN_VERTEX_FLOATS = 7
+#: Small grids get smaller chunks, so that at least this many fit along the shorter side (the
+#: walker's 3 x 3 full-detail chunks should not cover the whole terrain).
+MIN_CHUNKS_PER_SIDE = 6
 
 
 @dataclass
 class TerrainChunks:
     """The terrain ready for the GPU (numpy arrays; no GL).
 
-    vertices: (n, 6) float32 local position and unit normal; indices: (i,) uint32 into vertices;
-    centre: (3,) float64, world = local + centre; lo, hi: (k, 3) float64 local bounding box of each
-    chunk (skirts included); first, count: (L, k) int64, the index range of chunk j at level l
-    (level-major, so neighbouring chunks at one level are contiguous); error: (L, k) float64
-    largest vertical error (m) of chunk j drawn at level l (0 at level 0); chunk_rc: (k, 2) int64
-    chunk row/column in the chunk grid (heightfields) or XY bin (meshes); grid: (rows, cols) of the
-    heightfield vertex grid, or None for a mesh; cell: (dx, dy) grid cell (m), or None.
+    vertices: (n, 7) float32 rows (local position 3, unit normal 3, drop 1): a skirt vertex is
+    drawn ``drop`` metres below its position (which is the surface vertex it hangs from, so it is
+    coloured like it); indices: (i,) uint32 into vertices; centre: (3,) float64, world = local +
+    centre; lo, hi: (k, 3) float64 local bounding box of each chunk (skirts included); first, count:
+    (L, k) int64, the index range of chunk j's triangles at level l (level-major, so neighbouring
+    chunks at one level are contiguous); skirt_first, skirt_count: (L, k, 4) int64, the index range
+    of chunk j's skirt on its north, south, west, east edge at level l (count 0: no skirt);
+    neighbour: (k, 4) int64 the chunk across each of those edges, -1 for none; error: (L, k)
+    float64 largest vertical error (m) of chunk j drawn at level l (0 at level 0); chunk_rc: (k, 2)
+    int64 chunk row/column in the chunk grid (heightfields) or XY bin (meshes); grid: (rows, cols)
+    of the heightfield vertex grid, or None for a mesh; cell: (dx, dy) grid cell (m), or None.
     """
 
     vertices: NDArray[np.float32]
@@ -71,6 +78,9 @@ class TerrainChunks:
     hi: NDArray[np.float64]
     first: NDArray[np.int64]
     count: NDArray[np.int64]
+    skirt_first: NDArray[np.int64]
+    skirt_count: NDArray[np.int64]
+    neighbour: NDArray[np.int64]
     error: NDArray[np.float64]
     chunk_rc: NDArray[np.int64]
     grid: tuple[int, int] | None
@@ -184,6 +194,15 @@ def _skirt(edge: NDArray[np.int64], skirt_of: NDArray[np.int64]) -> NDArray[np.i
     return np.concatenate([np.stack([e0, s0, e1], -1), np.stack([e1, s0, s1], -1)])
 
 
+def chunk_cells_for(rows: int, cols: int) -> int:
+    """Chunk size (cells) for a grid: CHUNK_CELLS, halved while the grid would have fewer than
+    MIN_CHUNKS_PER_SIDE chunks on its shorter side (never below the largest LOD stride)."""
+    cells = CHUNK_CELLS
+    while cells > LOD_STRIDES[-1] and (min(rows, cols) - 1) / cells < MIN_CHUNKS_PER_SIDE:
+        cells //= 2
+    return cells
+
+
 def chunk_heightfield(
     vertices: NDArray[np.float64], normals: NDArray[np.float64], rows: int, cols: int
 ) -> TerrainChunks:
@@ -191,12 +210,13 @@ def chunk_heightfield(
     z = vertices[:, 2].reshape(rows, cols)
     centre = 0.5 * (vertices.min(axis=0) + vertices.max(axis=0))
     cell = (float(vertices[1, 0] - vertices[0, 0]), float(vertices[0, 1] - vertices[cols, 1]))
-    strides = [s for s in LOD_STRIDES if s <= max(1, min(rows, cols) - 1)]
+    size = chunk_cells_for(rows, cols)
+    strides = [s for s in LOD_STRIDES if s <= size]
     errors = [np.zeros_like(z)] + [_coarse_error(z, s) for s in strides[1:]]
 
-    # Chunk boundary lines (inner ones carry skirts) and the lowered skirt vertices.
-    r_lines = _samples(0, rows - 1, CHUNK_CELLS)
-    c_lines = _samples(0, cols - 1, CHUNK_CELLS)
+    # Chunk boundary lines (inner ones carry skirts) and the skirt vertices below them.
+    r_lines = _samples(0, rows - 1, size)
+    c_lines = _samples(0, cols - 1, size)
     on_line = np.zeros((rows, cols), dtype=bool)
     on_line[r_lines[1:-1], :] = True
     on_line[:, c_lines[1:-1]] = True
@@ -205,55 +225,56 @@ def chunk_heightfield(
     flat_line = np.flatnonzero(on_line.reshape(-1))
     skirt_of = np.full(rows * cols, -1, dtype=np.int64)
     skirt_of[flat_line] = rows * cols + np.arange(len(flat_line))
-    skirt_pos = vertices[flat_line] - np.array([0.0, 0.0, depth])
-    all_pos = np.concatenate([vertices, skirt_pos]) - centre
+    all_pos = np.concatenate([vertices, vertices[flat_line]]) - centre
     all_nrm = np.concatenate([normals, normals[flat_line]])
+    drop = np.concatenate([np.zeros(rows * cols), np.full(len(flat_line), depth)])
 
     n_cr, n_cc = len(r_lines) - 1, len(c_lines) - 1
     k = n_cr * n_cc
     levels = len(strides)
-    tri_lists: list[list[NDArray[np.int64]]] = [[] for _ in range(levels)]
+    interiors: list[list[NDArray[np.int64]]] = [[] for _ in range(levels)]
+    skirts: list[list[list[NDArray[np.int64]]]] = [[] for _ in range(levels)]
     error = np.zeros((levels, k))
     lo = np.empty((k, 3))
     hi = np.empty((k, 3))
     chunk_rc = np.empty((k, 2), dtype=np.int64)
+    neighbour = np.full((k, 4), -1, dtype=np.int64)
+    none = np.zeros((0, 3), dtype=np.int64)
     for i in range(n_cr):
         r0, r1 = int(r_lines[i]), int(r_lines[i + 1])
         for j in range(n_cc):
             c0, c1 = int(c_lines[j]), int(c_lines[j + 1])
             ch = i * n_cc + j
             chunk_rc[ch] = (i, j)
+            inner = (r0 > 0, r1 < rows - 1, c0 > 0, c1 < cols - 1)  # north, south, west, east
+            for e, (di, dj) in enumerate(((-1, 0), (1, 0), (0, -1), (0, 1))):
+                if inner[e]:
+                    neighbour[ch, e] = (i + di) * n_cc + (j + dj)
             block = z[r0 : r1 + 1, c0 : c1 + 1]
-            has_skirt = r0 > 0 or r1 < rows - 1 or c0 > 0 or c1 < cols - 1
-            x0 = vertices[r0 * cols + c0, 0]
-            x1 = vertices[r0 * cols + c1, 0]
-            y0 = vertices[r1 * cols + c0, 1]
-            y1 = vertices[r0 * cols + c0, 1]
-            lo[ch] = (x0, y0, block.min() - (depth if has_skirt else 0.0))
-            hi[ch] = (x1, y1, block.max())
+            lo[ch] = (
+                vertices[r0 * cols + c0, 0],
+                vertices[r1 * cols + c0, 1],
+                block.min() - (depth if any(inner) else 0.0),
+            )
+            hi[ch] = (vertices[r0 * cols + c1, 0], vertices[r0 * cols + c0, 1], block.max())
             for lvl, s in enumerate(strides):
                 rs, cs = _samples(r0, r1, s), _samples(c0, c1, s)
-                parts = [_chunk_triangles(rs, cs, cols)]
-                # Skirts on inner edges: north (row r0), south (r1), west (c0), east (c1).
-                if r0 > 0:
-                    parts.append(_skirt(r0 * cols + cs, skirt_of))
-                if r1 < rows - 1:
-                    parts.append(_skirt(r1 * cols + cs, skirt_of))
-                if c0 > 0:
-                    parts.append(_skirt(rs * cols + c0, skirt_of))
-                if c1 < cols - 1:
-                    parts.append(_skirt(rs * cols + c1, skirt_of))
-                tri_lists[lvl].append(np.concatenate(parts))
+                interiors[lvl].append(_chunk_triangles(rs, cs, cols))
+                edges = (r0 * cols + cs, r1 * cols + cs, rs * cols + c0, rs * cols + c1)
+                skirts[lvl].append(
+                    [_skirt(edges[e], skirt_of) if inner[e] else none for e in range(4)]
+                )
                 error[lvl, ch] = errors[lvl][r0 : r1 + 1, c0 : c1 + 1].max()
     return _pack(
-        all_pos,
-        all_nrm,
-        tri_lists,
+        np.concatenate([all_pos, all_nrm, drop[:, None]], axis=1),
+        interiors,
+        skirts,
         centre,
         lo - centre,
         hi - centre,
         error,
         chunk_rc,
+        neighbour,
         grid=(rows, cols),
         cell=cell,
         triangles=2 * (rows - 1) * (cols - 1),
@@ -276,25 +297,23 @@ def chunk_mesh(
     bins = np.clip(((cen[:, :2] - xy_lo) / span * per_axis).astype(np.int64), 0, per_axis - 1)
     key = bins[:, 1] * per_axis + bins[:, 0]
     order = np.argsort(key, kind="stable")
-    key_sorted = key[order]
-    used, starts = np.unique(key_sorted, return_index=True)
-    tri_lo = tri.min(axis=1)[order]
-    tri_hi = tri.max(axis=1)[order]
-    lo = np.minimum.reduceat(tri_lo, starts, axis=0)
-    hi = np.maximum.reduceat(tri_hi, starts, axis=0)
+    used, starts = np.unique(key[order], return_index=True)
+    lo = np.minimum.reduceat(tri.min(axis=1)[order], starts, axis=0)
+    hi = np.maximum.reduceat(tri.max(axis=1)[order], starts, axis=0)
     ends = np.append(starts[1:], m)
     sorted_faces = faces[order]
-    lists = [[sorted_faces[a:b] for a, b in zip(starts, ends, strict=True)]]
-    chunk_rc = np.stack([used // per_axis, used % per_axis], axis=1)
+    none = np.zeros((0, 3), dtype=np.int64)
+    k = len(used)
     return _pack(
-        vertices - centre,
-        normals,
-        lists,
+        np.concatenate([vertices - centre, normals, np.zeros((len(vertices), 1))], axis=1),
+        [[sorted_faces[a:b] for a, b in zip(starts, ends, strict=True)]],
+        [[[none] * 4 for _ in range(k)]],
         centre,
         lo - centre,
         hi - centre,
-        np.zeros((1, len(used))),
-        chunk_rc,
+        np.zeros((1, k)),
+        np.stack([used // per_axis, used % per_axis], axis=1),
+        np.full((k, 4), -1, dtype=np.int64),
         grid=None,
         cell=None,
         triangles=m,
@@ -302,32 +321,51 @@ def chunk_mesh(
 
 
 def _pack(
-    pos: NDArray[np.float64],
-    nrm: NDArray[np.float64],
-    tri_lists: list[list[NDArray[np.int64]]],
+    verts: NDArray[np.float64],
+    interiors: list[list[NDArray[np.int64]]],
+    skirts: list[list[list[NDArray[np.int64]]]],
     centre: NDArray[np.float64],
     lo: NDArray[np.float64],
     hi: NDArray[np.float64],
     error: NDArray[np.float64],
     chunk_rc: NDArray[np.int64],
+    neighbour: NDArray[np.int64],
     *,
     grid: tuple[int, int] | None,
     cell: tuple[float, float] | None,
     triangles: int,
 ) -> TerrainChunks:
-    levels, k = len(tri_lists), len(tri_lists[0])
-    counts = np.array([[3 * len(t) for t in lvl] for lvl in tri_lists], dtype=np.int64)
-    first = (np.cumsum(counts.reshape(-1)) - counts.reshape(-1)).reshape(levels, k)
-    indices = np.concatenate([t.reshape(-1) for lvl in tri_lists for t in lvl]).astype(np.uint32)
-    verts = np.concatenate([pos, nrm], axis=1).astype(np.float32)
+    """One index buffer, per level: all chunk interiors in chunk order, then all skirts."""
+    levels, k = len(interiors), len(interiors[0])
+    parts: list[NDArray[np.int64]] = []
+    first = np.zeros((levels, k), dtype=np.int64)
+    count = np.zeros((levels, k), dtype=np.int64)
+    skirt_first = np.zeros((levels, k, 4), dtype=np.int64)
+    skirt_count = np.zeros((levels, k, 4), dtype=np.int64)
+    offset = 0
+    for lvl in range(levels):
+        for ch in range(k):
+            t = interiors[lvl][ch]
+            first[lvl, ch], count[lvl, ch] = offset, 3 * len(t)
+            parts.append(t.reshape(-1))
+            offset += 3 * len(t)
+        for ch in range(k):
+            for e in range(4):
+                t = skirts[lvl][ch][e]
+                skirt_first[lvl, ch, e], skirt_count[lvl, ch, e] = offset, 3 * len(t)
+                parts.append(t.reshape(-1))
+                offset += 3 * len(t)
     return TerrainChunks(
-        vertices=np.ascontiguousarray(verts),
-        indices=indices,
+        vertices=np.ascontiguousarray(verts, dtype=np.float32),
+        indices=np.concatenate(parts).astype(np.uint32),
         centre=centre.astype(np.float64),
         lo=lo,
         hi=hi,
         first=first,
-        count=counts,
+        count=count,
+        skirt_first=skirt_first,
+        skirt_count=skirt_count,
+        neighbour=neighbour,
         error=error,
         chunk_rc=chunk_rc,
         grid=grid,
@@ -409,25 +447,35 @@ def select_levels(
     return level
 
 
-def draw_ranges(chunks: TerrainChunks, level: NDArray[np.int64]) -> list[tuple[int, int]]:
-    """(first, count) index ranges for the chosen levels, neighbours merged into one range."""
+def draw_ranges(
+    chunks: TerrainChunks, level: NDArray[np.int64], eye_local: ArrayLike | None = None
+) -> list[tuple[int, int]]:
+    """(first, count) index ranges for the chosen levels: chunk interiors nearest the eye first
+    (so the depth test rejects hidden pixels before shading), neighbours in the buffer merged into
+    one range; then the skirts, only on edges whose neighbour is drawn at another level (equal
+    levels share their edge vertices exactly, so no crack can open there)."""
     chosen = np.flatnonzero(level >= 0)
     if len(chosen) == 0:
         return []
+    if eye_local is not None:
+        chosen = chosen[np.argsort(box_distance(chunks.lo[chosen], chunks.hi[chosen], eye_local))]
     lv = level[chosen]
-    first = chunks.first[lv, chosen]
-    count = chunks.count[lv, chosen]
-    order = np.argsort(first)
-    first, count = first[order], count[order]
     ranges: list[tuple[int, int]] = []
-    start, end = int(first[0]), int(first[0] + count[0])
-    for f, c in zip(first[1:].tolist(), count[1:].tolist(), strict=True):
-        if f == end:
-            end += c
-        else:
-            ranges.append((start, end - start))
-            start, end = f, f + c
-    ranges.append((start, end - start))
+    for f, c in zip(
+        chunks.first[lv, chosen].tolist(), chunks.count[lv, chosen].tolist(), strict=True
+    ):
+        if ranges and ranges[-1][0] + ranges[-1][1] == f:
+            ranges[-1] = (ranges[-1][0], ranges[-1][1] + c)
+        elif c:
+            ranges.append((f, c))
+    nb = chunks.neighbour[chosen]  # (n, 4)
+    nb_level = np.where(nb >= 0, level[np.maximum(nb, 0)], -1)
+    need = (nb_level >= 0) & (nb_level != lv[:, None])
+    rows, edges = np.nonzero(need)
+    for ch, lvl, e in zip(chosen[rows].tolist(), lv[rows].tolist(), edges.tolist(), strict=True):
+        c = int(chunks.skirt_count[lvl, ch, e])
+        if c:
+            ranges.append((int(chunks.skirt_first[lvl, ch, e]), c))
     return ranges
 
 
@@ -440,9 +488,10 @@ class GpuTerrain:
         self._ibo = ctx.buffer(chunks.indices.tobytes())
         self.vao = ctx.vertex_array(
             program,
-            [(self._vbo, "3f 3f", "in_position", "in_normal")],
+            [(self._vbo, "3f 3f 1f", "in_position", "in_normal", "in_drop")],
             self._ibo,
             index_element_size=4,
+            skip_errors=True,  # a shader may not use every attribute
         )
 
     def render(self, ranges: list[tuple[int, int]]) -> int:

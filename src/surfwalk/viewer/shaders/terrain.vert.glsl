@@ -11,6 +11,7 @@ uniform float u_fog_max;       // fog never hides more than this fraction
 
 in vec3 in_position;
 in vec3 in_normal;
+in float in_drop;  // skirt vertices hang this far (m) below the surface vertex they copy
 
 out vec3 v_local;
 out vec3 v_color;
@@ -46,5 +47,5 @@ void main() {
     float dist = length(in_position - u_eye);
     v_fog = u_fog_max * (1.0 - exp(-(dist * dist) / (u_fog_distance * u_fog_distance)));
     v_local = in_position;
-    gl_Position = u_clip_from_local * vec4(in_position, 1.0);
+    gl_Position = u_clip_from_local * vec4(in_position - vec3(0.0, 0.0, in_drop), 1.0);
 }
