@@ -66,6 +66,8 @@ TRAIL_POINTS = 400
 #: With ``--exit-after-script`` the window stays this long (s) after the script's last event,
 #: so the last interpolation settles on screen.
 SCRIPT_SETTLE_S = 1.0
+#: While the window is minimised (0 x 0 framebuffer) each loop pass sleeps this long (s).
+MINIMISED_IDLE_S = 0.05
 #: Crowd members are placed on a ring of this radius per sqrt(member) (m) around the start.
 CROWD_SPACING_M = 3.0
 
@@ -255,6 +257,8 @@ class App:
             self.hud.draw(self._fb_size)
             if self._screenshot_wanted:
                 screenshot = self.save_screenshot()
+        else:
+            time.sleep(MINIMISED_IDLE_S)  # nothing to show: don't spin
         self._screenshot_wanted = False
         self.record(t, events, view, proj, eye, screenshot)
         self.window.swap()
@@ -293,8 +297,9 @@ class App:
                     else:
                         member.release(ev.command, ev.t)
             elif ev.command == keys.TOGGLE_INTERPOLATION:
+                interpolating = not w.interpolating
                 for member in self._walkers():
-                    member.interpolating = not w.interpolating
+                    member.interpolating = interpolating
             elif ev.command == keys.CYCLE_MODE:
                 mode, per_frame = next_mode(w.mode, w.per_frame)
                 for member in self._walkers():
