@@ -122,6 +122,11 @@ class Trajectory:
         return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
 
     @property
+    def frames_without_ground(self) -> int:
+        """How many frames found no ground under the object (ground_z NaN)."""
+        return int(np.count_nonzero(np.isnan(self.ground_z)))
+
+    @property
     def max_abs_height_error(self) -> float:
         """max |height_error| over the frames that have ground (m); NaN if none has."""
         err = np.abs(self.height_error)
@@ -243,13 +248,15 @@ def run_drive(
     mode: str = "linear",
     per_frame: bool = False,
     on_ground: bool = True,
+    step_height: float | None = None,
     jitter: float = 0.0,
     seed: int = 0,
     progress: ProgressFn | None = None,
 ) -> Trajectory:
     """Drive a new ``Walker`` on ``surface`` with ``script`` at ``fps`` frames per second.
 
-    ``duration`` (s) defaults to the script's length plus ``SETTLE_S``. ``start`` is
+    ``duration`` (s) defaults to the script's length plus ``SETTLE_S``; ``step_height`` (m) None
+    keeps the walker's default. ``start`` is
     (x, y, heading rad) or None for the walker's default. The walker options mean what they mean
     for ``surfwalk.motion.walker.Walker``. Returns the trajectory, one row per frame
     (``frame_times``).
@@ -267,6 +274,7 @@ def run_drive(
         )
         duration = length + SETTLE_S
     times = frame_times(duration, fps, jitter, seed)
+    extra: dict[str, float] = {} if step_height is None else {"step_height": step_height}
     walker = Walker(
         surface,
         start=start,
@@ -278,6 +286,7 @@ def run_drive(
         per_frame=per_frame,
         assumed_fps=fps,
         on_ground=on_ground,
+        **extra,
     )
     traj = drive_walker(walker, events, times, height, progress)
     traj.info.update(
@@ -290,6 +299,7 @@ def run_drive(
         step=step,
         turn=turn,
         on_ground=on_ground,
+        step_height=walker.step_height,
         jitter=jitter,
     )
     return traj

@@ -109,7 +109,14 @@ def write_plot(
     fig: Figure = plt.figure(figsize=FIGURE_SIZE_IN, dpi=FIGURE_DPI)
     try:
         grid = fig.add_gridspec(
-            3, 2, width_ratios=(1.05, 1.0), height_ratios=(3.0, 1.0, 3.0), hspace=0.45, wspace=0.25
+            3,
+            2,
+            width_ratios=(1.05, 1.0),
+            height_ratios=(3.0, 1.0, 3.0),
+            hspace=0.45,
+            wspace=0.25,
+            bottom=0.2,
+            top=0.9,
         )
         ax_map = fig.add_subplot(grid[:, 0])
         ax_z = fig.add_subplot(grid[0, 1])
@@ -174,8 +181,8 @@ def write_plot(
             zorder=4,
         )
         _time_marks(ax_map, traj)
-        ax_map.plot(*xy[0], "o", ms=9, mfc="lime", mec="black", label="start", zorder=5)
-        ax_map.plot(*xy[-1], "s", ms=9, mfc="red", mec="black", label="end", zorder=5)
+        ax_map.plot(*xy[0], "o", ms=12, mfc="lime", mec="black", label="start", zorder=5)
+        ax_map.plot(*xy[-1], "s", ms=7, mfc="red", mec="black", label="end", zorder=6)
         ax_map.set_xlim(view[0], view[1])
         ax_map.set_ylim(view[2], view[3])
         ax_map.set_aspect("equal")
@@ -226,7 +233,7 @@ def write_plot(
         ax_h.set_xlabel("time (s)")
         ax_h.set_ylabel("height over ground (m)")
         ax_h.grid(alpha=0.3)
-        ax_h.legend(loc="best", fontsize=8)
+        ax_h.legend(loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=2, fontsize=8)
         err = traj.max_abs_height_error
         ax_h.set_title(f"height over ground (max |error| {err:.3g} m)", fontsize=11)
 

@@ -15,6 +15,7 @@ from typing import Any
 
 from surfwalk.drive import SETTLE_S
 from surfwalk.errors import SurfwalkError, UsageError
+from surfwalk.motion.walker import DEFAULT_STEP_HEIGHT_M
 
 #: The default tour of ``hills`` (19 s of keys, 20 s with the settle time), from the terrain's start
 #: (0, 0) facing east: forward down the slope, back up, a 180 degree turn left in place, forward
@@ -91,6 +92,13 @@ def register(subparsers: Any) -> None:
     )
     opt("--turn-deg", default=f"{DEFAULT_TURN_DEG:g}", metavar="DEG", help="turn per key event" + d)
     opt(
+        "--step-height",
+        default=None,
+        metavar="M",
+        help="how far above the ground under the previous target a step may find ground; 'inf' "
+        f"is the lecture's ray from above (default: the walker's, {DEFAULT_STEP_HEIGHT_M:g} m)",
+    )
+    opt(
         "--start",
         default=None,
         metavar="X,Y[,HEADING_DEG]",
@@ -164,6 +172,7 @@ def run(args: argparse.Namespace) -> int:
     step = _number("--step", args.step, positive=True)
     height = _number("--height", args.height)
     turn_deg = _number("--turn-deg", args.turn_deg)
+    step_height = None if args.step_height is None else _step_height(args.step_height)
     mode = args.mode.strip().lower()
     if mode not in MODES:
         raise UsageError(f"--mode {args.mode!r}: expected one of {', '.join(MODES)}")
@@ -200,6 +209,7 @@ def run(args: argparse.Namespace) -> int:
             mode=mode,
             per_frame=args.per_frame,
             on_ground=not args.no_on_ground,
+            step_height=step_height,
             jitter=jitter,
             seed=seed,
             progress=progress,
@@ -225,6 +235,7 @@ def run(args: argparse.Namespace) -> int:
                 mode=mode,
                 per_frame=args.per_frame,
                 on_ground=False,
+                step_height=step_height,
                 jitter=jitter,
                 seed=seed,
             )
@@ -274,6 +285,11 @@ def run(args: argparse.Namespace) -> int:
             f"end at x={traj.position[-1, 0]:.2f} y={traj.position[-1, 1]:.2f} "
             f"z={traj.position[-1, 2]:.2f}, max |height error| {traj.max_abs_height_error:.3g} m"
         )
+        if traj.frames_without_ground:
+            print(
+                f"  {traj.frames_without_ground} frames found no ground under the object "
+                "(height error NaN there)"
+            )
         if not_ok:
             n = sum(1 for st in traj.status if st != STATUS_OK)
             print(f"  {n} frames with a refused step: {'; '.join(not_ok)}")
@@ -289,6 +305,16 @@ def _number(name: str, text: str, positive: bool = False) -> float:
         raise UsageError(f"{name} {text!r}: must be finite")
     if positive and v <= 0.0:
         raise UsageError(f"{name} {text!r}: must be > 0")
+    return v
+
+
+def _step_height(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise UsageError(f"--step-height {text!r}: not a number") from None
+    if math.isnan(v) or v < 0.0:
+        raise UsageError(f"--step-height {text!r}: must be >= 0 (or inf)")
     return v
 
 
