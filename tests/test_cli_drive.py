@@ -171,3 +171,37 @@ def test_bad_argument_in_subprocess_has_no_traceback(tmp_path: Path) -> None:
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "--step" in proc.stderr
     assert "Traceback" not in proc.stderr and proc.stdout == ""
+
+
+def test_no_arguments_drives_the_default_tour(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from surfwalk.commands.drive import DEFAULT_SCRIPT
+    from surfwalk.motion.script import parse_script
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["drive"]) == 0
+    out = capsys.readouterr().out
+    assert "hills" in out and "distance travelled" in out and "max |height error|" in out
+    rows = _rows(tmp_path / "surfwalk-drive" / "trajectory.csv")
+    tour = parse_script(DEFAULT_SCRIPT).duration
+    assert 15.0 <= tour <= 25.0  # "a tour of about 20 s"
+    assert len(rows) == math.ceil((tour + 1.0) * 60) + 1
+    assert {"forward", "back", "left", "right"} <= {k for r in rows for k in r["keys"].split("+")}
+    z = [float(r["z"]) for r in rows]
+    assert max(z) - z[0] > 10.0  # the hill climb
+    assert max(abs(float(r["height_error"])) for r in rows) < 1e-9
+    assert (tmp_path / "surfwalk-drive" / "trajectory.png").stat().st_size > 50_000
+
+
+def test_script_from_file(plane_npy: Path, tmp_path: Path) -> None:
+    script = tmp_path / "tour.txt"
+    script.write_text("# two steps north-east\nw 150ms\n", encoding="utf-8")
+    out = tmp_path / "o"
+    rc = main(["drive", "--terrain", str(plane_npy), "--script", f"@{script}", "--start",
+               "20,20,45", "--mode", "none", "--no-plot", "--quiet", "--out", str(out)])  # fmt: skip
+    assert rc == 0
+    last = _rows(out / "trajectory.csv")[-1]
+    # events at 0 and 1/12 s: 2 x 0.5 m along 45 degrees
+    assert float(last["x"]) == pytest.approx(20.0 + math.sqrt(0.5), abs=1e-9)
+    assert float(last["y"]) == pytest.approx(20.0 + math.sqrt(0.5), abs=1e-9)
