@@ -85,8 +85,9 @@ def hills(seed: int = HILLS_SEED) -> Surface:
 
     128 x 128 vertices at 3 m (381 m x 381 m, 32,258 triangles), centred on the origin.
     Heights: a sum of Gaussian bumps plus a ridge, shifted so the lowest point is z = 0 and
-    scaled so the steepest triangle is 40°. Measured for the default seed: heights 0-52 m,
-    median slope 12°, 99th percentile 35°. Pure numpy, about 20 ms.
+    scaled so the steepest triangle is 40°. Measured for the default seed: heights 0-42.2 m,
+    median slope 10°, 99th percentile 33°, 3 % of the triangles steeper than 25°. Pure numpy,
+    about 5 ms (11 ms on a first call).
     """
     rng = np.random.default_rng(seed)
     n = HILLS_VERTICES
@@ -115,8 +116,9 @@ def jacksboro() -> Surface:
     """The Jacksboro fault DEM from matplotlib's sample data, in metres.
 
     344 x 403 elevations (int16, 236-1076 m), 3 arc-second cells: dy = 92.6 m (north-south) and
-    dx = 92.6 m x cos(36.59°) = 74.4 m (east-west), so 29.9 km x 31.8 km, 275,748 triangles,
-    centred on the origin; row 0 is the north edge, x east, y north.
+    dx = 92.6 m x cos(36.59°) = 74.35 m (east-west), so 29.9 km x 31.8 km, 275,772 triangles,
+    centred on the origin; row 0 is the north edge, x east, y north. About 10 ms (100 ms on
+    a first call, which imports matplotlib).
     """
     import matplotlib.cbook
 
