@@ -73,6 +73,8 @@ class WalkerLike(Protocol):
     @property
     def target_position(self) -> Vec: ...
     @property
+    def target_orientation(self) -> Vec: ...
+    @property
     def ground(self) -> Any: ...
     @property
     def status(self) -> str: ...
@@ -98,6 +100,8 @@ class Trajectory:
     per_frame: list[bool]
     keys: list[str]
     status: list[str]
+    target_orientation: Vec | None = None
+    """(N, 4) target orientations w,x,y,z (None if not recorded)."""
     start_position: Vec | None = None
     """(3,) where the walker was before the first frame's events (None: the first row)."""
     info: dict[str, Any] = field(default_factory=dict)
@@ -198,6 +202,7 @@ def drive_walker(
     pos = np.empty((n, 3))
     quat = np.empty((n, 4))
     target = np.empty((n, 3))
+    target_q = np.empty((n, 4))
     ground = np.full(n, np.nan)
     modes: list[str] = []
     per_frame: list[bool] = []
@@ -220,6 +225,7 @@ def drive_walker(
         pos[i] = walker.position
         quat[i] = walker.orientation
         target[i] = walker.target_position
+        target_q[i] = walker.target_orientation
         hit = walker.ground
         if hit is not None:
             ground[i] = hit.z
@@ -230,7 +236,18 @@ def drive_walker(
         if progress is not None:
             progress(i + 1, n)
     return Trajectory(
-        ts.copy(), pos, quat, target, ground, float(height), modes, per_frame, keys, status, start
+        ts.copy(),
+        pos,
+        quat,
+        target,
+        ground,
+        float(height),
+        modes,
+        per_frame,
+        keys,
+        status,
+        target_orientation=target_q,
+        start_position=start,
     )
 
 
