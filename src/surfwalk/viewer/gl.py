@@ -56,7 +56,11 @@ def _check_version(ctx: moderngl.Context, what: str) -> moderngl.Context:
 def offscreen_context() -> moderngl.Context:
     """A standalone EGL OpenGL >= 3.3 core context (no display needed)."""
     try:
-        ctx = moderngl.create_standalone_context(backend="egl", require=REQUIRED_GL_VERSION)
+        # moderngl's stub types ``backend`` as a dict; it takes a name (documented usage).
+        ctx = moderngl.create_standalone_context(
+            backend="egl",  # type: ignore[arg-type]
+            require=REQUIRED_GL_VERSION,
+        )
     except Exception as exc:  # moderngl raises plain Exception for every EGL failure
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise DisplayError(
