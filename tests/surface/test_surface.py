@@ -368,3 +368,32 @@ def test_repr_names_the_surface() -> None:
     assert "Surface('sq', 4 vertices, 2 triangles)" == repr(
         Surface.from_arrays(*unit_square(), name="sq")
     )
+
+
+def test_utm_sized_coordinates_keep_heights_exact() -> None:
+    """Far from the origin (UTM offsets of 500 km) every method still gives exact heights."""
+    rng = np.random.default_rng(14)
+    local = rng.uniform(0.0, 200.0, (300, 2))
+    tri = Delaunay(local)
+    zv = rng.uniform(0.0, 30.0, len(local))
+    offset = np.array([500_000.0, 4_000_000.0])
+    shifted = local + offset
+    s = Surface.from_arrays(np.column_stack([shifted, zv]), tri.simplices)
+    # the answer from scipy's barycentric coordinates on the local mesh (the offset is exact
+    # to about 1e-10 m, far below the tolerance)
+    q_local = rng.uniform(20.0, 180.0, (2000, 2))
+    q = q_local + offset
+    simplex = tri.find_simplex(q_local)
+    inside = simplex >= 0
+    t = tri.transform[simplex[inside]]
+    b01 = np.einsum("nij,nj->ni", t[:, :2], q_local[inside] - t[:, 2])
+    bary = np.column_stack([b01, 1.0 - b01.sum(axis=1)])
+    expected = (bary * zv[tri.simplices[simplex[inside]]]).sum(axis=1)
+    for method in MESH_METHODS:
+        z, _, face = s.ground_batch(q, method=method)
+        assert (face[inside] >= 0).all()
+        np.testing.assert_allclose(z[inside], expected, rtol=0, atol=1e-6)
+        # every vertex hits, at its own height
+        zv_hit, _, fv = s.ground_batch(shifted, method=method)
+        assert (fv >= 0).all()
+        np.testing.assert_allclose(zv_hit, zv, rtol=0, atol=1e-9)
