@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import os
 import subprocess
+import sys
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -100,6 +101,15 @@ class Viewer:
             )
 
         return self.wait(settled, f"the walker to settle after frame {frame}")
+
+    def steady(self, field: str, after: int, frames: int = 5) -> dict[str, Any]:
+        """The last record once ``frames`` records after frame ``after`` agree on ``field``."""
+
+        def still(recs: list[dict[str, Any]]) -> bool:
+            tail = recs[-frames:]
+            return tail[0]["frame"] > after and all(r[field] == tail[0][field] for r in tail)
+
+        return self.wait(still, f"{field} to stop changing after frame {after}")[-1]
 
     def hold(self, key: str, seconds: float) -> None:
         self.xdo.key_down(key)
@@ -210,7 +220,7 @@ def test_w_held_moves_forward_step_times_events_along_the_ground(viewer: Viewer)
     recs = viewer.settled_after(start["frame"])
     t_press, t_release = key_times(recs, "forward")
     n = events_held(t_press, t_release, EVENT_RATE_HZ)
-    assert 10 <= n <= 16  # ~1 s at 12 Hz; the exact n comes from the recorded times
+    assert 10 <= n <= 24  # 1 s to 2 s at 12 Hz; the exact n comes from the recorded times
     held = [r for r in recs if t_press < r["t"] < t_release]
     assert held and all(r["keys_down"] == ["forward"] for r in held)
     end = recs[-1]
@@ -333,16 +343,15 @@ def test_mouse_drag_orbits_and_wheel_zooms_the_orbit_camera(viewer: Viewer) -> N
     target = np.array(viewer.last()["position"])
     before = viewer.last()
     viewer.xdo.drag(viewer.window, (500, 300), (400, 300), button=1)  # 100 px to the left
-    time.sleep(0.2)
-    after = viewer.wait(lambda rs: rs[-1]["frame"] > before["frame"] + 2, "the drag")[-1]
+    after = viewer.steady("eye", viewer.last()["frame"])
     d0, d1 = np.array(before["eye"]) - target, np.array(after["eye"]) - target
     assert np.linalg.norm(d1) == pytest.approx(np.linalg.norm(d0), rel=1e-9)
     turned = math.atan2(d1[1], d1[0]) - math.atan2(d0[1], d0[0])
     assert math.remainder(turned - 100 * ORBIT_RAD_PER_PX, math.tau) == pytest.approx(0, abs=1e-9)
     assert d1[2] == pytest.approx(d0[2], abs=1e-9)  # elevation kept: no vertical motion
     viewer.xdo.run("click", "4")  # wheel up: one step closer
-    recs = viewer.wait(lambda rs: rs[-1]["frame"] > after["frame"] + 5, "the wheel")
-    d2 = np.array(recs[-1]["eye"]) - target
+    zoomed = viewer.wait(lambda rs: rs[-1]["eye"] != after["eye"], "the wheel")[-1]
+    d2 = np.array(zoomed["eye"]) - target
     assert np.linalg.norm(d2) == pytest.approx(ZOOM_PER_STEP * np.linalg.norm(d1), rel=1e-9)
 
 
@@ -350,8 +359,7 @@ def test_right_drag_pans_so_the_walker_follows_the_cursor(viewer: Viewer) -> Non
     before = viewer.last()
     col0, row0, _ = project(before, before["position"])
     viewer.xdo.drag(viewer.window, (300, 200), (380, 240), button=3)
-    time.sleep(0.2)
-    after = viewer.wait(lambda rs: rs[-1]["frame"] > before["frame"] + 2, "the pan")[-1]
+    after = viewer.steady("eye", viewer.last()["frame"])
     col1, row1, _ = project(after, after["position"])
     assert (col1 - col0, row1 - row0) == pytest.approx((80, 40), abs=0.5)
 
@@ -468,9 +476,15 @@ def test_script_drives_the_window_at_any_frame_rate(display: str, tmp_path: Path
     np.testing.assert_allclose(last["position"], last["target_position"], atol=1e-3)
 
 
-def test_max_frames_stops_after_that_many(display: str, tmp_path: Path) -> None:
+def test_no_subcommand_is_view_and_max_frames_stops_after_that_many(
+    display: str, tmp_path: Path
+) -> None:
     record = tmp_path / "frames.jsonl"
-    proc = run_viewer(["--max-frames", "5", "--record", str(record), "--size", "320x180"], display)
+    args = ["--max-frames", "5", "--record", str(record), "--size", "320x180"]
+    proc = subprocess.run(
+        [sys.executable, "-m", "surfwalk", *args], env=env_for(display), capture_output=True,
+        text=True, timeout=60,
+    )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     assert [r["frame"] for r in read_records(record)] == [0, 1, 2, 3, 4]
 

@@ -94,12 +94,24 @@ class Xdo:
         return out.stdout
 
     def find_window(self, name: str, timeout: float = START_TIMEOUT_S) -> str:
-        """The id of the first window whose title matches ``name`` (waits for it to appear)."""
-        return self.run("search", "--sync", "--name", name, timeout=timeout).split()[0]
+        """The id of the first mapped window whose title matches ``name`` (waits for it)."""
+        out = self.run("search", "--sync", "--onlyvisible", "--name", name, timeout=timeout)
+        return out.split()[0]
 
-    def focus(self, window: str) -> None:
-        """Give ``window`` the keyboard focus (works without a window manager)."""
-        self.run("windowfocus", "--sync", window)
+    def focus(self, window: str, timeout: float = START_TIMEOUT_S) -> None:
+        """Give ``window`` the keyboard focus (works without a window manager).
+
+        Retried until it succeeds: X refuses the focus (BadMatch) until the window is viewable.
+        """
+
+        def focused() -> bool:
+            try:
+                self.run("windowfocus", "--sync", window)
+            except subprocess.CalledProcessError:
+                return False
+            return self.run("getwindowfocus").strip() == window
+
+        wait_for(focused, timeout, f"window {window} to take the focus", interval=0.1)
 
     def key_down(self, key: str) -> None:
         """Press ``key`` (an X keysym name: w, 1, F12, Escape) through XTEST."""
