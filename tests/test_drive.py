@@ -235,3 +235,19 @@ def test_driving_off_the_edge_stops_on_the_boundary(plane: Surface, tmp_path: Pa
     assert traj.status[0] == "ok" and traj.status[-1] != "ok"
     rows = list(csv.DictReader(traj.write_csv(tmp_path / "t.csv").open(encoding="utf-8")))
     assert rows[-1]["status"] == traj.status[-1]
+
+
+def test_lecture_frame_counted_form_drifts_when_fps_differs_from_assumed(plane: Surface) -> None:
+    s = parse_script("w 1s")
+    kw = dict(start=(50.0, 50.0, 0.0), mode="linear")
+    timed = run_drive(plane, s, 60.0, **kw)
+    counted = run_drive(plane, s, 60.0, per_frame=True, assumed_fps=60.0, **kw)
+    # At the assumed 60 fps the lecture's v = i * 12/60 is the time-based v = (t - t_e) * 12.
+    np.testing.assert_allclose(counted.position, timed.position, atol=1e-12)
+    # At 30 fps the lecture's split still takes 5 frames per event: after the first frame
+    # (1/30 s) it has gone v = 1 * 12/60 = 0.2 of the 0.5 m step, the time-based form
+    # v = (1/30) * 12 = 0.4.
+    slow = run_drive(plane, s, 30.0, per_frame=True, assumed_fps=60.0, **kw)
+    slow_timed = run_drive(plane, s, 30.0, **kw)
+    assert slow.position[1, 0] == pytest.approx(50.0 + 0.2 * 0.5, abs=1e-12)
+    assert slow_timed.position[1, 0] == pytest.approx(50.0 + 0.4 * 0.5, abs=1e-12)

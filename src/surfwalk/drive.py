@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from surfwalk.errors import UsageError
+from surfwalk.motion.interpolation import LECTURE_FPS
 from surfwalk.motion.script import Script, ScriptEvent
 
 Vec = NDArray[np.float64]
@@ -264,6 +265,7 @@ def run_drive(
     event_rate: float = 12.0,
     mode: str = "linear",
     per_frame: bool = False,
+    assumed_fps: float = LECTURE_FPS,
     on_ground: bool = True,
     step_height: float | None = None,
     jitter: float = 0.0,
@@ -273,14 +275,22 @@ def run_drive(
     """Drive a new ``Walker`` on ``surface`` with ``script`` at ``fps`` frames per second.
 
     ``duration`` (s) defaults to the script's length plus ``SETTLE_S``; ``step_height`` (m) None
-    keeps the walker's default. ``start`` is
+    keeps the walker's default. ``assumed_fps`` is the frame rate the frame-counted forms
+    (``per_frame=True``) believe in, the lecture's 60 by default: drive at another ``fps`` to see
+    the lecture's frame-rate dependence. ``start`` is
     (x, y, heading rad) or None for the walker's default. The walker options mean what they mean
     for ``surfwalk.motion.walker.Walker``. Returns the trajectory, one row per frame
     (``frame_times``).
     """
     from surfwalk.motion.walker import Walker
 
-    for name, value in (("fps", fps), ("event_rate", event_rate), ("step", step)):
+    checks = (
+        ("fps", fps),
+        ("event_rate", event_rate),
+        ("step", step),
+        ("assumed_fps", assumed_fps),
+    )
+    for name, value in checks:
         _check_positive(name, value)
     events = tuple(script.events if isinstance(script, Script) else script)
     if duration is None:
@@ -301,7 +311,7 @@ def run_drive(
         event_rate=event_rate,
         mode=mode,
         per_frame=per_frame,
-        assumed_fps=fps,
+        assumed_fps=assumed_fps,
         on_ground=on_ground,
         **extra,
     )
@@ -311,6 +321,7 @@ def run_drive(
         event_rate=event_rate,
         mode=mode,
         per_frame=per_frame,
+        assumed_fps=assumed_fps,
         duration=float(times[-1]),
         height=height,
         step=step,

@@ -83,6 +83,13 @@ def register(subparsers: Any) -> None:
         help="the lecture's frame-counted interpolation (default: time-based, frame-rate "
         "independent)",
     )
+    opt(
+        "--assumed-fps",
+        default=f"{DEFAULT_FPS:g}",
+        metavar="HZ",
+        help="the frame rate the --per-frame forms assume (the lecture's constant); with a "
+        "different --fps they drift, as the lecture's code would" + d,
+    )
     opt("--height", default=f"{DEFAULT_HEIGHT_M:g}", metavar="M", help="height over ground" + d)
     opt(
         "--step",
@@ -170,6 +177,7 @@ def run(args: argparse.Namespace) -> int:
     fps = _number("--fps", args.fps, positive=True)
     event_rate = _number("--event-rate", args.event_rate, positive=True)
     step = _number("--step", args.step, positive=True)
+    assumed_fps = _number("--assumed-fps", args.assumed_fps, positive=True)
     height = _number("--height", args.height)
     turn_deg = _number("--turn-deg", args.turn_deg)
     step_height = None if args.step_height is None else _step_height(args.step_height)
@@ -208,6 +216,7 @@ def run(args: argparse.Namespace) -> int:
             event_rate=event_rate,
             mode=mode,
             per_frame=args.per_frame,
+            assumed_fps=assumed_fps,
             on_ground=not args.no_on_ground,
             step_height=step_height,
             jitter=jitter,
@@ -234,6 +243,7 @@ def run(args: argparse.Namespace) -> int:
                 event_rate=event_rate,
                 mode=mode,
                 per_frame=args.per_frame,
+                assumed_fps=assumed_fps,
                 on_ground=False,
                 step_height=step_height,
                 jitter=jitter,
