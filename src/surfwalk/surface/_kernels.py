@@ -12,7 +12,32 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from surfwalk.surface.watertight import vertical_hit
+# ---------------------------------------------------------------------------------------------
+# The watertight vertical-ray / triangle test: see watertight.py for the derivation. It lives here
+# because numba's cache only tracks the file a kernel is defined in.
+# ---------------------------------------------------------------------------------------------
+
+
+@njit(cache=True, nogil=True, inline="always")
+def vertical_hit(ax, ay, az, bx, by, bz, cx, cy, cz, px, py):  # pragma: no cover
+    """(hit, z) of the vertical line through (px, py) and the triangle ABC (numba, inlined)."""
+    ax -= px
+    ay -= py
+    bx -= px
+    by -= py
+    cx -= px
+    cy -= py
+    u = cx * by - cy * bx
+    v = ax * cy - ay * cx
+    w = bx * ay - by * ax
+    # non-short-circuit & and | : one branch per triangle instead of six unpredictable ones
+    if ((u < 0.0) | (v < 0.0) | (w < 0.0)) & ((u > 0.0) | (v > 0.0) | (w > 0.0)):
+        return False, 0.0
+    det = u + v + w
+    if det == 0.0:
+        return False, 0.0
+    return True, (u * az + v * bz + w * cz) / det
+
 
 # ---------------------------------------------------------------------------------------------
 # Heightfield (see heightfield.py for the convention and the reasoning; the same steps here)
@@ -183,10 +208,12 @@ def _tri_cells(vxyz, faces, t, pad, gx0, gy0, inv_s, nx, ny):  # pragma: no cove
 
 @njit(cache=True, nogil=True)
 def grid_build(vxyz, faces, params, pad):  # pragma: no cover
-    """CSR lists (cell_start (nx*ny+1,) int64, tri_ids int32) by a counting sort over cells."""
+    """CSR lists (cell_start (nx*ny+2,) int64, tri_ids int32) by a counting sort over cells.
+
+    Cell nx*ny is an extra, empty cell that queries outside the grid are sent to."""
     gx0, gy0, inv_s = params[P_GX0], params[P_GY0], params[P_INV_S]
     nx, ny = int(params[P_NX]), int(params[P_NY])
-    cell_start = np.zeros(nx * ny + 1, dtype=np.int64)
+    cell_start = np.zeros(nx * ny + 2, dtype=np.int64)  # + an empty cell for 'outside'
     for t in range(faces.shape[0]):
         i0, i1, j0, j1 = _tri_cells(vxyz, faces, t, pad, gx0, gy0, inv_s, nx, ny)
         if i0 < 0:
@@ -194,7 +221,7 @@ def grid_build(vxyz, faces, params, pad):  # pragma: no cover
         for j in range(j0, j1 + 1):
             for i in range(i0, i1 + 1):
                 cell_start[j * nx + i + 1] += 1
-    for c in range(nx * ny):
+    for c in range(nx * ny + 1):
         cell_start[c + 1] += cell_start[c]
     fill = cell_start[:-1].copy()
     tri_ids = np.empty(cell_start[-1], dtype=np.int32)
@@ -210,47 +237,88 @@ def grid_build(vxyz, faces, params, pad):  # pragma: no cover
     return cell_start, tri_ids
 
 
+@njit(cache=True, nogil=True)
+def grid_spatial_order(vxyz, faces, params):  # pragma: no cover
+    """Permutation of the triangles sorted by the grid cell of their centroid (counting sort),
+    so that the triangles listed in one cell lie close together in memory."""
+    nx, ny = int(params[P_NX]), int(params[P_NY])
+    gx0, gy0, inv_s = params[P_GX0], params[P_GY0], params[P_INV_S]
+    n = faces.shape[0]
+    keys = np.empty(n, dtype=np.int64)
+    counts = np.zeros(nx * ny + 2, dtype=np.int64)
+    third = 1.0 / 3.0
+    for t in range(n):
+        ia, ib, ic = faces[t, 0], faces[t, 1], faces[t, 2]
+        mx = (vxyz[ia, 0] + vxyz[ib, 0] + vxyz[ic, 0]) * third
+        my = (vxyz[ia, 1] + vxyz[ib, 1] + vxyz[ic, 1]) * third
+        i = max(_cell_coord(mx, gx0, inv_s, nx), 0)
+        j = max(_cell_coord(my, gy0, inv_s, ny), 0)
+        keys[t] = j * nx + i
+        counts[keys[t] + 1] += 1
+    for c in range(nx * ny + 1):
+        counts[c + 1] += counts[c]
+    order = np.empty(n, dtype=np.int64)
+    for t in range(n):
+        k = keys[t]
+        order[counts[k]] = t
+        counts[k] += 1
+    return order
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def grid_pack(vxyz, faces):  # pragma: no cover
+    """Per-triangle rows (ax, ay, bx, by, cx, cy, az, bz, cz): one contiguous read per candidate."""
+    tri = np.empty((faces.shape[0], 9), dtype=np.float64)
+    for t in prange(faces.shape[0]):
+        for k in range(3):
+            v = faces[t, k]
+            tri[t, 2 * k] = vxyz[v, 0]
+            tri[t, 2 * k + 1] = vxyz[v, 1]
+            tri[t, 6 + k] = vxyz[v, 2]
+    return tri
+
+
 @njit(cache=True, nogil=True, inline="always")
 def _grid_cell(params, px, py):  # pragma: no cover
-    """Index of the cell holding the relative point (px, py), -1 outside the grid."""
+    """Index of the cell holding the relative point (px, py); the empty cell nx*ny outside."""
     nx = int(params[P_NX])
+    ny = int(params[P_NY])
     i = _cell_coord(px, params[P_GX0], params[P_INV_S], nx)
-    j = _cell_coord(py, params[P_GY0], params[P_INV_S], int(params[P_NY]))
+    j = _cell_coord(py, params[P_GY0], params[P_INV_S], ny)
     if i < 0 or j < 0:
-        return -1
+        return nx * ny
     return j * nx + i
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _grid_cell_hit(vxyz, faces, cell_start, tri_ids, cell, px, py, z_ref):  # pragma: no cover
-    """(z, face) of the highest hit <= z_ref among the cell's triangles; ties: lowest face."""
+def _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref):  # pragma: no cover
+    """(z, row) of the highest hit <= z_ref among the cell's triangles (row -1: none);
+    equal heights: the lowest original face index face_id[row]."""
     best = -np.inf
     best_face = -1
     for k in range(cell_start[cell], cell_start[cell + 1]):
         t = tri_ids[k]
-        ia, ib, ic = faces[t, 0], faces[t, 1], faces[t, 2]
         hit, z = vertical_hit(
-            vxyz[ia, 0], vxyz[ia, 1], vxyz[ia, 2],
-            vxyz[ib, 0], vxyz[ib, 1], vxyz[ib, 2],
-            vxyz[ic, 0], vxyz[ic, 1], vxyz[ic, 2],
+            tri[t, 0], tri[t, 1], tri[t, 6],
+            tri[t, 2], tri[t, 3], tri[t, 7],
+            tri[t, 4], tri[t, 5], tri[t, 8],
             px, py,
         )  # fmt: skip
-        if hit and z <= z_ref and (z > best or (z == best and t < best_face)):
+        if hit and z <= z_ref and (z > best or (z == best and face_id[t] < face_id[best_face])):
             best = z
             best_face = t
     return best, best_face
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _face_normal(vxyz, faces, t):  # pragma: no cover
-    """Unit normal of face t with n_z > 0 (only called for hits, which have xy-area)."""
-    ia, ib, ic = faces[t, 0], faces[t, 1], faces[t, 2]
-    e1x = vxyz[ib, 0] - vxyz[ia, 0]
-    e1y = vxyz[ib, 1] - vxyz[ia, 1]
-    e1z = vxyz[ib, 2] - vxyz[ia, 2]
-    e2x = vxyz[ic, 0] - vxyz[ia, 0]
-    e2y = vxyz[ic, 1] - vxyz[ia, 1]
-    e2z = vxyz[ic, 2] - vxyz[ia, 2]
+def _face_normal(tri, t):  # pragma: no cover
+    """Unit normal of triangle t with n_z > 0 (only called for hits, which have xy-area)."""
+    e1x = tri[t, 2] - tri[t, 0]
+    e1y = tri[t, 3] - tri[t, 1]
+    e1z = tri[t, 7] - tri[t, 6]
+    e2x = tri[t, 4] - tri[t, 0]
+    e2y = tri[t, 5] - tri[t, 1]
+    e2z = tri[t, 8] - tri[t, 6]
     nx = e1y * e2z - e1z * e2y
     ny = e1z * e2x - e1x * e2z
     nz = e1x * e2y - e1y * e2x
@@ -261,74 +329,95 @@ def _face_normal(vxyz, faces, t):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
-def grid_query(vxyz, faces, cell_start, tri_ids, params, px, py, z_ref):  # pragma: no cover
+def grid_query(tri, face_id, cell_start, tri_ids, params, px, py, z_ref):  # pragma: no cover
     """One ground query at the relative point (px, py): (z, nx, ny, nz, face)."""
     cell = _grid_cell(params, px, py)
-    if cell < 0:
-        return np.nan, np.nan, np.nan, np.nan, -1
-    z, f = _grid_cell_hit(vxyz, faces, cell_start, tri_ids, cell, px, py, z_ref)
+    z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref)
     if f < 0:
         return np.nan, np.nan, np.nan, np.nan, -1
-    nx, ny, nz = _face_normal(vxyz, faces, f)
-    return z, nx, ny, nz, f
+    nx, ny, nz = _face_normal(tri, f)
+    return z, nx, ny, nz, face_id[f]
 
 
 @njit(cache=True, nogil=True, inline="always")
 def _grid_point(
-    vxyz, faces, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i
+    tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i
 ):  # pragma: no cover
     px = xs[i] - cx
     py = ys[i] - cy
     cell = _grid_cell(params, px, py)
-    f = -1
-    z = np.nan
-    if cell >= 0:
-        z, f = _grid_cell_hit(vxyz, faces, cell_start, tri_ids, cell, px, py, zr[i])
-    if f < 0:
+    z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, zr[i])
+    if f >= 0:
+        nx, ny, nz = _face_normal(tri, f)
+        oz[i] = z
+        on[i, 0] = nx
+        on[i, 1] = ny
+        on[i, 2] = nz
+        of[i] = face_id[f]
+    else:
         oz[i] = np.nan
         on[i, 0] = np.nan
         on[i, 1] = np.nan
         on[i, 2] = np.nan
         of[i] = -1
-        return
-    nx, ny, nz = _face_normal(vxyz, faces, f)
-    oz[i] = z
-    on[i, 0] = nx
-    on[i, 1] = ny
-    on[i, 2] = nz
-    of[i] = f
 
 
 @njit(cache=True, nogil=True)
 def grid_batch_serial(
-    vxyz, faces, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of
+    tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of
 ):  # pragma: no cover
     """Ground for every point (world coordinates), one thread, in input order."""
     for i in range(xs.shape[0]):
-        _grid_point(vxyz, faces, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i)
+        _grid_point(tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i)
 
 
 @njit(cache=True, nogil=True, parallel=True)
 def grid_batch_parallel(
-    vxyz, faces, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of
+    tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of
 ):  # pragma: no cover
     """Ground for every point (world coordinates), all cores, in input order."""
     for i in prange(xs.shape[0]):
-        _grid_point(vxyz, faces, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i)
+        _grid_point(tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i)
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def grid_batch_ordered(
+    tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, order
+):  # pragma: no cover
+    """Ground for every point, all cores, visiting the points in the given order (by tile)."""
+    for k in prange(order.shape[0]):
+        _grid_point(
+            tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, order[k]
+        )
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def _tile_keys(params, cx, cy, xs, ys, tile_cells, tiles_x, keys):  # pragma: no cover
+    nx = int(params[P_NX])
+    ny = int(params[P_NY])
+    for i in prange(xs.shape[0]):
+        ci = _cell_coord(xs[i] - cx, params[P_GX0], params[P_INV_S], nx)
+        cj = _cell_coord(ys[i] - cy, params[P_GY0], params[P_INV_S], ny)
+        if ci < 0 or cj < 0:
+            keys[i] = 0
+        else:
+            keys[i] = (cj // tile_cells) * tiles_x + ci // tile_cells + 1
 
 
 @njit(cache=True, nogil=True)
-def grid_cell_order(params, cx, cy, xs, ys):  # pragma: no cover
-    """Permutation of the points sorted by grid cell (counting sort; outside points first)."""
+def grid_tile_order(params, cx, cy, xs, ys, tile_cells):  # pragma: no cover
+    """Permutation of the points grouped by tiles of tile_cells x tile_cells grid cells
+    (a counting sort over few buckets; points outside the grid first)."""
     n = xs.shape[0]
-    n_cells = int(params[P_NX]) * int(params[P_NY])
-    keys = np.empty(n, dtype=np.int64)
-    counts = np.zeros(n_cells + 2, dtype=np.int64)
+    tiles_x = (int(params[P_NX]) + tile_cells - 1) // tile_cells
+    tiles_y = (int(params[P_NY]) + tile_cells - 1) // tile_cells
+    n_keys = tiles_x * tiles_y + 1
+    keys = np.empty(n, dtype=np.int32)
+    _tile_keys(params, cx, cy, xs, ys, tile_cells, tiles_x, keys)
+    counts = np.zeros(n_keys + 1, dtype=np.int64)
     for i in range(n):
-        k = _grid_cell(params, xs[i] - cx, ys[i] - cy) + 1
-        keys[i] = k
-        counts[k + 1] += 1
-    for c in range(n_cells + 1):
+        counts[keys[i] + 1] += 1
+    for c in range(n_keys):
         counts[c + 1] += counts[c]
     order = np.empty(n, dtype=np.int64)
     for i in range(n):
@@ -336,14 +425,3 @@ def grid_cell_order(params, cx, cy, xs, ys):  # pragma: no cover
         order[counts[k]] = i
         counts[k] += 1
     return order
-
-
-@njit(cache=True, nogil=True, parallel=True)
-def grid_batch_ordered(
-    vxyz, faces, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, order
-):  # pragma: no cover
-    """Ground for every point, all cores, visiting the points in the given order (by cell)."""
-    for k in prange(order.shape[0]):
-        _grid_point(
-            vxyz, faces, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, order[k]
-        )

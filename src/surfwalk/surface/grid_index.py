@@ -39,7 +39,10 @@ BOX_PAD_REL = 1e-9
 """Triangle boxes are padded by this times the mesh's xy extent (m/m) before binning."""
 
 SORT_MIN_BATCH = 200_000
-"""Batches of at least this many queries are visited in cell order (better cache use)."""
+"""Batches of at least this many queries are visited tile by tile (better cache use)."""
+
+SORT_TILE_CELLS = 32
+"""Side of the square tiles of grid cells that large batches are grouped by (cells)."""
 
 NO_GROUND: Hit = (math.nan, math.nan, math.nan, math.nan, -1)
 
@@ -91,10 +94,8 @@ class GridIndex:
         vxyz[:, 0] = v[:, 0] - self.cx
         vxyz[:, 1] = v[:, 1] - self.cy
         vxyz[:, 2] = v[:, 2]
-        self.vxyz = vxyz
-        self.faces = np.ascontiguousarray(f, dtype=np.int32)
-
-        total, count, xmin, xmax, ymin, ymax = _kernels.grid_stats(self.vxyz, self.faces)
+        faces32 = np.ascontiguousarray(f, dtype=np.int32)
+        total, count, xmin, xmax, ymin, ymax = _kernels.grid_stats(vxyz, faces32)
         params = np.zeros(_kernels.N_PARAMS, dtype=np.float64)
         if count == 0:  # nothing can ever be ground: one empty cell
             self.cell_size = 1.0
@@ -118,19 +119,24 @@ class GridIndex:
             params[:] = (xmin - pad, ymin - pad, 1.0 / s, nx, ny)
         self.params = params
         self.shape = (int(params[_kernels.P_NY]), int(params[_kernels.P_NX]))
-        self.cell_start, self.tri_ids = _kernels.grid_build(self.vxyz, self.faces, params, pad)
+        # triangles are stored sorted by the cell of their centroid (face_id maps back)
+        order = _kernels.grid_spatial_order(vxyz, faces32, params)
+        faces32 = faces32[order]
+        self.face_id = order.astype(np.int32)
+        self.cell_start, self.tri_ids = _kernels.grid_build(vxyz, faces32, params, pad)
+        self.tri = _kernels.grid_pack(vxyz, faces32)
 
     @property
     def nbytes(self) -> int:
         """Bytes held by the index's arrays."""
-        arrays = (self.vxyz, self.faces, self.cell_start, self.tri_ids, self.params)
+        arrays = (self.tri, self.face_id, self.cell_start, self.tri_ids, self.params)
         return int(sum(a.nbytes for a in arrays))
 
     def query(self, x: float, y: float, z_ref: float = math.inf) -> Hit:
         """Ground under (x, y) at or below z_ref: (z, nx, ny, nz, face), NaN/-1 for none."""
-        return self._k.grid_query(  # type: ignore[no-any-return]
-            self.vxyz,
-            self.faces,
+        return self._k.grid_query(
+            self.tri,
+            self.face_id,
             self.cell_start,
             self.tri_ids,
             self.params,
@@ -164,13 +170,21 @@ class GridIndex:
         oz = np.empty(n, dtype=np.float64)
         on = np.empty((n, 3), dtype=np.float64)
         of = np.empty(n, dtype=np.int64)
-        args = (self.vxyz, self.faces, self.cell_start, self.tri_ids, self.params, self.cx, self.cy)
+        args = (
+            self.tri,
+            self.face_id,
+            self.cell_start,
+            self.tri_ids,
+            self.params,
+            self.cx,
+            self.cy,
+        )
         if parallel is None:
             parallel = n >= PARALLEL_MIN_BATCH
         if not parallel:
             k.grid_batch_serial(*args, xa, ya, za, oz, on, of)
         elif n >= SORT_MIN_BATCH:
-            order = k.grid_cell_order(self.params, self.cx, self.cy, xa, ya)
+            order = k.grid_tile_order(self.params, self.cx, self.cy, xa, ya, SORT_TILE_CELLS)
             k.grid_batch_ordered(*args, xa, ya, za, oz, on, of, order)
         else:
             k.grid_batch_parallel(*args, xa, ya, za, oz, on, of)

@@ -24,33 +24,17 @@ in float64), so the translated coordinates a - p stay small numbers wherever the
 (UTM offsets of 500,000 m or 4,000,000 m). That subtraction moves a vertex by at most half an ulp
 of the offset (about 3e-11 m at 500 km), the same for every triangle sharing it, so the test stays
 watertight and heights stay within 1e-9 m of the exact barycentric value.
+
+The compiled form of this test is ``vertical_hit`` in ``_kernels.py``, next to the kernels that
+inline it (numba's on-disk cache only notices edits to the file a kernel is defined in, so the
+compiled test lives in that file); ``vertical_hit_numpy`` below is the same arithmetic in plain
+numpy, operation for operation.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
-
-
-@njit(cache=True, nogil=True, inline="always")
-def vertical_hit(ax, ay, az, bx, by, bz, cx, cy, cz, px, py):  # pragma: no cover
-    """(hit, z) of the vertical line through (px, py) and the triangle ABC (numba, inlined)."""
-    ax -= px
-    ay -= py
-    bx -= px
-    by -= py
-    cx -= px
-    cy -= py
-    u = cx * by - cy * bx
-    v = ax * cy - ay * cx
-    w = bx * ay - by * ax
-    if (u < 0.0 or v < 0.0 or w < 0.0) and (u > 0.0 or v > 0.0 or w > 0.0):
-        return False, 0.0
-    det = u + v + w
-    if det == 0.0:
-        return False, 0.0
-    return True, (u * az + v * bz + w * cz) / det
 
 
 def vertical_hit_numpy(
