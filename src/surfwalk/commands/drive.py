@@ -203,25 +203,28 @@ def run(args: argparse.Namespace) -> int:
 
     # --- drive ---
     show = args.progress or None
+    drive_options: dict[str, Any] = dict(
+        duration=duration,
+        start=start,
+        height=height,
+        step=step,
+        turn=math.radians(turn_deg),
+        event_rate=event_rate,
+        mode=mode,
+        per_frame=args.per_frame,
+        assumed_fps=assumed_fps,
+        step_height=step_height,
+        jitter=jitter,
+        seed=seed,
+    )
     with Progress("driving", enabled=False if args.quiet else show) as progress:
         traj = run_drive(
             surface,
             script,
             fps,
-            duration=duration,
-            start=start,
-            height=height,
-            step=step,
-            turn=math.radians(turn_deg),
-            event_rate=event_rate,
-            mode=mode,
-            per_frame=args.per_frame,
-            assumed_fps=assumed_fps,
             on_ground=not args.no_on_ground,
-            step_height=step_height,
-            jitter=jitter,
-            seed=seed,
             progress=progress,
+            **drive_options,
         )
     traj.info["terrain"] = terrain_name
     written = [traj.write_csv(out / CSV_NAME)]
@@ -231,24 +234,7 @@ def run(args: argparse.Namespace) -> int:
         compare = None
         if not args.no_on_ground:
             # the same drive on the lecture's straight lines, to show what on-ground changes
-            compare = run_drive(
-                surface,
-                script,
-                fps,
-                duration=duration,
-                start=start,
-                height=height,
-                step=step,
-                turn=math.radians(turn_deg),
-                event_rate=event_rate,
-                mode=mode,
-                per_frame=args.per_frame,
-                assumed_fps=assumed_fps,
-                on_ground=False,
-                step_height=step_height,
-                jitter=jitter,
-                seed=seed,
-            )
+            compare = run_drive(surface, script, fps, on_ground=False, **drive_options)
         png = write_plot(
             traj,
             surface,
