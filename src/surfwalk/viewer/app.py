@@ -39,18 +39,13 @@ from surfwalk.motion.script import Script, ScriptEvent
 from surfwalk.viewer import input as keys
 from surfwalk.viewer.hud import Hud
 from surfwalk.viewer.record import Recorder
+from surfwalk.viewer.renderer import Renderer
 from surfwalk.viewer.window import Window
 
 Mat = NDArray[np.float64]
 
 #: Default window size (screen coordinates).
 DEFAULT_SIZE = (1280, 720)
-#: Fallback projection while no renderer is available: vertical field of view (rad), near, far (m).
-FALLBACK_FOVY_RAD = math.radians(60.0)
-FALLBACK_NEAR_M = 0.1
-FALLBACK_FAR_M = 10_000.0
-#: Clear colour (RGB 0..1) while no renderer is available.
-FALLBACK_CLEAR_RGB = (0.62, 0.76, 0.90)
 #: The HUD's text is rebuilt at most this often (s) unless a command changed something.
 HUD_REFRESH_S = 0.1
 #: Orbit camera: radians of azimuth / elevation per screen coordinate dragged.
@@ -62,7 +57,7 @@ ORBIT_START_DISTANCE_M = 30.0
 ORBIT_START_ELEVATION_RAD = math.radians(40.0)
 #: Trail: a new point when the walker is this far (m) from the last one; at most this many points.
 TRAIL_SPACING_M = 0.25
-TRAIL_POINTS = 400
+TRAIL_POINTS = 200
 #: With ``--exit-after-script`` the window stays this long (s) after the script's last event,
 #: so the last interpolation settles on screen.
 SCRIPT_SETTLE_S = 1.0
@@ -167,16 +162,6 @@ def next_mode(mode: str, per_frame: bool) -> tuple[str, bool]:
     return pairs[(i + 1) % len(pairs)]
 
 
-def _make_renderer(ctx: moderngl.Context, surface: Any, lod: bool) -> Any | None:
-    """C1's Renderer drawing into the window, or None while it is not implemented yet."""
-    try:
-        from surfwalk.viewer.renderer import Renderer
-
-        return Renderer(ctx, surface, lod=lod)
-    except NotImplementedError:
-        return None
-
-
 class App:
     """The running viewer: a window, a walker, the camera rig, the renderer and the HUD."""
 
@@ -206,7 +191,7 @@ class App:
                 ORBIT_START_ELEVATION_RAD,
             )
         )
-        self.renderer = _make_renderer(ctx, surface, options.lod)
+        self.renderer = Renderer(ctx, surface, lod=options.lod)
         self.hud = Hud(ctx, scale=window.content_scale)
         self.recorder = Recorder(options.record) if options.record else None
         self.script: ScriptPlayer | None = None
@@ -233,8 +218,7 @@ class App:
             if self.recorder is not None:
                 self.recorder.close()
             self.hud.release()
-            if self.renderer is not None:
-                self.renderer.release()
+            self.renderer.release()
         return 0
 
     def frame(self) -> None:
@@ -346,18 +330,16 @@ class App:
     # -- camera and drawing ------------------------------------------------------------------------
 
     def _projection(self) -> Mat:
+        """The renderer's perspective for the framebuffer's aspect (the window's until known)."""
         w, h = self._fb_size if self._fb_size[1] > 0 else self.options.size
-        if self.renderer is not None:
-            return np.asarray(self.renderer.projection(w, h), dtype=np.float64)
-        return pose.perspective(FALLBACK_FOVY_RAD, w / h, FALLBACK_NEAR_M, FALLBACK_FAR_M)
+        return np.asarray(self.renderer.projection(w, h), dtype=np.float64)
 
     def camera(self) -> tuple[Mat, Mat, Mat]:
         """(view, projection, eye) for this frame; the aspect is the framebuffer's."""
         size = self.window.framebuffer_size
         if size != self._fb_size and size[0] > 0 and size[1] > 0:
             self._fb_size = size
-            if self.renderer is not None:
-                self.renderer.resize(*size)
+            self.renderer.resize(*size)
         view = self.rig.view_matrix(self.walker.model_matrix)
         eye = pose.invert_rigid(view)[:3, 3]
         return view, self._projection(), eye
@@ -369,11 +351,6 @@ class App:
 
     def draw(self, view: Mat, proj: Mat, eye: Mat) -> None:
         """The scene: terrain, walker, ghost of the target while interpolating, trail, crowd."""
-        fw, fh = self._fb_size
-        self.ctx.viewport = (0, 0, fw, fh)
-        if self.renderer is None:
-            self.ctx.clear(*FALLBACK_CLEAR_RGB)
-            return
         w = self.walker
         crowd_p = crowd_q = None
         if self.crowd is not None:
@@ -419,9 +396,7 @@ class App:
         return lines
 
     def _triangles_label(self) -> str:
-        stats = getattr(self.renderer, "stats", None)
-        n = getattr(stats, "triangles", None)
-        return "" if n is None else f", {n:,} triangles drawn"
+        return f", {self.renderer.stats.triangles:,} triangles drawn"
 
     def update_hud(self, t: float, *, force: bool) -> None:
         """Rebuild the HUD's text (at most every HUD_REFRESH_S unless ``force``)."""
