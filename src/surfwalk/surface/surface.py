@@ -169,6 +169,7 @@ class Surface:
         self._heightfield = heightfield
         self._start = None if default_start is None else _as_start(default_start, name)
         self._indexes: dict[str, Any] = {}
+        self._auto_query: Any = None
 
     # ----------------------------------------------------------------------------- builders
 
@@ -385,10 +386,17 @@ class Surface:
 
         ``method`` selects the query path (see GROUND_METHODS); all give the same answer.
         """
-        z, nx, ny, nz, face = self._index(method).query(float(x), float(y), float(z_ref))
+        # the per-frame call: the default path skips the method lookup once its index exists
+        query = self._auto_query if method == "auto" else None
+        if query is None:
+            query = self._index(method).query
+            if method == "auto":
+                self._auto_query = query
+        z, nx, ny, nz, face = query(float(x), float(y), float(z_ref))
         if face < 0:
             return None
-        return GroundHit(float(z), np.array([nx, ny, nz], dtype=np.float64), int(face))
+        # tuple.__new__ is GroundHit(z, normal, face) without the keyword handling (2x faster)
+        return tuple.__new__(GroundHit, (z, np.array((nx, ny, nz)), face))
 
     def ground_batch(
         self, xy: ArrayLike, z_ref: ArrayLike | None = None, *, method: str = "auto"
