@@ -233,7 +233,8 @@ def test_driving_off_the_edge_stops_on_the_boundary(plane: Surface, tmp_path: Pa
     np.testing.assert_allclose(traj.position[-1], [100.0, 50.0, PLANE_Z + 1.0], atol=1e-12)
     assert np.all(np.isfinite(traj.position)) and np.all(np.isfinite(traj.ground_z))
     assert traj.status[0] == "ok" and traj.status[-1] != "ok"
-    rows = list(csv.DictReader(traj.write_csv(tmp_path / "t.csv").open(encoding="utf-8")))
+    with traj.write_csv(tmp_path / "t.csv").open(newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
     assert rows[-1]["status"] == traj.status[-1]
 
 

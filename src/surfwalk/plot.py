@@ -1,8 +1,10 @@
 """trajectory.png: the path over a shaded height map, and height over ground against time.
 
-matplotlib with the Agg backend only (no display needed). The map samples the surface's highest
-ground (``Surface.ground_batch``) on a regular grid inside its bounds, NaN where there is none, and
-shades it with ``matplotlib.colors.LightSource``.
+Left: the path over a hillshade (``matplotlib.colors.LightSource``) of the ground around it, with
+contours, the targets, start, end and time marks. Right: elevation, the keys held, and height over
+ground against time (optionally with a second drive to compare). A surface made from a heightmap
+shows its own grid; any other mesh is sampled with ``ground_batch`` (NaN, white, where there is no
+ground). matplotlib's object API with the Agg canvas: no pyplot, no global backend, no display.
 """
 
 from __future__ import annotations
@@ -97,160 +99,156 @@ def write_plot(
     ``compare``: another drive (e.g. the same script without on-ground interpolation) whose height
     over ground is drawn in grey for comparison, labelled ``compare_label``.
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
     from matplotlib import colormaps
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.cm import ScalarMappable
     from matplotlib.colors import LightSource, Normalize
     from matplotlib.figure import Figure
 
     traj = trajectory
-    fig: Figure = plt.figure(figsize=FIGURE_SIZE_IN, dpi=FIGURE_DPI)
-    try:
-        grid = fig.add_gridspec(
-            3,
-            2,
-            width_ratios=(1.05, 1.0),
-            height_ratios=(3.0, 1.0, 3.0),
-            hspace=0.45,
-            wspace=0.25,
-            bottom=0.2,
-            top=0.9,
-        )
-        ax_map = fig.add_subplot(grid[:, 0])
-        ax_z = fig.add_subplot(grid[0, 1])
-        ax_k = fig.add_subplot(grid[1, 1], sharex=ax_z)
-        ax_h = fig.add_subplot(grid[2, 1], sharex=ax_z)
+    fig = Figure(figsize=FIGURE_SIZE_IN, dpi=FIGURE_DPI)
+    FigureCanvasAgg(fig)
+    grid = fig.add_gridspec(
+        3,
+        2,
+        width_ratios=(1.05, 1.0),
+        height_ratios=(3.0, 1.0, 3.0),
+        hspace=0.45,
+        wspace=0.25,
+        bottom=0.2,
+        top=0.9,
+    )
+    ax_map = fig.add_subplot(grid[:, 0])
+    ax_z = fig.add_subplot(grid[0, 1])
+    ax_k = fig.add_subplot(grid[1, 1], sharex=ax_z)
+    ax_h = fig.add_subplot(grid[2, 1], sharex=ax_z)
 
-        # --- map: shaded relief around the path ---
-        view = _map_window(traj, surface)
-        z, extent, dx, dy = height_grid(surface, view)
-        finite = np.isfinite(z)
-        cmap = colormaps["gist_earth"]
-        if finite.any():
-            zmin, zmax = float(np.nanmin(z)), float(np.nanmax(z))
-            if zmax - zmin < 1e-9:
-                zmax = zmin + 1.0
-            norm = Normalize(zmin, zmax)
-            filled = np.where(finite, z, zmin)
-            ls = LightSource(azdeg=LIGHT_AZIMUTH_DEG, altdeg=LIGHT_ALTITUDE_DEG)
-            rgb = ls.shade(
-                filled,
-                cmap=cmap,
-                norm=norm,
-                blend_mode="soft",
-                vert_exag=HILLSHADE_VERT_EXAG,
-                dx=dx,
-                dy=dy,
+    # --- map: shaded relief around the path ---
+    view = _map_window(traj, surface)
+    z, extent, dx, dy = height_grid(surface, view)
+    finite = np.isfinite(z)
+    cmap = colormaps["gist_earth"]
+    if finite.any():
+        zmin, zmax = float(np.nanmin(z)), float(np.nanmax(z))
+        if zmax - zmin < 1e-9:
+            zmax = zmin + 1.0
+        norm = Normalize(zmin, zmax)
+        filled = np.where(finite, z, zmin)
+        ls = LightSource(azdeg=LIGHT_AZIMUTH_DEG, altdeg=LIGHT_ALTITUDE_DEG)
+        rgb = ls.shade(
+            filled,
+            cmap=cmap,
+            norm=norm,
+            blend_mode="soft",
+            vert_exag=HILLSHADE_VERT_EXAG,
+            dx=dx,
+            dy=dy,
+        )
+        rgb[~finite, :3] = 1.0  # no ground: white
+        # imshow's extent is the pixel edges; the samples are pixel centres
+        half_x, half_y = dx / 2.0, dy / 2.0
+        edges = (
+            extent[0] - half_x,
+            extent[1] + half_x,
+            extent[2] - half_y,
+            extent[3] + half_y,
+        )
+        ax_map.imshow(rgb, extent=edges, origin="upper", interpolation="bilinear")
+        if z.shape[0] >= 2 and z.shape[1] >= 2:
+            cs = ax_map.contour(
+                np.ma.masked_invalid(z),
+                levels=MAP_CONTOURS,
+                extent=extent,
+                origin="upper",
+                colors="black",
+                linewidths=0.4,
+                alpha=0.45,
             )
-            rgb[~finite, :3] = 1.0  # no ground: white
-            # imshow's extent is the pixel edges; the samples are pixel centres
-            half_x, half_y = dx / 2.0, dy / 2.0
-            edges = (
-                extent[0] - half_x,
-                extent[1] + half_x,
-                extent[2] - half_y,
-                extent[3] + half_y,
-            )
-            ax_map.imshow(rgb, extent=edges, origin="upper", interpolation="bilinear")
-            if z.shape[0] >= 2 and z.shape[1] >= 2:
-                cs = ax_map.contour(
-                    np.ma.masked_invalid(z),
-                    levels=MAP_CONTOURS,
-                    extent=extent,
-                    origin="upper",
-                    colors="black",
-                    linewidths=0.4,
-                    alpha=0.45,
-                )
-                ax_map.clabel(cs, fontsize=7, fmt="%g m", inline=True)
-            sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
-            cbar = fig.colorbar(sm, ax=ax_map, fraction=0.04, pad=0.02)
-            cbar.set_label("ground height (m)")
-        xy = traj.position[:, :2]
-        ax_map.plot(xy[:, 0], xy[:, 1], color="crimson", lw=2.5, label="path", zorder=3)
-        targets = _distinct_rows(traj.target_position[:, :2])
-        ax_map.plot(
-            targets[:, 0],
-            targets[:, 1],
-            ".",
-            color="black",
-            ms=1.5,
-            label="targets (one per key event)",
-            zorder=4,
-        )
-        _time_marks(ax_map, traj)
-        ax_map.plot(*xy[0], "o", ms=12, mfc="lime", mec="black", label="start", zorder=5)
-        ax_map.plot(*xy[-1], "s", ms=7, mfc="red", mec="black", label="end", zorder=6)
-        ax_map.set_xlim(view[0], view[1])
-        ax_map.set_ylim(view[2], view[3])
-        ax_map.set_aspect("equal")
-        ax_map.set_xlabel("x east (m)")
-        ax_map.set_ylabel("y north (m)")
-        ax_map.legend(loc="upper left", fontsize=8, framealpha=0.85)
-        ax_map.set_title("path over the shaded height map", fontsize=11)
+            ax_map.clabel(cs, fontsize=7, fmt="%g m", inline=True)
+        sm = ScalarMappable(norm=norm, cmap=cmap)
+        cbar = fig.colorbar(sm, ax=ax_map, fraction=0.04, pad=0.02)
+        cbar.set_label("ground height (m)")
+    xy = traj.position[:, :2]
+    ax_map.plot(xy[:, 0], xy[:, 1], color="crimson", lw=2.5, label="path", zorder=3)
+    targets = _distinct_rows(traj.target_position[:, :2])
+    ax_map.plot(
+        targets[:, 0],
+        targets[:, 1],
+        ".",
+        color="black",
+        ms=1.5,
+        label="targets (one per key event)",
+        zorder=4,
+    )
+    _time_marks(ax_map, traj)
+    ax_map.plot(*xy[0], "o", ms=12, mfc="lime", mec="black", label="start", zorder=5)
+    ax_map.plot(*xy[-1], "s", ms=7, mfc="red", mec="black", label="end", zorder=6)
+    ax_map.set_xlim(view[0], view[1])
+    ax_map.set_ylim(view[2], view[3])
+    ax_map.set_aspect("equal")
+    ax_map.set_xlabel("x east (m)")
+    ax_map.set_ylabel("y north (m)")
+    ax_map.legend(loc="upper left", fontsize=8, framealpha=0.85)
+    ax_map.set_title("path over the shaded height map", fontsize=11)
 
-        # --- elevation against time ---
-        t = traj.t
-        ax_z.fill_between(
-            t,
-            np.nanmin(traj.ground_z) - 1.0,
-            traj.ground_z,
-            color="tan",
-            alpha=0.6,
-            label="ground under the object",
-        )
-        ax_z.plot(t, traj.position[:, 2], color="crimson", lw=1.5, label="object z")
-        ax_z.plot(t, traj.target_position[:, 2], color="black", lw=0.8, ls="--", label="target z")
-        ax_z.set_ylabel("height (m)")
-        ax_z.legend(loc="best", fontsize=8)
-        ax_z.set_title("elevation", fontsize=11)
-        ax_z.grid(alpha=0.3)
-        _key_bars(ax_k, traj)
+    # --- elevation against time ---
+    t = traj.t
+    ax_z.fill_between(
+        t,
+        np.nanmin(traj.ground_z) - 1.0,
+        traj.ground_z,
+        color="tan",
+        alpha=0.6,
+        label="ground under the object",
+    )
+    ax_z.plot(t, traj.position[:, 2], color="crimson", lw=1.5, label="object z")
+    ax_z.plot(t, traj.target_position[:, 2], color="black", lw=0.8, ls="--", label="target z")
+    ax_z.set_ylabel("height (m)")
+    ax_z.legend(loc="best", fontsize=8)
+    ax_z.set_title("elevation", fontsize=11)
+    ax_z.grid(alpha=0.3)
+    _key_bars(ax_k, traj)
 
-        # --- height over ground against time ---
-        hog = traj.position[:, 2] - traj.ground_z
-        tgt_ground = _ground_under(surface, traj.target_position)
-        ax_h.axhline(
-            traj.height, color="black", ls=":", lw=1.2, label=f"wanted height {traj.height:g} m"
-        )
-        ax_h.plot(
-            t,
-            traj.target_position[:, 2] - tgt_ground,
-            color="tab:blue",
-            lw=1.0,
-            ls="--",
-            label="target over its ground",
-        )
-        shown = [hog]
-        if compare is not None:
-            cmp_hog = compare.position[:, 2] - compare.ground_z
-            ax_h.plot(compare.t, cmp_hog, color="grey", lw=1.0, label=compare_label or "compare")
-            shown.append(cmp_hog)
-        ax_h.plot(t, hog, color="crimson", lw=1.5, label="object over ground")
-        _height_limits(ax_h, traj.height, np.concatenate(shown))
-        ax_h.set_xlabel("time (s)")
-        ax_h.set_ylabel("height over ground (m)")
-        ax_h.grid(alpha=0.3)
-        ax_h.legend(loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=2, fontsize=8)
-        err = traj.max_abs_height_error
-        ax_h.set_title(f"height over ground (max |error| {err:.3g} m)", fontsize=11)
+    # --- height over ground against time ---
+    hog = traj.position[:, 2] - traj.ground_z
+    tgt_ground = _ground_under(surface, traj.target_position)
+    ax_h.axhline(
+        traj.height, color="black", ls=":", lw=1.2, label=f"wanted height {traj.height:g} m"
+    )
+    ax_h.plot(
+        t,
+        traj.target_position[:, 2] - tgt_ground,
+        color="tab:blue",
+        lw=1.0,
+        ls="--",
+        label="target over its ground",
+    )
+    shown = [hog]
+    if compare is not None:
+        cmp_hog = compare.position[:, 2] - compare.ground_z
+        ax_h.plot(compare.t, cmp_hog, color="grey", lw=1.0, label=compare_label or "compare")
+        shown.append(cmp_hog)
+    ax_h.plot(t, hog, color="crimson", lw=1.5, label="object over ground")
+    _height_limits(ax_h, traj.height, np.concatenate(shown))
+    ax_h.set_xlabel("time (s)")
+    ax_h.set_ylabel("height over ground (m)")
+    ax_h.grid(alpha=0.3)
+    ax_h.legend(loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=2, fontsize=8)
+    err = traj.max_abs_height_error
+    ax_h.set_title(f"height over ground (max |error| {err:.3g} m)", fontsize=11)
 
-        info = traj.info
-        timing = "per frame" if info.get("per_frame") else "time-based"
-        name = f"terrain {title_terrain}, " if title_terrain else ""
-        fig.suptitle(
-            f"surfwalk drive — {name}mode {info.get('mode', traj.mode[0])} ({timing}), "
-            f"{traj.t[-1]:.1f} s at {info.get('fps', math.nan):g} fps, "
-            f"{traj.distance_travelled:.1f} m travelled",
-            fontsize=13,
-        )
-        out = Path(path)
-        fig.savefig(out, dpi=FIGURE_DPI)
-        return out
-    finally:
-        plt.close(fig)
+    info = traj.info
+    timing = "per frame" if info.get("per_frame") else "time-based"
+    name = f"terrain {title_terrain}, " if title_terrain else ""
+    fig.suptitle(
+        f"surfwalk drive — {name}mode {info.get('mode', traj.mode[0])} ({timing}), "
+        f"{traj.t[-1]:.1f} s at {info.get('fps', math.nan):g} fps, "
+        f"{traj.distance_travelled:.1f} m travelled",
+        fontsize=13,
+    )
+    out = Path(path)
+    fig.savefig(out, dpi=FIGURE_DPI)
+    return out
 
 
 def _map_window(traj: Trajectory, surface: Any) -> tuple[float, float, float, float]:
