@@ -397,3 +397,12 @@ def test_utm_sized_coordinates_keep_heights_exact() -> None:
         zv_hit, _, fv = s.ground_batch(shifted, method=method)
         assert (fv >= 0).all()
         np.testing.assert_allclose(zv_hit, zv, rtol=0, atol=1e-9)
+
+
+def test_heightfield_grid_is_read_only_and_shares_the_mesh_heights() -> None:
+    s = Surface.from_heightmap(np.arange(6.0).reshape(2, 3), z_scale=3.0)
+    g = s.heightfield
+    assert g is not None
+    with pytest.raises(ValueError):
+        g.z[0, 0] = 1.0
+    np.testing.assert_array_equal(g.z.ravel(), s.vertices[:, 2])

@@ -143,7 +143,7 @@ class Surface:
         name = "surface" if name is None else str(name)
         label = name if label is None else str(label)
         v, f = _validated(vertices, faces, label)
-        self._setup(v, f, name, None, default_start)
+        self._setup(v, f, name, None, default_start, label)
         degenerate = int(np.count_nonzero(~self._face_area_nonzero))
         if degenerate:
             warnings.warn(
@@ -160,6 +160,7 @@ class Surface:
         name: str,
         heightfield: HeightfieldGrid | None,
         default_start: Start | None,
+        label: str,
     ) -> None:
         vertices.setflags(write=False)
         faces.setflags(write=False)
@@ -167,7 +168,7 @@ class Surface:
         self._faces = faces
         self._name = name
         self._heightfield = heightfield
-        self._start = None if default_start is None else _as_start(default_start, name)
+        self._start = None if default_start is None else _as_start(default_start, label)
         self._indexes: dict[str, Any] = {}
         self._auto_query: Any = None
 
@@ -241,8 +242,10 @@ class Surface:
         if not np.isfinite(vertices).all():
             raise SurfaceError(f"{label}: heightmap times z_scale overflows")
         surface = cls.__new__(cls)
-        grid = HeightfieldGrid(vertices[:, 2].reshape(zz.shape), dx, dy, x0, y0)
-        surface._setup(vertices, faces, name, grid, default_start)
+        grid_z = vertices[:, 2].reshape(zz.shape)  # a view: the same numbers as the mesh
+        grid_z.setflags(write=False)
+        grid = HeightfieldGrid(grid_z, dx, dy, x0, y0)
+        surface._setup(vertices, faces, name, grid, default_start, label)
         return surface
 
     @classmethod
