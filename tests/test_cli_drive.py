@@ -205,3 +205,26 @@ def test_script_from_file(plane_npy: Path, tmp_path: Path) -> None:
     # events at 0 and 1/12 s: 2 x 0.5 m along 45 degrees
     assert float(last["x"]) == pytest.approx(20.0 + math.sqrt(0.5), abs=1e-9)
     assert float(last["y"]) == pytest.approx(20.0 + math.sqrt(0.5), abs=1e-9)
+
+
+@pytest.mark.gl
+def test_frames_option_renders_pngs_and_a_gif(
+    plane_npy: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "frames_run"
+    rc = main(["drive", "--terrain", str(plane_npy), "--script", "w 0.5s", "--fps", "20",
+               "--start", "10,10,0", "--no-plot", "--frames", "--frame-size", "96x64",
+               "--frame-every", "10", "--out", str(out)])  # fmt: skip
+    assert rc == 0
+    assert "frames in" in capsys.readouterr().out
+    pngs = sorted((out / "frames").glob("*.png"))
+    assert len(pngs) >= 2 and list((out / "frames").glob("*.gif"))
+    with Image.open(pngs[0]) as im:
+        assert im.size == (96, 64)
+
+
+def test_bad_frame_size(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    assert main(["drive", "--frames", "--frame-size", "big", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--frame-size" in err
+    assert not (tmp_path / "o").exists()
