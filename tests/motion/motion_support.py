@@ -34,6 +34,8 @@ class AnalyticSurface:
         default_start: tuple[float, float, float] = (0.0, 0.0, 0.0),
     ) -> None:
         self.f, self.grad, self.rect = f, grad, bounds
+        x0, x1, y0, y1 = bounds
+        self.bounds = ((x0, y0, -math.inf), (x1, y1, math.inf))
         self.default_start = default_start
         self.calls = 0
 

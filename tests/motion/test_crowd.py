@@ -1,0 +1,142 @@
+"""The Crowd gives the same poses as N separate Walkers, in every mode, with different keys each."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from motion_support import AnalyticSurface, Input, angle_between, dome, frame_times, hold, plane
+
+from surfwalk.errors import UsageError
+from surfwalk.motion import MODES, STATUS_NO_GROUND, STATUS_OK, Walker
+from surfwalk.motion.crowd import Crowd
+
+#: Per-walker scripts: different keys, overlapping holds, taps, a release/press within one frame.
+SCRIPTS: list[list[Input]] = [
+    hold("forward", 0.0, 1.2) + hold("left", 0.3, 0.71),
+    hold("back", 0.05, 0.6) + hold("right", 0.05, 0.4) + hold("forward", 1.0, 1.5),
+    hold("forward", 0.2, 0.2) + hold("forward", 0.21, 0.9) + hold("left", 0.9, 1.3),
+    hold("right", 0.0, 2.0),
+    [],  # stands still
+    hold("forward", 0.013, 3.0) + hold("left", 0.5, 0.55) + hold("right", 1.7, 2.4),
+    hold("forward", 0.4, 2.5),  # walks off the edge of the small surface: refused
+]
+STARTS = np.array(
+    [
+        [-4.0, -1.0, 0.2],
+        [0.0, 0.0, 0.0],
+        [1.0, 2.0, 2.5],
+        [-2.0, 3.0, -1.0],
+        [0.5, -0.5, 1.0],
+        [-3.0, 0.0, 0.0],
+        [4.0, 4.0, math.pi / 4],
+    ]
+)
+
+
+def run_both(
+    surface: object, mode: str, per_frame: bool, frames: np.ndarray, **options: object
+) -> tuple[list[Walker], Crowd, list[tuple[float, list[np.ndarray], np.ndarray]]]:
+    walkers = [
+        Walker(surface, start=s, mode=mode, per_frame=per_frame, **options)  # type: ignore[arg-type]
+        for s in STARTS
+    ]
+    crowd = Crowd(surface, STARTS, mode=mode, per_frame=per_frame, **options)  # type: ignore[arg-type]
+    inputs = sorted((t, kind, action, i) for i, sc in enumerate(SCRIPTS) for t, kind, action in sc)
+    j = 0
+    record = []
+    for tf in frames:
+        while j < len(inputs) and inputs[j][0] <= tf:
+            t, kind, action, i = inputs[j]
+            getattr(walkers[i], kind)(action, t)
+            getattr(crowd, kind)(action, t, which=[i])
+            j += 1
+        for w in walkers:
+            w.update(float(tf))
+        crowd.update(float(tf))
+        record.append((float(tf), [w.position for w in walkers], crowd.positions.copy()))
+        for i, w in enumerate(walkers):
+            assert np.linalg.norm(crowd.positions[i] - w.position) < 1e-9, (tf, i)
+            assert angle_between(crowd.orientations[i], w.orientation) < 1e-9, (tf, i)
+            assert np.linalg.norm(crowd.target_positions[i] - w.target_position) < 1e-9
+    return walkers, crowd, record
+
+
+@pytest.mark.parametrize(("mode", "per_frame"), list(MODES))
+@pytest.mark.parametrize("on_ground", [True, False])
+def test_crowd_equals_separate_walkers(mode: str, per_frame: bool, on_ground: bool) -> None:
+    rng = np.random.default_rng(11)
+    jitter = np.cumsum(rng.uniform(0.002, 0.06, size=120))
+    frames = np.concatenate([frame_times(60.0, 1.0), 1.0 + jitter[jitter < 2.5]])
+    walkers, crowd, record = run_both(dome(half=5.0), mode, per_frame, frames, on_ground=on_ground)
+    assert all(np.all(np.isfinite(p)) for _, _, p in record)
+    for i, w in enumerate(walkers):
+        assert crowd.status[i] == w.status
+        assert crowd.events_processed[i] == w.events_processed
+    assert STATUS_NO_GROUND in crowd.status  # the scripts reach the edge
+    assert STATUS_OK in crowd.status
+    # the walkers did move, differently
+    moved = np.linalg.norm(crowd.positions - record[0][2], axis=1)
+    assert np.count_nonzero(moved > 0.5) >= 4
+
+
+@pytest.mark.parametrize(("mode", "per_frame"), list(MODES))
+def test_crowd_after_a_hitch_mode_switches_and_reset(mode: str, per_frame: bool) -> None:
+    s = plane(slope_x=0.2, half=50.0)
+    frames = np.concatenate([frame_times(60.0, 0.5), [3.0], 3.0 + frame_times(30.0, 1.0)])
+    walkers, crowd, _ = run_both(s, mode, per_frame, frames, step_height=math.inf)
+    for m, pf in MODES:  # switching modes mid-motion keeps them equal
+        for w in walkers:
+            w.mode, w.per_frame = m, pf
+        crowd.mode, crowd.per_frame = m, pf
+        for w in walkers:
+            w.press("forward", 4.1)
+            w.update(4.2)
+        crowd.press("forward", 4.1)
+        crowd.update(4.2)
+        for i, w in enumerate(walkers):
+            assert np.linalg.norm(crowd.positions[i] - w.position) < 1e-9
+    for w in walkers:
+        w.interpolating = False
+    crowd.interpolating = False
+    np.testing.assert_allclose(crowd.positions, [w.position for w in walkers], atol=1e-9)
+    crowd.reset()
+    np.testing.assert_allclose(crowd.positions[:, :2], STARTS[:, :2])
+    assert not crowd.held("forward").any()
+
+
+def test_model_matrices_and_which_selection(flat: AnalyticSurface) -> None:
+    c = Crowd(flat, STARTS[:3], mode="none")
+    mask = np.array([True, False, True])
+    c.press("left", 0.0, which=mask)
+    c.press("forward", 0.0, which=[1])
+    c.update(0.0)
+    np.testing.assert_array_equal(c.held("left"), mask)
+    m = c.model_matrices
+    np.testing.assert_allclose(m[:, :3, 3], c.positions)
+    for i in range(3):
+        yaw = STARTS[i, 2] + (math.radians(10.0) if mask[i] else 0.0)
+        np.testing.assert_allclose(m[i, :3, 0], [math.cos(yaw), math.sin(yaw), 0.0], atol=1e-12)
+        np.testing.assert_allclose(m[i, :3, :3].T @ m[i, :3, :3], np.eye(3), atol=1e-12)
+    assert c.positions[1, 0] == pytest.approx(0.5)
+    with pytest.raises(ValueError):
+        c.positions[0, 0] = 1.0  # read-only views
+
+
+def test_random_placement_and_bad_input(flat: AnalyticSurface) -> None:
+    c = Crowd(flat, 500)
+    assert len(c) == 500
+    assert np.all(np.abs(c.positions[:, :2]) <= 100.0)
+    np.testing.assert_allclose(c.positions[:, 2], 1.0)
+    assert np.ptp(c.positions[:, 0]) > 100.0  # spread over the surface
+    with pytest.raises(UsageError, match="no ground under 1 of 2 starts"):
+        Crowd(flat, [[0.0, 0.0, 0.0], [500.0, 0.0, 0.0]])
+    with pytest.raises(UsageError, match="starts"):
+        Crowd(flat, np.zeros((3, 2)))
+    with pytest.raises(UsageError, match="mode"):
+        Crowd(flat, 3, mode="cubic")
+    with pytest.raises(UsageError, match="action"):
+        c.press("jump", 0.0)
+    with pytest.raises(UsageError, match="which"):
+        c.press("forward", 0.0, which=[500])
