@@ -342,3 +342,11 @@ def test_options_that_do_not_apply_to_the_format(tmp_path) -> None:
 def test_mesh_z_scale(tmp_path) -> None:
     s = Surface.load(export(tmp_path, ".ply"), z_scale=2.0)
     np.testing.assert_array_equal(s.vertices, VERTICES * [1.0, 1.0, 2.0])
+
+
+def test_quads_are_triangulated(tmp_path) -> None:
+    path = write(tmp_path / "quad.obj", "v 0 0 0\nv 2 0 0\nv 2 2 2\nv 0 2 2\nf 1 2 3 4\n")
+    s = Surface.load(path)
+    assert s.faces.shape == (2, 3)
+    assert s.ground(1.0, 1.0).z == pytest.approx(1.0)  # the plane z = y
+    assert s.ground(0.5, 1.5).z == pytest.approx(1.5)

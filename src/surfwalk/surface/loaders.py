@@ -236,7 +236,11 @@ def load_surface(
     suffix = p.suffix.lower()
     if suffix not in MESH_SUFFIXES + HEIGHTMAP_SUFFIXES:
         _check_file(p, MESH_SUFFIXES + HEIGHTMAP_SUFFIXES)
-    if not (isinstance(z_scale, int | float) and math.isfinite(z_scale)):
+    try:
+        scale = float(z_scale)
+    except (TypeError, ValueError):
+        scale = math.nan
+    if not math.isfinite(scale):
         raise SurfaceError(f"{label}: z_scale must be a finite number, got {z_scale!r}")
     if suffix in HEIGHTMAP_SUFFIXES:
         if up is not None:
@@ -246,7 +250,7 @@ def load_surface(
             z,
             cell_size=DEFAULT_CELL_SIZE_M if cell_size is None else cell_size,
             origin=(0.0, 0.0) if origin is None else origin,
-            z_scale=z_scale,
+            z_scale=scale,
             name=display,
             label=label,
         )
@@ -254,7 +258,7 @@ def load_surface(
         _check_file(p, MESH_SUFFIXES)
         raise SurfaceError(f"{label}: cell_size, origin and key apply to heightmaps only")
     vertices, faces = read_mesh(p, up=up)
-    if z_scale != 1.0:
-        vertices = vertices * np.array([1.0, 1.0, float(z_scale)])
-    start = known_start(p) if z_scale == 1.0 and (up is None or up == default_up(p)) else None
+    if scale != 1.0:
+        vertices = vertices * np.array([1.0, 1.0, scale])
+    start = known_start(p) if scale == 1.0 and (up is None or up == default_up(p)) else None
     return Surface(vertices, faces, name=display, default_start=start, label=label)
