@@ -531,3 +531,23 @@ def test_minimised_window_skips_drawing_and_keeps_running(
     # The walker kept walking while nothing was drawn.
     assert recs[-1]["target_position"] != recs[0]["target_position"]
     assert list(tmp_path.glob("surfwalk-*.png")) == []
+
+
+def test_crowd_walks_with_the_same_keys(display: str, tmp_path: Path) -> None:
+    # Every member faces the walker's heading, so "w 1s" (12 events) moves each, and so their
+    # mean, 12 x 0.5 m along it; the "wait" first lets the first record show the start.
+    record = tmp_path / "crowd.jsonl"
+    proc = run_viewer(
+        ["--crowd", "20", "--script", "wait 0.3s, w 1s", "--exit-after-script",
+         "--record", str(record), "--size", "320x180", "--fps-cap", "30"],
+        display,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    recs = read_records(record)
+    first, last = recs[0], recs[-1]
+    assert first["crowd"] == 20 and not first["events"]
+    heading = yaw(first["target_orientation"])
+    moved = np.subtract(last["crowd_mean_position"][:2], first["crowd_mean_position"][:2])
+    np.testing.assert_allclose(
+        moved, 12 * STEP_M * np.array([math.cos(heading), math.sin(heading)]), atol=POS_TOL_M
+    )

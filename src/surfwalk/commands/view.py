@@ -61,7 +61,12 @@ def register(subparsers: Any) -> None:
         description="The lecture's navigation program in a window: W/S forward/back, A/D turn, "
         "1 interpolation, M mode, 2 camera, V vsync, H help, F12 screenshot, R reset, Esc quit.",
     )
-    p.add_argument("--terrain", default="hills", help="hills | jacksboro | PATH (default hills)")
+    p.add_argument(
+        "--terrain",
+        default="hills",
+        metavar="NAME|PATH",
+        help="hills | jacksboro | PATH (default hills)",
+    )
     p.add_argument("--mode", choices=MODE_NAMES, default=MODE_LINEAR, help="interpolation mode")
     p.add_argument(
         "--per-frame",
@@ -72,24 +77,28 @@ def register(subparsers: Any) -> None:
         "--event-rate",
         type=_number(float, 0.0, strict=True),
         default=LECTURE_EVENT_RATE_HZ,
+        metavar="HZ",
         help=f"key events per second while a key is held (default {LECTURE_EVENT_RATE_HZ:g})",
     )
     p.add_argument(
         "--height",
         type=_number(float, 0.0, strict=False),
         default=DEFAULT_HEIGHT_M,
+        metavar="M",
         help=f"height over ground in m, also the sphere's radius (default {DEFAULT_HEIGHT_M:g})",
     )
     p.add_argument(
         "--step",
         type=_number(float, 0.0, strict=True),
         default=DEFAULT_STEP_M,
+        metavar="M",
         help=f"metres per forward/back event (default {DEFAULT_STEP_M:g})",
     )
     p.add_argument(
         "--turn-deg",
         type=_number(float, 0.0, strict=True),
         default=math.degrees(DEFAULT_TURN_RAD),
+        metavar="DEG",
         help=f"degrees per turn event (default {math.degrees(DEFAULT_TURN_RAD):g})",
     )
     p.add_argument(

@@ -35,6 +35,7 @@ from surfwalk import pose
 from surfwalk.camera import CameraRig, OrbitCamera
 from surfwalk.errors import UsageError
 from surfwalk.motion import MODES, Clock, FpsMeter, Walker
+from surfwalk.motion.crowd import Crowd
 from surfwalk.motion.script import Script, ScriptEvent
 from surfwalk.viewer import input as keys
 from surfwalk.viewer.hud import Hud
@@ -63,8 +64,12 @@ TRAIL_POINTS = 200
 SCRIPT_SETTLE_S = 1.0
 #: While the window is minimised (0 x 0 framebuffer) each loop pass sleeps this long (s).
 MINIMISED_IDLE_S = 0.05
-#: Crowd members are placed on a ring of this radius per sqrt(member) (m) around the start.
+#: Crowd members stand about this far apart (m) around the start ...
 CROWD_SPACING_M = 3.0
+#: ... none nearer to the walker than this (m), so none stands between it and the follow camera.
+CROWD_CLEAR_RADIUS_M = 8.0
+#: ... closer when needed to stay within this fraction of the surface's half-extent.
+CROWD_REACH = 0.8
 
 
 @dataclass
@@ -174,7 +179,7 @@ class App:
         options: ViewOptions,
         *,
         terrain_name: str,
-        crowd: Any | None = None,
+        crowd: Crowd | None = None,
     ) -> None:
         self.window, self.ctx, self.surface, self.walker = window, ctx, surface, walker
         self.options, self.terrain_name, self.crowd = options, terrain_name, crowd
@@ -464,6 +469,9 @@ class App:
                 "help": self.show_help,
                 "screenshot": None if screenshot is None else str(screenshot),
                 "crowd": 0 if self.crowd is None else len(self.crowd),
+                "crowd_mean_position": (
+                    None if self.crowd is None else self.crowd.positions.mean(axis=0)
+                ),
             }
         )
 
@@ -473,26 +481,37 @@ def terrain_label(arg: str) -> str:
     return Path(arg).name if ("/" in arg or "." in arg) else arg
 
 
-def make_crowd(surface: Any, walker: Walker, n: int, options: ViewOptions) -> Any | None:
-    """``n`` walkers in a ``surfwalk.motion.crowd.Crowd`` around the start (None for n = 0)."""
-    if n <= 0:
+def crowd_starts(surface: Any, centre: tuple[float, float], heading: float, n: int) -> Mat:
+    """(m, 3) starts (x, y, heading) of up to ``n`` crowd members around ``centre``, on ground.
+
+    A sunflower spiral (radius ∝ sqrt(k), golden-angle turns: even spacing, one member per
+    π·spacing² of area) outside CROWD_CLEAR_RADIUS_M, CROWD_SPACING_M apart, or closer so it stays
+    within CROWD_REACH of the surface's smaller half-extent; members that would stand where there
+    is no ground are left out. All face ``heading``.
+    """
+    (bx0, by0, _), (bx1, by1, _) = surface.bounds
+    reach = CROWD_REACH * 0.5 * min(bx1 - bx0, by1 - by0)
+    clear = min(CROWD_CLEAR_RADIUS_M, 0.5 * reach)
+    # r_k = spacing·sqrt(k + k0): k0 members' worth of area is left empty inside ``clear``.
+    spacing = min(CROWD_SPACING_M, math.sqrt((reach**2 - clear**2) / n))
+    k0 = (clear / spacing) ** 2
+    k = np.arange(n, dtype=np.float64)
+    r = spacing * np.sqrt(k + k0)
+    angle = k * math.pi * (3.0 - math.sqrt(5.0))
+    xy = np.column_stack((centre[0] + r * np.cos(angle), centre[1] + r * np.sin(angle)))
+    _, _, face = surface.ground_batch(xy, None)
+    xy = xy[face >= 0]
+    return np.column_stack((xy, np.full(len(xy), heading)))
+
+
+def make_crowd(surface: Any, walker: Walker, options: ViewOptions) -> Crowd | None:
+    """``options.crowd`` walkers in a Crowd around the walker's start (None for 0)."""
+    if options.crowd <= 0:
         return None
-    try:
-        from surfwalk.motion.crowd import Crowd
-    except ImportError:
-        raise UsageError("--crowd: surfwalk.motion.crowd is not available yet") from None
-    # Members on a sunflower spiral around the walker's start, all with its heading.
-    k = np.arange(1, n + 1, dtype=np.float64)
-    golden_angle = math.pi * (3.0 - math.sqrt(5.0))
-    r = CROWD_SPACING_M * np.sqrt(k)
-    x0, y0, _ = walker.position
-    starts = np.column_stack(
-        (
-            x0 + r * np.cos(k * golden_angle),
-            y0 + r * np.sin(k * golden_angle),
-            np.full(n, walker.heading),
-        )
-    )
+    x, y, _ = walker.position
+    starts = crowd_starts(surface, (x, y), walker.heading, options.crowd)
+    if len(starts) == 0:
+        raise UsageError(f"--crowd {options.crowd}: no ground around the start for a crowd")
     return Crowd(
         surface,
         starts,
@@ -520,7 +539,7 @@ def run_view(options: ViewOptions) -> int:
         mode=options.mode,
         per_frame=options.per_frame,
     )
-    crowd = make_crowd(surface, walker, options.crowd, options)
+    crowd = make_crowd(surface, walker, options)
     name = terrain_label(options.terrain)
     with Window(f"surfwalk — {name}", options.size, vsync=options.vsync) as window:
         ctx = gl.window_context()

@@ -11,7 +11,8 @@ A test (or a plot) can read the file while the window is still running. Fields o
 under the walker or null), ``status``, ``view`` / ``proj`` (4 x 4 camera_from_world and
 clip_from_camera, row-major nested lists: ``p_clip = proj @ view @ p_world``), ``eye`` (3,),
 ``viewport`` ([width, height] framebuffer pixels), ``sphere_radius`` (m), ``help`` (overlay shown),
-``screenshot`` (path of the PNG saved from this frame, or null), ``crowd`` (walkers in the crowd).
+``screenshot`` (path of the PNG saved from this frame, or null), ``crowd`` (walkers in the crowd),
+``crowd_mean_position`` ((3,) mean of the crowd's current positions, or null).
 """
 
 from __future__ import annotations
