@@ -3,7 +3,11 @@
 The public API, re-exported; see README.md and docs/CONVENTIONS.md.
 """
 
-from surfwalk.errors import ScriptError, SurfaceError, SurfwalkError, UsageError
+from surfwalk.camera import CameraRig, FollowCamera, OrbitCamera
+from surfwalk.errors import DisplayError, ScriptError, SurfaceError, SurfwalkError, UsageError
+from surfwalk.motion import ACTIONS, MODES, Clock, FpsMeter, KeyRepeat, Walker
+from surfwalk.motion.crowd import Crowd
+from surfwalk.motion.script import Script, load_script, parse_script
 from surfwalk.pose import (
     lerp,
     matrix_from_quat,
@@ -16,23 +20,43 @@ from surfwalk.pose import (
     quat_rotate,
     slerp,
 )
+from surfwalk.surface import TERRAINS, GroundHit, Surface, resolve_terrain, terrain
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "ACTIONS",
+    "MODES",
+    "TERRAINS",
+    "CameraRig",
+    "Clock",
+    "Crowd",
+    "DisplayError",
+    "FollowCamera",
+    "FpsMeter",
+    "GroundHit",
+    "KeyRepeat",
+    "OrbitCamera",
+    "Script",
     "ScriptError",
+    "Surface",
     "SurfaceError",
     "SurfwalkError",
     "UsageError",
+    "Walker",
     "__version__",
     "lerp",
+    "load_script",
     "matrix_from_quat",
     "matrix_to_pose",
+    "parse_script",
     "pose_to_matrix",
     "quat_from_axis_angle",
     "quat_from_matrix",
     "quat_from_yaw",
     "quat_multiply",
     "quat_rotate",
+    "resolve_terrain",
     "slerp",
+    "terrain",
 ]
