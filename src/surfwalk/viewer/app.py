@@ -238,9 +238,10 @@ class App:
             self.crowd.update(t)
         self.fps.tick(t)
         self._extend_trail()
-        view, proj, eye = self.camera()
+        size = self.window.framebuffer_size  # pixels (HiDPI-aware); 0 x 0 when minimised
+        view, proj, eye = self.camera(size)
         screenshot = None
-        if self.window.drawable:  # a minimised window has a 0 x 0 framebuffer: draw nothing
+        if size[0] > 0 and size[1] > 0:
             self.draw(view, proj, eye)
             self.update_hud(t, force=changed)
             self.hud.draw(self._fb_size)
@@ -339,9 +340,8 @@ class App:
         w, h = self._fb_size if self._fb_size[1] > 0 else self.options.size
         return np.asarray(self.renderer.projection(w, h), dtype=np.float64)
 
-    def camera(self) -> tuple[Mat, Mat, Mat]:
-        """(view, projection, eye) for this frame; the aspect is the framebuffer's."""
-        size = self.window.framebuffer_size
+    def camera(self, size: tuple[int, int]) -> tuple[Mat, Mat, Mat]:
+        """(view, projection, eye) for a framebuffer of ``size`` pixels (its aspect is kept)."""
         if size != self._fb_size and size[0] > 0 and size[1] > 0:
             self._fb_size = size
             self.renderer.resize(*size)
