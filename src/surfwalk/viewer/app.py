@@ -21,7 +21,7 @@ import datetime as dt
 import math
 import time
 from collections import deque
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -99,28 +99,38 @@ class ViewOptions:
 class FrameCap:
     """Sleeps so that frames start at most ``fps`` times per second (0: never sleeps).
 
-    Deadlines advance by exactly one period, so the average rate is held even when single sleeps
-    overshoot; after a stall the schedule restarts from now instead of racing to catch up.
+    Frame start times advance by exactly one period, so the average rate is held even when single
+    sleeps overshoot or a frame runs a little long; after a stall of more than a period the
+    schedule restarts from now instead of racing to catch up.
     """
 
-    def __init__(self, fps: float, clock: Clock) -> None:
+    def __init__(
+        self, fps: float, clock: Clock, sleep: Callable[[float], None] = time.sleep
+    ) -> None:
         if not (math.isfinite(fps) and fps >= 0.0):
             raise UsageError(f"--fps-cap: must be a number >= 0, got {fps}")
         self.fps = float(fps)
         self.clock = clock
+        self._sleep = sleep
         self._deadline: float | None = None
 
+    def start(self, t: float) -> None:
+        """The first frame starts at time t (s); the schedule counts from there."""
+        self._deadline = float(t)
+
     def wait(self) -> None:
-        """Sleep until the next frame may start."""
+        """Sleep until the next frame may start (call at the end of each frame)."""
         if self.fps <= 0.0:
             return
         period = 1.0 / self.fps
         now = self.clock.now()
-        if self._deadline is None or now - self._deadline > period:
-            self._deadline = now
-        self._deadline += period
-        if self._deadline > now:
-            time.sleep(self._deadline - now)
+        start = now if self._deadline is None else self._deadline  # when this frame could start
+        nxt = start + period
+        if now - nxt > period:  # more than a frame behind (a stall): restart the schedule
+            nxt = now
+        self._deadline = nxt
+        if nxt > now:
+            self._sleep(nxt - now)
 
 
 class ScriptPlayer:
@@ -214,6 +224,7 @@ class App:
     def run(self) -> int:
         """Show frames until Esc, the window's close button, or a --max-* / script limit; 0."""
         self._t_start = self.clock.now()
+        self.cap.start(self._t_start)
         if self.options.script is not None:
             self.script = ScriptPlayer(self.options.script, self._t_start)
         try:
