@@ -33,6 +33,7 @@ from surfwalk.viewer.terrain_mesh import (
     GpuTerrain,
     build_chunks,
     draw_ranges,
+    faces_near,
     select_levels,
 )
 
@@ -62,8 +63,14 @@ FOG_MAX = 0.6
 #: Grid lines on the terrain every this many metres, darkening by this fraction.
 GRID_SPACING_M = 10.0
 GRID_STRENGTH = 0.12
-#: Blob shadow under the walker: darkens the ground by up to this fraction.
+#: Blob shadow under the walker: darkens the ground by up to this fraction ...
 SHADOW_STRENGTH = 0.45
+#: ... on the terrain triangles within this many sphere radii of it (the shader's disc fades out
+#: at sqrt(1.3) = 1.14 radii) ...
+SHADOW_EXTENT_RADII = 1.2
+#: ... drawn again with this polygon offset (factor, units) towards the eye, so they win the
+#: depth test against themselves.
+SHADOW_POLYGON_OFFSET = (-1.0, -2.0)
 #: Colours (RGB 0..1) of the walker, its heading nose and stripe, the ghost, the trail.
 WALKER_RGB = (0.90, 0.30, 0.15)
 MARK_RGB = (1.00, 0.93, 0.35)
@@ -83,6 +90,9 @@ TRAIL_LIFT_RADII = 0.06
 TRAIL_HALF_WIDTH_RADII = 0.12
 #: Trail opacity at its oldest and newest points.
 TRAIL_ALPHA_RANGE = (0.05, 0.85)
+#: Terrain chunks within this many sphere radii of the walker are always drawn at full detail
+#: (its shadow, its next step and the ground it touches are then the surface's own triangles).
+FULL_DETAIL_RADII = 8.0
 #: Floats per crowd instance: position 3, quaternion 4.
 CROWD_INSTANCE_FLOATS = 7
 
@@ -130,7 +140,8 @@ class Renderer:
     ``read_pixels`` before swapping buffers); ``offscreen=True`` draws into a framebuffer the
     renderer owns (sized by ``resize``), as for EGL standalone contexts, frames and benchmarks.
     ``lod`` (settable): level of detail for heightfield terrains; ``lod_error_px``: the largest
-    screen error (pixels) a coarser chunk may show.
+    screen error (pixels) a coarser chunk may show; ``cull``: frustum culling of chunks (on; off
+    only for comparisons).
     """
 
     def __init__(
@@ -145,6 +156,7 @@ class Renderer:
         self.ctx = ctx
         self.lod = lod
         self.lod_error_px = LOD_MAX_ERROR_PX
+        self.cull = True
         self.stats = FrameStats()
         self._offscreen = offscreen
         self._fbo: moderngl.Framebuffer | None = None
@@ -162,7 +174,13 @@ class Renderer:
         self._object_prog = program(ctx, "object.vert.glsl", "object.frag.glsl")
         self._crowd_prog = program(ctx, "crowd.vert.glsl", "object.frag.glsl")
         self._trail_prog = program(ctx, "trail.vert.glsl", "trail.frag.glsl")
+        self._shadow_prog = program(ctx, "shadow.vert.glsl", "shadow.frag.glsl")
         self._terrain = GpuTerrain(ctx, self.chunks, self._terrain_prog)
+        self._shadow_capacity = 0
+        self._shadow_ibo: moderngl.Buffer | None = None
+        self._shadow_vao: moderngl.VertexArray | None = None
+        self._shadow_key: tuple[float, ...] = ()
+        self._shadow_indices = 0
 
         walker = meshes.walker_mesh()
         self._walker_vbo = ctx.buffer(walker.tobytes())
@@ -200,7 +218,7 @@ class Renderer:
         _set(t, "u_grid_offset", (float(offset[0]), float(offset[1])))
         _set(t, "u_grid_spacing", GRID_SPACING_M)
         _set(t, "u_grid_strength", GRID_STRENGTH)
-        _set(t, "u_shadow_strength", SHADOW_STRENGTH)
+        _set(self._shadow_prog, "u_shadow_strength", SHADOW_STRENGTH)
         for prog in (self._object_prog, self._crowd_prog):
             _set(prog, "u_mark_color", MARK_RGB)
             _set(prog, "u_stripe_half_width", STRIPE_HALF_WIDTH)
@@ -309,19 +327,21 @@ class Renderer:
             focal_px,
             walker_local,
             lod=self.lod,
+            cull=self.cull,
             max_error_px=self.lod_error_px,
+            full_detail_m=FULL_DETAIL_RADII * radius,
         )
         t = self._terrain_prog
         _set(t, "u_clip_from_local", clip_bytes)
         _set(t, "u_eye", eye_local)
-        _set(t, "u_walker", tuple(float(v) for v in walker_local))
-        _set(t, "u_walker_radius", radius)
         triangles = self._terrain.render(draw_ranges(self.chunks, level, eye_local))
         self.stats = FrameStats(
             triangles=triangles,
             chunks=int(np.count_nonzero(level >= 0)),
             chunks_total=self.chunks.chunks,
         )
+
+        self._draw_shadow(fbo, clip_from_local, clip_bytes, walker_local, radius)
 
         # Opaque objects: the walker and the crowd.
         scale = np.diag([radius, radius, radius, 1.0])
@@ -355,6 +375,79 @@ class Renderer:
             )
         fbo.depth_mask = True
         ctx.disable(moderngl.BLEND | moderngl.CULL_FACE)
+
+    def _draw_shadow(
+        self,
+        fbo: moderngl.Framebuffer,
+        clip_from_local: Mat,
+        clip_bytes: bytes,
+        walker_local: NDArray[np.float64],
+        radius: float,
+    ) -> None:
+        """The blob shadow: the terrain triangles under the walker drawn again, multiplying the
+        colour, inside a scissor box around the shadow (so big triangles cost little)."""
+        half = SHADOW_EXTENT_RADII * radius
+        key = (*walker_local.tolist(), radius)
+        if key != self._shadow_key:
+            faces = faces_near(self.chunks, walker_local[:2], half).reshape(-1)
+            self._shadow_key, self._shadow_indices = key, len(faces)
+            if len(faces) > self._shadow_capacity:
+                if self._shadow_vao is not None and self._shadow_ibo is not None:
+                    self._shadow_vao.release()
+                    self._shadow_ibo.release()
+                self._shadow_capacity = max(len(faces), 2 * self._shadow_capacity)
+                self._shadow_ibo = self.ctx.buffer(reserve=4 * self._shadow_capacity, dynamic=True)
+                self._shadow_vao = self.ctx.vertex_array(
+                    self._shadow_prog,
+                    [(self._terrain.vertex_buffer, "3f 16x", "in_position")],
+                    self._shadow_ibo,
+                    index_element_size=4,
+                )
+            if len(faces):
+                assert self._shadow_ibo is not None
+                self._shadow_ibo.write(faces.tobytes())
+        if self._shadow_indices == 0 or self._shadow_vao is None:
+            return
+        # Scissor: the screen box of the shadow's 3-D box (the whole view if it reaches behind
+        # the eye).
+        feet = walker_local[2] - radius
+        corners = np.array(
+            [
+                [walker_local[0] + sx * half, walker_local[1] + sy * half, feet + sz * half, 1.0]
+                for sx in (-1, 1)
+                for sy in (-1, 1)
+                for sz in (-1, 1)
+            ]
+        )
+        clip = corners @ clip_from_local.T
+        width, height = self._size
+        scissor: tuple[int, int, int, int] | None = None
+        if np.all(clip[:, 3] > 0.0):
+            ndc = clip[:, :2] / clip[:, 3:4]
+            x0, y0 = np.floor((ndc.min(axis=0) + 1.0) / 2.0 * (width, height)) - 1
+            x1, y1 = np.ceil((ndc.max(axis=0) + 1.0) / 2.0 * (width, height)) + 1
+            x0, x1 = int(max(0, x0)), int(min(width, x1))
+            y0, y1 = int(max(0, y0)), int(min(height, y1))
+            if x1 <= x0 or y1 <= y0:
+                return
+            scissor = (x0, y0, x1 - x0, y1 - y0)
+        s = self._shadow_prog
+        _set(s, "u_clip_from_local", clip_bytes)
+        _set(s, "u_walker", tuple(float(v) for v in walker_local))
+        _set(s, "u_walker_radius", radius)
+        ctx = self.ctx
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = moderngl.ZERO, moderngl.SRC_COLOR  # colour = colour · shadow multiplier
+        ctx.depth_func = "<="
+        ctx.polygon_offset = SHADOW_POLYGON_OFFSET
+        fbo.depth_mask = False
+        fbo.scissor = scissor  # type: ignore[assignment]  # None (whole view) is allowed
+        self._shadow_vao.render(moderngl.TRIANGLES, vertices=self._shadow_indices)
+        fbo.scissor = None  # type: ignore[assignment]
+        fbo.depth_mask = True
+        ctx.polygon_offset = (0.0, 0.0)
+        ctx.depth_func = "<"
+        ctx.disable(moderngl.BLEND)
 
     @staticmethod
     def _ghost_visible(model: Mat, target: Mat, radius: float) -> bool:
@@ -457,9 +550,17 @@ class Renderer:
             self._crowd_vbo,
             self._trail_vao,
             self._trail_vbo,
+            self._shadow_vao,
+            self._shadow_ibo,
         ):
             if obj is not None:
                 obj.release()
-        for prog in (self._terrain_prog, self._object_prog, self._crowd_prog, self._trail_prog):
+        for prog in (
+            self._terrain_prog,
+            self._object_prog,
+            self._crowd_prog,
+            self._trail_prog,
+            self._shadow_prog,
+        ):
             prog.release()
         self.resize(0, 0)

@@ -8,10 +8,11 @@ Software OpenGL (llvmpipe) runs the vertex stage on one thread, so the lever is 
   SW–NE split), all into one shared vertex buffer. Stride 1 is exactly the surface's triangles.
   The stride of a chunk is chosen per frame by its geometric error seen from the eye (geomipmapping,
   de Boer 2000): the largest stride whose maximum vertical error, projected to the screen, stays
-  under ``LOD_MAX_ERROR_PX`` pixels. The chunk under the walker and its 8 neighbours are always at
-  stride 1, so the sphere stands visually on the very triangles the ground query used. Cracks
-  between chunks at different strides are hidden by skirts: a strip hanging down from every inner
-  chunk edge, deeper than the largest edge error.
+  under ``LOD_MAX_ERROR_PX`` pixels. The chunk under the walker, and any neighbour within
+  ``full_detail_m`` of it, are always at stride 1, so the sphere stands visually on the very
+  triangles the ground query used. Cracks between chunks at different strides are hidden by
+  skirts: a strip hanging down from an inner chunk edge (deeper than the largest edge error),
+  drawn only where the chunks on the two sides of the edge differ in stride.
 - **Other meshes** (Roaming Ralph's scene) are binned by triangle centroid into an XY grid of
   chunks of about ``MESH_TRIANGLES_PER_CHUNK`` triangles, drawn at full detail.
 
@@ -421,14 +422,21 @@ def select_levels(
     walker_local: ArrayLike | None,
     *,
     lod: bool = True,
+    cull: bool = True,
     max_error_px: float = LOD_MAX_ERROR_PX,
+    full_detail_m: float = 0.0,
 ) -> NDArray[np.int64]:
-    """The level to draw each chunk at this frame, -1 where the chunk is culled.
+    """The level to draw each chunk at this frame, -1 where the chunk is culled (``cull=False``:
+    no chunk is, for comparisons).
 
     focal_px: the projection's focal length in pixels (proj[1, 1] · viewport height / 2), so an
     error e (m) at distance d (m) covers e / d · focal_px pixels.
     """
-    visible = frustum_visible(chunks.lo, chunks.hi, clip_from_local)
+    visible = (
+        frustum_visible(chunks.lo, chunks.hi, clip_from_local)
+        if cull
+        else np.ones(chunks.chunks, dtype=bool)
+    )
     level = np.zeros(chunks.chunks, dtype=np.int64)
     if lod and chunks.levels > 1:
         dist = np.maximum(box_distance(chunks.lo, chunks.hi, eye_local), 1e-9)
@@ -436,13 +444,11 @@ def select_levels(
         # The coarsest level whose error is small enough (level 0 always is: error 0).
         level = chunks.levels - 1 - np.argmax(ok[::-1], axis=0)
         if walker_local is not None:
-            w = np.asarray(walker_local, dtype=np.float64)
-            here = np.flatnonzero(
-                np.all((chunks.lo[:, :2] <= w[:2]) & (w[:2] <= chunks.hi[:, :2]), axis=1)
-            )
-            for ch in here:
-                near = np.all(np.abs(chunks.chunk_rc - chunks.chunk_rc[ch]) <= 1, axis=1)
-                level[near] = 0
+            # Full detail where the walker stands: every chunk whose XY box is within
+            # full_detail_m of it (its own chunk, and a neighbour when it is near an edge).
+            w = np.asarray(walker_local, dtype=np.float64)[:2]
+            gap = np.maximum(np.maximum(chunks.lo[:, :2] - w, w - chunks.hi[:, :2]), 0.0)
+            level[np.hypot(gap[:, 0], gap[:, 1]) <= full_detail_m] = 0
     level[~visible] = -1
     return level
 
@@ -479,6 +485,24 @@ def draw_ranges(
     return ranges
 
 
+def faces_near(chunks: TerrainChunks, xy: ArrayLike, half: float) -> NDArray[np.uint32]:
+    """(m, 3) full-detail triangles whose XY box overlaps the square ``xy`` (2,) +- ``half`` (m),
+    local frame (the walker's shadow is drawn on these)."""
+    c = np.asarray(xy, dtype=np.float64)[:2]
+    lo, hi = c - half, c + half
+    hit = np.flatnonzero(np.all((chunks.lo[:, :2] <= hi) & (chunks.hi[:, :2] >= lo), axis=1))
+    parts = []
+    for ch in hit.tolist():
+        f, n = int(chunks.first[0, ch]), int(chunks.count[0, ch])
+        tri = chunks.indices[f : f + n].reshape(-1, 3)
+        p = chunks.vertices[tri, :2]  # (m, 3, 2)
+        keep = np.all((p.min(axis=1) <= hi) & (p.max(axis=1) >= lo), axis=1)
+        parts.append(tri[keep])
+    if not parts:
+        return np.zeros((0, 3), dtype=np.uint32)
+    return np.ascontiguousarray(np.concatenate(parts), dtype=np.uint32)
+
+
 class GpuTerrain:
     """The chunks' vertex and index buffers and one vertex array for ``program``."""
 
@@ -493,6 +517,11 @@ class GpuTerrain:
             index_element_size=4,
             skip_errors=True,  # a shader may not use every attribute
         )
+
+    @property
+    def vertex_buffer(self) -> moderngl.Buffer:
+        """The shared vertex buffer (rows of ``TERRAIN_VERTEX_FLOATS`` float32)."""
+        return self._vbo
 
     def render(self, ranges: list[tuple[int, int]]) -> int:
         """Draw the index ranges; returns the number of triangles submitted."""

@@ -1,0 +1,364 @@
+"""Render benchmark: frames offscreen (EGL) along a follow-camera path; median frame time.
+
+    python benchmarks/render.py [--frames 150] [--size 1280x720] [--no-panda] [--out PATH]
+
+For each terrain (hills, jacksboro, and Roaming Ralph's ``../shared/data/ralph_world_all.ply``
+when present) a walker drives a fixed key script (``PATH_SCRIPT``); the follow camera's views along
+that drive are rendered at 1280x720, each frame timed from the start of the draw to the end of the
+read back of its pixels (``Renderer.draw`` + ``Renderer.read_pixels``; the simulation is done
+before timing starts). The surfwalk renderer runs in three configurations, interleaved frame by
+frame so a changing machine load hits them alike:
+
+- ``lod+cull``: chunks, frustum culling and level of detail (the viewer's default);
+- ``cull``: chunks and frustum culling, full detail everywhere;
+- ``plain``: every triangle every frame (one vertex buffer, nothing culled).
+
+When ``panda3d`` imports (``pip install panda3d``), Panda3D renders the same meshes offscreen
+(``p3headlessgl``, EGL) with the same camera path and lens and copies each frame to RAM, lit by a
+directional plus an ambient light.
+
+Every case runs in a fresh subprocess, once without and once with
+``GLIBC_TUNABLES=glibc.malloc.trim_threshold=268435456`` (glibc reads it only at process start).
+Prints a table and writes ``benchmarks/results/render.json`` with the machine's description.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "src"))
+
+#: The environment setting whose effect is measured (glibc stops trimming the heap below 256 MB).
+TUNABLE = "glibc.malloc.trim_threshold=268435456"
+#: Frames timed per case, and untimed frames first (shader compilation, first-touch of buffers).
+DEFAULT_FRAMES = 150
+WARMUP_FRAMES = 8
+DEFAULT_SIZE = (1280, 720)
+#: The walker's drive that makes the camera path: forward, turns both ways, forward again.
+PATH_SCRIPT = "w 2s, a 1.5s, w 2s, d 3s, w 2s, a 0.75s, w 1s"
+PATH_FPS = 60.0
+#: Roaming Ralph's whole scene (terrain, trees, rocks), next to the repository.
+RALPH_PLY = REPO.parent / "shared" / "data" / "ralph_world_all.ply"
+CONFIGS = {
+    "lod+cull": {"lod": True, "cull": True},
+    "cull": {"lod": False, "cull": True},
+    "plain": {"lod": False, "cull": False},
+}
+RESULTS = REPO / "benchmarks" / "results" / "render.json"
+#: When set, each child saves its last frame as PNG into this directory (to check the views match).
+DUMP_ENV = "SURFWALK_BENCH_DUMP"
+
+
+def dump(image: np.ndarray, name: str) -> None:
+    """Save an (H, W, 3) top-row-first frame when DUMP_ENV names a directory."""
+    folder = os.environ.get(DUMP_ENV)
+    if folder:
+        from PIL import Image
+
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        Image.fromarray(image).save(Path(folder) / f"{name}.png")
+
+
+def terrains() -> list[str]:
+    names = ["hills", "jacksboro"]
+    if RALPH_PLY.exists():
+        names.append(str(RALPH_PLY))
+    return names
+
+
+def short_name(terrain: str) -> str:
+    return Path(terrain).stem if terrain.endswith(".ply") else terrain
+
+
+def load(terrain: str) -> Any:
+    from surfwalk.surface import Surface
+    from surfwalk.surface import terrain as builtin
+
+    return Surface.load(terrain) if terrain.endswith(".ply") else builtin(terrain)
+
+
+def camera_path(surface: Any, frames: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """(views (frames, 4, 4), models (frames, 4, 4), sphere radius) along the scripted drive."""
+    from surfwalk.camera import FollowCamera
+    from surfwalk.drive import run_drive
+    from surfwalk.motion.script import parse_script
+    from surfwalk.pose import pose_to_matrix
+
+    traj = run_drive(surface, parse_script(PATH_SCRIPT), fps=PATH_FPS)
+    rows = np.linspace(0, len(traj.t) - 1, frames).round().astype(int)
+    cam = FollowCamera()
+    models = np.array([pose_to_matrix(traj.position[i], traj.orientation[i]) for i in rows])
+    views = np.array([cam.view_matrix(m) for m in models])
+    return views, models, float(traj.height)
+
+
+# ------------------------------------------------------------------------- children
+
+
+def child_surfwalk(terrain: str, frames: int, size: tuple[int, int]) -> list[dict[str, Any]]:
+    from surfwalk.viewer.gl import offscreen_context
+    from surfwalk.viewer.renderer import Renderer
+
+    surface = load(terrain)
+    views, models, radius = camera_path(surface, frames)
+    ctx = offscreen_context()
+    r = Renderer(ctx, surface, offscreen=True, size=size)
+    proj = r.projection()
+    times: dict[str, list[float]] = {k: [] for k in CONFIGS}
+    tris: dict[str, list[int]] = {k: [] for k in CONFIGS}
+    for i in range(-WARMUP_FRAMES, frames):
+        k = max(i, 0)
+        trail = models[max(0, k - 60) : k + 1, :3, 3]
+        for name, cfg in CONFIGS.items():
+            r.lod, r.cull = cfg["lod"], cfg["cull"]
+            t0 = time.perf_counter()
+            r.draw(views[k], proj, model=models[k], trail=trail, sphere_radius=radius)
+            r.read_pixels()
+            dt = time.perf_counter() - t0
+            if i >= 0:
+                times[name].append(dt)
+                tris[name].append(r.stats.triangles)
+    info = {"gl_renderer": ctx.info["GL_RENDERER"], "gl_version": ctx.info["GL_VERSION"]}
+    dump(r.read_pixels(), f"{short_name(terrain)}_surfwalk")
+    r.release()
+    ctx.release()
+    return [
+        _row(terrain, surface, "surfwalk " + name, times[name], tris[name], info)
+        for name in CONFIGS
+    ]
+
+
+def child_panda(terrain: str, frames: int, size: tuple[int, int]) -> list[dict[str, Any]]:
+    from panda3d.core import (
+        AmbientLight,
+        DirectionalLight,
+        Geom,
+        GeomEnums,
+        GeomNode,
+        GeomTriangles,
+        GeomVertexData,
+        GeomVertexFormat,
+        GraphicsOutput,
+        LMatrix4f,
+        PerspectiveLens,
+        Texture,
+        loadPrcFileData,
+    )
+
+    from surfwalk.viewer.renderer import FAR_DIAGONALS, FAR_MIN_M, FOV_Y_RAD, NEAR_M
+
+    loadPrcFileData(
+        "",
+        f"window-type offscreen\nload-display p3headlessgl\naudio-library-name null\n"
+        f"sync-video false\nwin-size {size[0]} {size[1]}\nframebuffer-multisample 0\n"
+        "show-frame-rate-meter false\n",
+    )
+    from direct.showbase.ShowBase import ShowBase
+
+    surface = load(terrain)
+    views, _models, _radius = camera_path(surface, frames)
+    base = ShowBase()
+    v = np.asarray(surface.vertices, dtype=np.float64)
+    centre = 0.5 * (v.min(axis=0) + v.max(axis=0))
+    inter = np.concatenate([v - centre, surface.vertex_normals], axis=1).astype(np.float32)
+    vdata = GeomVertexData("terrain", GeomVertexFormat.get_v3n3(), Geom.UH_static)
+    vdata.unclean_set_num_rows(len(inter))
+    memoryview(vdata.modify_array(0)).cast("B")[:] = inter.tobytes()
+    prim = GeomTriangles(Geom.UH_static)
+    prim.set_index_type(GeomEnums.NT_uint32)
+    faces = np.asarray(surface.faces, dtype=np.uint32).reshape(-1)
+    idx = prim.modify_vertices()
+    idx.unclean_set_num_rows(len(faces))
+    memoryview(idx).cast("B")[:] = faces.tobytes()
+    geom = Geom(vdata)
+    geom.add_primitive(prim)
+    node = GeomNode("terrain")
+    node.add_geom(geom)
+    np_terrain = base.render.attach_new_node(node)
+    np_terrain.set_color(0.4, 0.58, 0.24, 1.0)
+    np_terrain.set_two_sided(True)
+    sun = DirectionalLight("sun")
+    sun_np = base.render.attach_new_node(sun)
+    sun_np.set_hpr(135, -50, 0)
+    amb = AmbientLight("ambient")
+    amb.set_color((0.4, 0.4, 0.45, 1.0))
+    base.render.set_light(sun_np)
+    base.render.set_light(base.render.attach_new_node(amb))
+    base.set_background_color(0.62, 0.76, 0.90, 1.0)
+    base.disable_mouse()
+    lens = PerspectiveLens()
+    aspect = size[0] / size[1]
+    vfov = math.degrees(FOV_Y_RAD)
+    hfov = math.degrees(2.0 * math.atan(math.tan(FOV_Y_RAD / 2.0) * aspect))
+    lens.set_fov(hfov, vfov)
+    diagonal = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
+    lens.set_near_far(NEAR_M, max(FAR_MIN_M, FAR_DIAGONALS * diagonal))
+    base.cam.node().set_lens(lens)
+    tex = Texture()
+    base.win.add_render_texture(tex, GraphicsOutput.RTM_copy_ram)
+    # Panda's camera looks along its +y with +z up; an OpenGL view looks along -z with +y up.
+    gl_from_panda = np.array(
+        [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, -1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
+    )
+    local_from_world = np.eye(4)
+    local_from_world[:3, 3] = -centre
+    times: list[float] = []
+    for i in range(-WARMUP_FRAMES, frames):
+        k = max(i, 0)
+        world_from_cam = local_from_world @ np.linalg.inv(views[k]) @ gl_from_panda
+        t0 = time.perf_counter()
+        # Panda multiplies row vectors: its matrix is the transpose of ours.
+        base.cam.set_mat(LMatrix4f(*world_from_cam.T.reshape(-1).tolist()))
+        base.graphics_engine.render_frame()
+        frame = bytes(tex.get_ram_image_as("RGB"))
+        dt = time.perf_counter() - t0
+        if i >= 0:
+            times.append(dt)
+    # Panda's RAM image is bottom row first.
+    dump(
+        np.frombuffer(frame, np.uint8).reshape(size[1], size[0], 3)[::-1],
+        f"{short_name(terrain)}_panda3d",
+    )
+    info = {"gl_renderer": base.win.gsg.get_driver_renderer()}
+    import panda3d
+
+    info["panda3d"] = getattr(panda3d, "__version__", "")
+    base.destroy()
+    return [_row(terrain, surface, "panda3d", times, [len(surface.faces)] * len(times), info)]
+
+
+def _row(
+    terrain: str,
+    surface: Any,
+    renderer: str,
+    times: list[float],
+    tris: list[int],
+    info: dict[str, Any],
+) -> dict[str, Any]:
+    t = np.asarray(times) * 1000.0
+    return {
+        "terrain": short_name(terrain),
+        "triangles": len(surface.faces),
+        "renderer": renderer,
+        "tunable": bool(os.environ.get("GLIBC_TUNABLES")),
+        "frames": len(times),
+        "median_ms": float(np.median(t)),
+        "p90_ms": float(np.percentile(t, 90)),
+        "fps_at_median": float(1000.0 / np.median(t)),
+        "drawn_triangles_median": int(np.median(tris)),
+        **info,
+    }
+
+
+# ------------------------------------------------------------------------- parent
+
+
+def run_child(kind: str, terrain: str, frames: int, size: str, tunable: bool) -> list[Any]:
+    env = dict(os.environ)
+    env.pop("GLIBC_TUNABLES", None)
+    if tunable:
+        env["GLIBC_TUNABLES"] = TUNABLE
+    cmd = [sys.executable, __file__, "--child", kind, "--terrain", terrain]
+    cmd += ["--frames", str(frames), "--size", size]
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
+        print(f"  {kind} on {short_name(terrain)} failed: {tail}", file=sys.stderr)
+        return []
+    rows: list[Any] = json.loads(done.stdout.strip().splitlines()[-1])
+    return rows
+
+
+def machine() -> dict[str, Any]:
+    cpu = ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import moderngl
+
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "moderngl": moderngl.__version__,
+        "load_average_start": os.getloadavg(),
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--frames", type=int, default=DEFAULT_FRAMES)
+    ap.add_argument("--size", default=f"{DEFAULT_SIZE[0]}x{DEFAULT_SIZE[1]}")
+    ap.add_argument("--no-panda", action="store_true", help="skip the Panda3D rows")
+    ap.add_argument("--terrains", default=None, help="comma-separated (default: all)")
+    ap.add_argument("--out", default=str(RESULTS))
+    ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--terrain", default=None, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    w, h = (int(s) for s in args.size.lower().split("x"))
+
+    if args.child:
+        fn = child_surfwalk if args.child == "surfwalk" else child_panda
+        print(json.dumps(fn(args.terrain, args.frames, (w, h))))
+        return
+
+    kinds = ["surfwalk"]
+    if not args.no_panda:
+        try:
+            import panda3d  # noqa: F401
+
+            kinds.append("panda3d")
+        except ImportError:
+            print("panda3d is not installed: no Panda3D rows (pip install panda3d)")
+    names = args.terrains.split(",") if args.terrains else terrains()
+    info = machine()
+    rows: list[dict[str, Any]] = []
+    for terrain in names:
+        for tunable in (False, True):
+            for kind in kinds:
+                label = f"{kind} on {short_name(terrain)}, tunable {'on' if tunable else 'off'}"
+                print(f"running {label} ...", flush=True)
+                rows += run_child(kind, terrain, args.frames, args.size, tunable)
+    info["load_average_end"] = os.getloadavg()
+
+    header = (
+        f"{'terrain':<18}{'triangles':>10}  {'renderer':<20}{'trim tunable':<13}"
+        f"{'median ms':>10}{'p90 ms':>8}{'fps':>7}{'drawn tris':>11}"
+    )
+    print(f"\n{w}x{h}, {args.frames} frames per case, render + read back; {info['cpu']}")
+    print(header)
+    print("-" * len(header))
+    for r in rows:
+        print(
+            f"{r['terrain']:<18}{r['triangles']:>10}  {r['renderer']:<20}"
+            f"{'on' if r['tunable'] else 'off':<13}{r['median_ms']:>10.2f}{r['p90_ms']:>8.2f}"
+            f"{r['fps_at_median']:>7.1f}{r['drawn_triangles_median']:>11}"
+        )
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    payload = {"size": [w, h], "frames": args.frames, "tunable": TUNABLE, "machine": info}
+    payload["path_script"] = PATH_SCRIPT
+    payload["rows"] = rows
+    out.write_text(json.dumps(payload, indent=2) + "\n")
+    print(f"\nwrote {out}")
+
+
+if __name__ == "__main__":
+    main()
