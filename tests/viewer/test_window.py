@@ -489,45 +489,21 @@ def test_no_subcommand_is_view_and_max_frames_stops_after_that_many(
     assert [r["frame"] for r in read_records(record)] == [0, 1, 2, 3, 4]
 
 
-def test_minimised_window_skips_drawing_and_keeps_running(
-    display: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    # X11 never reports a 0 x 0 framebuffer (other platforms do when minimised), so this one
-    # runs the real App in this process on a real window whose framebuffer size reads 0 x 0 on
-    # demand; everything else is real (glfw, GL context, walker, recorder).
-    monkeypatch.setenv("DISPLAY", display)
-    from surfwalk.motion import Walker
-    from surfwalk.viewer import gl
-    from surfwalk.viewer.app import App, ViewOptions
-    from surfwalk.viewer.window import Window
-
-    class MinimisableWindow(Window):
-        minimised = False
-
-        @property
-        def framebuffer_size(self) -> tuple[int, int]:
-            return (0, 0) if self.minimised else super().framebuffer_size
-
+def test_minimised_window_skips_drawing_and_keeps_running(display: str, tmp_path: Path) -> None:
+    # The real App on a window that reads 0 x 0 (tests/viewer/minimised_app.py says why), with
+    # F12 pressed while minimised, then restored.
     record = tmp_path / "min.jsonl"
-    options = ViewOptions(size=(320, 180), record=record, screenshot_dir=tmp_path)
-    surface = resolve_terrain("hills")
-    walker = Walker(surface)
-    with MinimisableWindow("surfwalk — minimise test", options.size) as window:
-        app = App(window, gl.window_context(), surface, walker, options, terrain_name="hills")
-        window.minimised = True  # from the very first frame: no size has ever been seen
-        app.frame()
-        walker.press("forward", app.clock.now())
-        app._screenshot_wanted = True  # F12 while minimised: nothing to read back
-        for _ in range(3):
-            app.frame()
-        walker.release("forward", app.clock.now())
-        window.minimised = False
-        app.frame()
-        app.recorder.close()  # type: ignore[union-attr]
+    script = Path(__file__).with_name("minimised_app.py")
+    proc = subprocess.run(
+        [sys.executable, str(script), str(record), str(tmp_path)], env=env_for(display),
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
     recs = read_records(record)
     assert len(recs) == 5
     assert all(r["screenshot"] is None for r in recs)
     assert [r["viewport"] for r in recs] == [[0, 0]] * 4 + [[320, 180]]
+    assert sum(e["command"] == "screenshot" for r in recs for e in r["events"]) == 4
     # The walker kept walking while nothing was drawn.
     assert recs[-1]["target_position"] != recs[0]["target_position"]
     assert list(tmp_path.glob("surfwalk-*.png")) == []
