@@ -71,6 +71,27 @@ SHADOW_EXTENT_RADII = 1.2
 #: ... drawn again with this polygon offset (factor, units) towards the eye, so they win the
 #: depth test against themselves.
 SHADOW_POLYGON_OFFSET = (-1.0, -2.0)
+#: The terrain's height colour ramp: (fraction of the terrain's height range, RGB 0..1).
+HEIGHT_RAMP = (
+    (0.00, (0.22, 0.42, 0.17)),  # deep green
+    (0.30, (0.40, 0.58, 0.24)),  # meadow
+    (0.55, (0.58, 0.52, 0.32)),  # dry grass
+    (0.72, (0.50, 0.42, 0.33)),  # earth
+    (0.88, (0.62, 0.61, 0.60)),  # rock grey
+    (1.00, (0.96, 0.96, 0.98)),  # snow
+)
+#: Steep ground shows rock: none where the normal's z is above ROCK_START_NZ (23 degrees of
+#: slope), ROCK_MAX_MIX of it from ROCK_FULL_NZ (46 degrees) on.
+ROCK_RGB = (0.47, 0.43, 0.39)
+ROCK_START_NZ = 0.92
+ROCK_FULL_NZ = 0.70
+ROCK_MAX_MIX = 0.8
+#: Hemisphere light (sky above, bounced light from the ground below) and the sun, RGB 0..1.
+SKY_LIGHT_RGB = (0.60, 0.70, 0.85)
+GROUND_LIGHT_RGB = (0.35, 0.30, 0.25)
+AMBIENT_GAIN = 0.55
+SUN_RGB = (1.0, 0.95, 0.85)
+SUN_GAIN = 0.75
 #: Colours (RGB 0..1) of the walker, its heading nose and stripe, the ghost, the trail.
 WALKER_RGB = (0.90, 0.30, 0.15)
 MARK_RGB = (1.00, 0.93, 0.35)
@@ -113,6 +134,34 @@ def _sun_direction() -> tuple[float, float, float]:
         ce * math.sin(SUN_AZIMUTH_RAD),
         math.sin(SUN_ELEVATION_RAD),
     )
+
+
+def terrain_colors(
+    z: ArrayLike, normals: ArrayLike, z_range: tuple[float, float]
+) -> NDArray[np.uint8]:
+    """Lit terrain colours (n, 4) uint8 RGBA for vertices at heights z (n,) with unit normals
+    (n, 3): the height ramp over ``z_range``, rock on steep slopes, hemisphere light plus the sun.
+    Faces pointing down are lit as if they pointed up (two-sided)."""
+    zz = np.asarray(z, dtype=np.float64)
+    n = np.asarray(normals, dtype=np.float64).copy()
+    n[n[:, 2] < 0.0] *= -1.0
+    lo, hi = z_range
+    h = np.clip((zz - lo) / max(hi - lo, 1e-12), 0.0, 1.0)
+    stops = np.array([s for s, _ in HEIGHT_RAMP])
+    ramp = np.array([c for _, c in HEIGHT_RAMP])
+    albedo = np.stack([np.interp(h, stops, ramp[:, i]) for i in range(3)], axis=1)
+    t = np.clip((n[:, 2] - ROCK_START_NZ) / (ROCK_FULL_NZ - ROCK_START_NZ), 0.0, 1.0)
+    steep = t * t * (3.0 - 2.0 * t)  # GLSL smoothstep
+    albedo += (np.array(ROCK_RGB) - albedo) * (ROCK_MAX_MIX * steep)[:, None]
+    up = (0.5 + 0.5 * n[:, 2])[:, None]
+    ambient = AMBIENT_GAIN * (
+        np.array(GROUND_LIGHT_RGB) * (1.0 - up) + np.array(SKY_LIGHT_RGB) * up
+    )
+    sun = SUN_GAIN * np.array(SUN_RGB) * np.maximum(n @ np.array(_sun_direction()), 0.0)[:, None]
+    rgb = np.clip(np.round(255.0 * albedo * (ambient + sun)), 0, 255)
+    out = np.full((len(zz), 4), 255, dtype=np.uint8)
+    out[:, :3] = rgb.astype(np.uint8)
+    return out
 
 
 def _translation(v: ArrayLike) -> Mat:
@@ -175,7 +224,10 @@ class Renderer:
         self._crowd_prog = program(ctx, "crowd.vert.glsl", "object.frag.glsl")
         self._trail_prog = program(ctx, "trail.vert.glsl", "trail.frag.glsl")
         self._shadow_prog = program(ctx, "shadow.vert.glsl", "shadow.frag.glsl")
-        self._terrain = GpuTerrain(ctx, self.chunks, self._terrain_prog)
+        colors = terrain_colors(
+            self.chunks.vertices[:, 2], self.chunks.vertices[:, 3:6], self._z_range
+        )
+        self._terrain = GpuTerrain(ctx, self.chunks, colors, self._terrain_prog)
         self._shadow_capacity = 0
         self._shadow_ibo: moderngl.Buffer | None = None
         self._shadow_vao: moderngl.VertexArray | None = None
@@ -213,7 +265,6 @@ class Renderer:
             _set(prog, "u_fog_distance", fog_distance)
             _set(prog, "u_fog_max", FOG_MAX)
         t = self._terrain_prog
-        _set(t, "u_z_range", self._z_range)
         offset = np.mod(self._centre[:2], GRID_SPACING_M)
         _set(t, "u_grid_offset", (float(offset[0]), float(offset[1])))
         _set(t, "u_grid_spacing", GRID_SPACING_M)
@@ -334,7 +385,8 @@ class Renderer:
         t = self._terrain_prog
         _set(t, "u_clip_from_local", clip_bytes)
         _set(t, "u_eye", eye_local)
-        triangles = self._terrain.render(draw_ranges(self.chunks, level, eye_local))
+        interiors, skirts = draw_ranges(self.chunks, level, eye_local)
+        triangles = self._terrain.render(interiors, skirts, cull_back=self.chunks.grid is not None)
         self.stats = FrameStats(
             triangles=triangles,
             chunks=int(np.count_nonzero(level >= 0)),
@@ -399,7 +451,7 @@ class Renderer:
                 self._shadow_ibo = self.ctx.buffer(reserve=4 * self._shadow_capacity, dynamic=True)
                 self._shadow_vao = self.ctx.vertex_array(
                     self._shadow_prog,
-                    [(self._terrain.vertex_buffer, "3f 16x", "in_position")],
+                    [(self._terrain.vertex_buffer, "3f 4x", "in_position")],
                     self._shadow_ibo,
                     index_element_size=4,
                 )

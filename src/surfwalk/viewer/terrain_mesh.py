@@ -455,34 +455,37 @@ def select_levels(
 
 def draw_ranges(
     chunks: TerrainChunks, level: NDArray[np.int64], eye_local: ArrayLike | None = None
-) -> list[tuple[int, int]]:
-    """(first, count) index ranges for the chosen levels: chunk interiors nearest the eye first
-    (so the depth test rejects hidden pixels before shading), neighbours in the buffer merged into
-    one range; then the skirts, only on edges whose neighbour is drawn at another level (equal
-    levels share their edge vertices exactly, so no crack can open there)."""
+) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
+    """(interiors, skirts): (first, count) index ranges for the chosen levels.
+
+    Interiors: chunk triangles nearest the eye first (so the depth test rejects hidden pixels
+    before they are shaded), neighbours in the buffer merged into one range. Skirts: only on edges
+    whose neighbour is drawn at another level (equal levels share their edge vertices exactly, so
+    no crack can open there).
+    """
     chosen = np.flatnonzero(level >= 0)
     if len(chosen) == 0:
-        return []
+        return [], []
     if eye_local is not None:
         chosen = chosen[np.argsort(box_distance(chunks.lo[chosen], chunks.hi[chosen], eye_local))]
     lv = level[chosen]
-    ranges: list[tuple[int, int]] = []
-    for f, c in zip(
-        chunks.first[lv, chosen].tolist(), chunks.count[lv, chosen].tolist(), strict=True
-    ):
-        if ranges and ranges[-1][0] + ranges[-1][1] == f:
-            ranges[-1] = (ranges[-1][0], ranges[-1][1] + c)
+    interiors: list[tuple[int, int]] = []
+    firsts = chunks.first[lv, chosen].tolist()
+    for f, c in zip(firsts, chunks.count[lv, chosen].tolist(), strict=True):
+        if interiors and interiors[-1][0] + interiors[-1][1] == f:
+            interiors[-1] = (interiors[-1][0], interiors[-1][1] + c)
         elif c:
-            ranges.append((f, c))
+            interiors.append((f, c))
     nb = chunks.neighbour[chosen]  # (n, 4)
     nb_level = np.where(nb >= 0, level[np.maximum(nb, 0)], -1)
     need = (nb_level >= 0) & (nb_level != lv[:, None])
     rows, edges = np.nonzero(need)
+    skirts: list[tuple[int, int]] = []
     for ch, lvl, e in zip(chosen[rows].tolist(), lv[rows].tolist(), edges.tolist(), strict=True):
         c = int(chunks.skirt_count[lvl, ch, e])
         if c:
-            ranges.append((int(chunks.skirt_first[lvl, ch, e]), c))
-    return ranges
+            skirts.append((int(chunks.skirt_first[lvl, ch, e]), c))
+    return interiors, skirts
 
 
 def faces_near(chunks: TerrainChunks, xy: ArrayLike, half: float) -> NDArray[np.uint32]:
@@ -504,15 +507,28 @@ def faces_near(chunks: TerrainChunks, xy: ArrayLike, half: float) -> NDArray[np.
 
 
 class GpuTerrain:
-    """The chunks' vertex and index buffers and one vertex array for ``program``."""
+    """The chunks' buffers (positions with skirt drop, colours, indices) and one vertex array.
 
-    def __init__(self, ctx: moderngl.Context, chunks: TerrainChunks, program: moderngl.Program):
+    colors: (n, 4) uint8 RGBA per vertex (the renderer's lit height ramp). ``program`` reads
+    ``in_position`` (vec3), ``in_drop`` (float) and ``in_color`` (vec4, normalized).
+    """
+
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        chunks: TerrainChunks,
+        colors: NDArray[np.uint8],
+        program: moderngl.Program,
+    ):
         self.chunks = chunks
-        self._vbo = ctx.buffer(chunks.vertices.tobytes())
+        self._ctx = ctx
+        pos_drop = np.ascontiguousarray(chunks.vertices[:, [0, 1, 2, 6]], dtype=np.float32)
+        self._vbo = ctx.buffer(pos_drop.tobytes())
+        self._cbo = ctx.buffer(np.ascontiguousarray(colors, dtype=np.uint8).tobytes())
         self._ibo = ctx.buffer(chunks.indices.tobytes())
         self.vao = ctx.vertex_array(
             program,
-            [(self._vbo, "3f 3f 1f", "in_position", "in_normal", "in_drop")],
+            [(self._vbo, "3f 1f", "in_position", "in_drop"), (self._cbo, "4f1", "in_color")],
             self._ibo,
             index_element_size=4,
             skip_errors=True,  # a shader may not use every attribute
@@ -520,15 +536,28 @@ class GpuTerrain:
 
     @property
     def vertex_buffer(self) -> moderngl.Buffer:
-        """The shared vertex buffer (rows of ``TERRAIN_VERTEX_FLOATS`` float32)."""
+        """Positions and drops, rows of 4 float32 (x, y, z, drop)."""
         return self._vbo
 
-    def render(self, ranges: list[tuple[int, int]]) -> int:
-        """Draw the index ranges; returns the number of triangles submitted."""
+    def render(
+        self, interiors: list[tuple[int, int]], skirts: list[tuple[int, int]], cull_back: bool
+    ) -> int:
+        """Draw the index ranges; returns the number of triangles submitted.
+
+        cull_back: skip triangles seen from below (a heightfield's faces all wind
+        counter-clockwise seen from above; skirts are seen from either side and never culled).
+        """
         import moderngl
 
+        ctx = self._ctx
+        if cull_back:
+            ctx.enable(moderngl.CULL_FACE)
         total = 0
-        for first, count in ranges:
+        for first, count in interiors:
+            self.vao.render(moderngl.TRIANGLES, vertices=count, first=first)
+            total += count // 3
+        ctx.disable(moderngl.CULL_FACE)
+        for first, count in skirts:
             self.vao.render(moderngl.TRIANGLES, vertices=count, first=first)
             total += count // 3
         return total
@@ -536,5 +565,5 @@ class GpuTerrain:
     def release(self) -> None:
         """Free the GL objects."""
         self.vao.release()
-        self._vbo.release()
-        self._ibo.release()
+        for buf in (self._vbo, self._cbo, self._ibo):
+            buf.release()
