@@ -137,11 +137,13 @@ def _sun_direction() -> tuple[float, float, float]:
 
 
 def terrain_colors(
-    z: ArrayLike, normals: ArrayLike, z_range: tuple[float, float]
+    z: ArrayLike, normals: ArrayLike, z_range: tuple[float, float], *, two_sided: bool = False
 ) -> NDArray[np.uint8]:
     """Lit terrain colours (n, 4) uint8 RGBA for vertices at heights z (n,) with unit normals
     (n, 3): the height ramp over ``z_range``, rock on steep slopes, hemisphere light plus the sun.
-    Faces pointing down are lit as if they pointed up (two-sided)."""
+    Normals pointing down are lit as if they pointed up; ``two_sided``: the sun also lights a face
+    from behind (meshes such as walls and trees whose winding says nothing about the viewer's
+    side)."""
     zz = np.asarray(z, dtype=np.float64)
     n = np.asarray(normals, dtype=np.float64).copy()
     n[n[:, 2] < 0.0] *= -1.0
@@ -157,7 +159,9 @@ def terrain_colors(
     ambient = AMBIENT_GAIN * (
         np.array(GROUND_LIGHT_RGB) * (1.0 - up) + np.array(SKY_LIGHT_RGB) * up
     )
-    sun = SUN_GAIN * np.array(SUN_RGB) * np.maximum(n @ np.array(_sun_direction()), 0.0)[:, None]
+    facing = n @ np.array(_sun_direction())
+    facing = np.abs(facing) if two_sided else np.maximum(facing, 0.0)
+    sun = SUN_GAIN * np.array(SUN_RGB) * facing[:, None]
     rgb = np.clip(np.round(255.0 * albedo * (ambient + sun)), 0, 255)
     out = np.full((len(zz), 4), 255, dtype=np.uint8)
     out[:, :3] = rgb.astype(np.uint8)
@@ -225,7 +229,10 @@ class Renderer:
         self._trail_prog = program(ctx, "trail.vert.glsl", "trail.frag.glsl")
         self._shadow_prog = program(ctx, "shadow.vert.glsl", "shadow.frag.glsl")
         colors = terrain_colors(
-            self.chunks.vertices[:, 2], self.chunks.vertices[:, 3:6], self._z_range
+            self.chunks.vertices[:, 2],
+            self.chunks.vertices[:, 3:6],
+            self._z_range,
+            two_sided=self.chunks.grid is None,
         )
         self._terrain = GpuTerrain(ctx, self.chunks, colors, self._terrain_prog)
         self._shadow_capacity = 0
