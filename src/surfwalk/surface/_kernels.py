@@ -8,9 +8,15 @@ Importing this module imports numba but compiles nothing; each kernel compiles o
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 from numba import njit, prange
+from numba.core.errors import NumbaWarning
+
+# numba tries TBB first and warns when the installed TBB is too old, then uses OpenMP or its
+# own work queue anyway; the warning says nothing a surfwalk user can act on.
+warnings.filterwarnings("ignore", message=".*TBB threading layer", category=NumbaWarning)
 
 # ---------------------------------------------------------------------------------------------
 # The watertight vertical-ray / triangle test: see watertight.py for the derivation. It lives here
@@ -18,7 +24,7 @@ from numba import njit, prange
 # ---------------------------------------------------------------------------------------------
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def vertical_hit(ax, ay, az, bx, by, bz, cx, cy, cz, px, py):  # pragma: no cover
     """(hit, z) of the vertical line through (px, py) and the triangle ABC (numba, inlined)."""
     ax -= px
@@ -44,7 +50,7 @@ def vertical_hit(ax, ay, az, bx, by, bz, cx, cy, cz, px, py):  # pragma: no cove
 # ---------------------------------------------------------------------------------------------
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _hf_one(z, dx, dy, x0, y0, x, y, z_ref, out_z, out_n, out_f, i):  # pragma: no cover
     rows, cols = z.shape
     x_max = x0 + (cols - 1) * dx
@@ -119,14 +125,14 @@ def _hf_one(z, dx, dy, x0, y0, x, y, z_ref, out_z, out_n, out_f, i):  # pragma: 
     out_f[i] = face
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def hf_batch_serial(z, dx, dy, x0, y0, xs, ys, zr, out_z, out_n, out_f):  # pragma: no cover
     """Heightfield ground for every point, one thread."""
     for i in range(xs.shape[0]):
         _hf_one(z, dx, dy, x0, y0, xs[i], ys[i], zr[i], out_z, out_n, out_f, i)
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def hf_batch_parallel(z, dx, dy, x0, y0, xs, ys, zr, out_z, out_n, out_f):  # pragma: no cover
     """Heightfield ground for every point, all cores."""
     for i in prange(xs.shape[0]):
@@ -142,7 +148,7 @@ P_GX0, P_GY0, P_INV_S, P_NX, P_NY = 0, 1, 2, 3, 4
 N_PARAMS = 5
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _cell_coord(v, g0, inv_s, n):  # pragma: no cover
     """Cell coordinate of v along one axis, -1 outside; the same formula at build and query,
     so (being monotone in v) a point inside a triangle's box lands in one of the box's cells."""
@@ -157,7 +163,7 @@ def _cell_coord(v, g0, inv_s, n):  # pragma: no cover
     return i
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def grid_stats(vxyz, faces):  # pragma: no cover
     """(sum of (width + height) / 2, count, xmin, xmax, ymin, ymax) of non-degenerate triangles."""
     total = 0.0
@@ -186,7 +192,7 @@ def grid_stats(vxyz, faces):  # pragma: no cover
     return total, count, xmin, xmax, ymin, ymax
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _tri_cells(vxyz, faces, t, pad, gx0, gy0, inv_s, nx, ny):  # pragma: no cover
     """Cell range (i0, i1, j0, j1) of triangle t's padded box; i0 = -1 for a degenerate one."""
     ia, ib, ic = faces[t, 0], faces[t, 1], faces[t, 2]
@@ -206,7 +212,7 @@ def _tri_cells(vxyz, faces, t, pad, gx0, gy0, inv_s, nx, ny):  # pragma: no cove
     return i0, i1, j0, j1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def grid_build(vxyz, faces, params, pad):  # pragma: no cover
     """CSR lists (cell_start (nx*ny+2,) int64, tri_ids int32) by a counting sort over cells.
 
@@ -237,7 +243,7 @@ def grid_build(vxyz, faces, params, pad):  # pragma: no cover
     return cell_start, tri_ids
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def grid_spatial_order(vxyz, faces, params):  # pragma: no cover
     """Permutation of the triangles sorted by the grid cell of their centroid (counting sort),
     so that the triangles listed in one cell lie close together in memory."""
@@ -265,7 +271,7 @@ def grid_spatial_order(vxyz, faces, params):  # pragma: no cover
     return order
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def grid_pack(vxyz, faces):  # pragma: no cover
     """Per-triangle rows (ax, ay, bx, by, cx, cy, az, bz, cz): one contiguous read per candidate."""
     tri = np.empty((faces.shape[0], 9), dtype=np.float64)
@@ -278,7 +284,7 @@ def grid_pack(vxyz, faces):  # pragma: no cover
     return tri
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _grid_cell(params, px, py):  # pragma: no cover
     """Index of the cell holding the relative point (px, py); the empty cell nx*ny outside."""
     nx = int(params[P_NX])
@@ -290,7 +296,7 @@ def _grid_cell(params, px, py):  # pragma: no cover
     return j * nx + i
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref):  # pragma: no cover
     """(z, row) of the highest hit <= z_ref among the cell's triangles (row -1: none);
     equal heights: the lowest original face index face_id[row]."""
@@ -310,7 +316,7 @@ def _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref):  # p
     return best, best_face
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _face_normal(tri, t):  # pragma: no cover
     """Unit normal of triangle t with n_z > 0 (only called for hits, which have xy-area)."""
     e1x = tri[t, 2] - tri[t, 0]
@@ -328,7 +334,7 @@ def _face_normal(tri, t):  # pragma: no cover
     return nx * inv, ny * inv, nz * inv
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def grid_query(tri, face_id, cell_start, tri_ids, params, px, py, z_ref):  # pragma: no cover
     """One ground query at the relative point (px, py): (z, nx, ny, nz, face)."""
     cell = _grid_cell(params, px, py)
@@ -339,7 +345,7 @@ def grid_query(tri, face_id, cell_start, tri_ids, params, px, py, z_ref):  # pra
     return z, nx, ny, nz, face_id[f]
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _grid_point(
     tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i
 ):  # pragma: no cover
@@ -362,7 +368,7 @@ def _grid_point(
         of[i] = -1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def grid_batch_serial(
     tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of
 ):  # pragma: no cover
@@ -371,7 +377,7 @@ def grid_batch_serial(
         _grid_point(tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i)
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def grid_batch_parallel(
     tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of
 ):  # pragma: no cover
@@ -380,7 +386,7 @@ def grid_batch_parallel(
         _grid_point(tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i)
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def grid_batch_ordered(
     tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, order
 ):  # pragma: no cover
@@ -391,7 +397,7 @@ def grid_batch_ordered(
         )
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def _tile_keys(params, cx, cy, xs, ys, tile_cells, tiles_x, keys):  # pragma: no cover
     nx = int(params[P_NX])
     ny = int(params[P_NY])
@@ -404,7 +410,7 @@ def _tile_keys(params, cx, cy, xs, ys, tile_cells, tiles_x, keys):  # pragma: no
             keys[i] = (cj // tile_cells) * tiles_x + ci // tile_cells + 1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def grid_tile_order(params, cx, cy, xs, ys, tile_cells):  # pragma: no cover
     """Permutation of the points grouped by tiles of tile_cells x tile_cells grid cells
     (a counting sort over few buckets; points outside the grid first)."""
