@@ -22,6 +22,9 @@ from surfwalk.motion.interpolation import (
 )
 from surfwalk.motion.walker import DEFAULT_HEIGHT_M
 
+#: The terrain opened by default (surfwalk.surface.terrains.DEFAULT_TERRAIN; spelled out here so
+#: building the CLI parser does not import the surface package).
+DEFAULT_TERRAIN = "hills"
 #: Default window size, "WxH" in screen coordinates.
 DEFAULT_SIZE = "1280x720"
 #: Smallest window side accepted by --size (pixels).
@@ -63,9 +66,9 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument(
         "--terrain",
-        default="hills",
+        default=DEFAULT_TERRAIN,
         metavar="NAME|PATH",
-        help="hills | jacksboro | PATH (default hills)",
+        help=f"hills | jacksboro | PATH (default {DEFAULT_TERRAIN})",
     )
     p.add_argument("--mode", choices=MODE_NAMES, default=MODE_LINEAR, help="interpolation mode")
     p.add_argument(

@@ -35,8 +35,12 @@ from surfwalk import pose
 from surfwalk.camera import CameraRig, OrbitCamera
 from surfwalk.errors import UsageError
 from surfwalk.motion import MODES, Clock, FpsMeter, Walker
+from surfwalk.motion import interpolation as interp
 from surfwalk.motion.crowd import Crowd
 from surfwalk.motion.script import Script, ScriptEvent
+from surfwalk.motion.walker import DEFAULT_HEIGHT_M
+from surfwalk.surface.terrains import DEFAULT_TERRAIN, resolve_terrain
+from surfwalk.viewer import gl
 from surfwalk.viewer import input as keys
 from surfwalk.viewer.hud import Hud
 from surfwalk.viewer.record import Recorder
@@ -66,23 +70,23 @@ SCRIPT_SETTLE_S = 1.0
 MINIMISED_IDLE_S = 0.05
 #: Crowd members stand about this far apart (m) around the start ...
 CROWD_SPACING_M = 3.0
-#: ... none nearer to the walker than this (m), so none stands between it and the follow camera.
-CROWD_CLEAR_RADIUS_M = 8.0
-#: ... closer when needed to stay within this fraction of the surface's half-extent.
+#: ... or closer, to stay within this fraction of the surface's smaller half-extent ...
 CROWD_REACH = 0.8
+#: ... and none nearer to the walker than this (m), so none stands between it and the follow camera.
+CROWD_CLEAR_RADIUS_M = 8.0
 
 
 @dataclass
 class ViewOptions:
     """What ``surfwalk view`` was asked for (the CLI's options, parsed)."""
 
-    terrain: str = "hills"
-    mode: str = "linear"
+    terrain: str = DEFAULT_TERRAIN
+    mode: str = interp.MODE_LINEAR
     per_frame: bool = False
-    event_rate: float = 12.0
-    height: float = 1.0
-    step: float = 0.5
-    turn_deg: float = 10.0
+    event_rate: float = interp.LECTURE_EVENT_RATE_HZ
+    height: float = DEFAULT_HEIGHT_M
+    step: float = interp.DEFAULT_STEP_M
+    turn_deg: float = math.degrees(interp.DEFAULT_TURN_RAD)
     size: tuple[int, int] = DEFAULT_SIZE
     vsync: bool = True
     fps_cap: float = 0.0
@@ -537,9 +541,6 @@ def make_crowd(surface: Any, walker: Walker, options: ViewOptions) -> Crowd | No
 
 def run_view(options: ViewOptions) -> int:
     """Open the window on ``options.terrain`` and run until Esc; the exit status (0)."""
-    from surfwalk.surface.terrains import resolve_terrain
-    from surfwalk.viewer import gl
-
     surface = resolve_terrain(options.terrain)
     walker = Walker(
         surface,
