@@ -456,6 +456,11 @@ def test_no_opengl_33_is_one_line_naming_drive(display: str) -> None:
     assert_one_line_naming_drive(proc, "OpenGL 3.3")
 
 
+def test_display_without_glx_is_one_line_naming_drive() -> None:
+    with xvfb("-extension", "GLX") as no_gl:
+        assert_one_line_naming_drive(run_viewer(["--max-frames", "1"], no_gl), "OpenGL 3.3")
+
+
 def test_script_drives_the_window_at_any_frame_rate(display: str, tmp_path: Path) -> None:
     # "w 1s" at 12 Hz: events at 0, 1/12, ..., 11/12 s (12 of them) → 12 x 0.5 m = 6 m, whatever
     # the frame rate (15 here) in the time-based mode.

@@ -42,12 +42,15 @@ def require(tool: str) -> str:
 
 
 @contextmanager
-def xvfb() -> Iterator[str]:
-    """Start Xvfb on a free display number (``-displayfd`` lets the server pick); yield ':N'."""
+def xvfb(*extra: str) -> Iterator[str]:
+    """Start Xvfb on a free display number (``-displayfd`` lets the server pick); yield ':N'.
+
+    ``extra`` are more server arguments (``"-extension", "GLX"`` makes a display without OpenGL).
+    """
     exe = require("Xvfb")
     read_fd, write_fd = os.pipe()
     proc = subprocess.Popen(
-        [exe, "-displayfd", str(write_fd), "-screen", "0", SCREEN, "-nolisten", "tcp"],
+        [exe, "-displayfd", str(write_fd), "-screen", "0", SCREEN, "-nolisten", "tcp", *extra],
         pass_fds=(write_fd,),
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
