@@ -29,6 +29,7 @@ from xvfb import Xdo, read_records, viewer_command, wait_for, xvfb
 from surfwalk.motion import MODES
 from surfwalk.surface.reference import ground_reference
 from surfwalk.surface.terrains import resolve_terrain
+from surfwalk.viewer import hud
 from surfwalk.viewer.app import ORBIT_RAD_PER_PX, ZOOM_PER_STEP
 
 REPO = Path(__file__).resolve().parents[2]
@@ -284,9 +285,23 @@ def test_key_v_toggles_vsync(viewer: Viewer) -> None:
     assert frame_of(viewer.tap("v"), "toggle_vsync")["vsync"] is False
 
 
-def test_key_h_shows_and_hides_help(viewer: Viewer) -> None:
+def count_rgb(image: Image.Image, rgb: tuple[int, int, int]) -> int:
+    """Pixels of exactly this colour (glyph cores of the HUD's text are drawn opaque)."""
+    a = np.asarray(image.convert("RGB"))
+    return int(np.all(a == np.array(rgb, dtype=np.uint8), axis=-1).sum())
+
+
+def test_key_h_shows_and_hides_help_and_the_hud_is_drawn(viewer: Viewer) -> None:
+    _, plain = screenshot(viewer)
     assert frame_of(viewer.tap("h"), "toggle_help")["help"] is True
+    _, helped = screenshot(viewer)
     assert frame_of(viewer.tap("F1"), "toggle_help")["help"] is False
+    # The HUD's white text is in the top-left corner; the help's keys are in the key colour.
+    w, h = plain.size
+    corner = plain.crop((0, 0, w // 2, h // 2))
+    assert count_rgb(corner, hud.TEXT_RGB) > 200
+    assert count_rgb(plain, hud.KEY_RGB) == 0
+    assert count_rgb(helped, hud.KEY_RGB) > 100
 
 
 def walker_pixels(image: Image.Image, col: float, row: float, radius: float) -> float:
