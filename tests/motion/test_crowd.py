@@ -16,7 +16,12 @@ from surfwalk.motion.crowd import Crowd
 SCRIPTS: list[list[Input]] = [
     hold("forward", 0.0, 1.2) + hold("left", 0.3, 0.71),
     hold("back", 0.05, 0.6) + hold("right", 0.05, 0.4) + hold("forward", 1.0, 1.5),
-    hold("forward", 0.2, 0.2) + hold("forward", 0.21, 0.9) + hold("left", 0.9, 1.3),
+    hold("forward", 0.2, 0.2)
+    + hold("forward", 0.21, 0.9)
+    + hold("left", 0.9, 1.3)
+    # a tap and a new press of the same key between two frames (6/60 and 7/60 s)
+    + hold("left", 0.101, 0.102)
+    + hold("left", 0.105, 0.3),
     hold("right", 0.0, 2.0),
     [],  # stands still
     hold("forward", 0.013, 3.0) + hold("left", 0.5, 0.55) + hold("right", 1.7, 2.4),
@@ -140,3 +145,15 @@ def test_random_placement_and_bad_input(flat: AnalyticSurface) -> None:
         c.press("jump", 0.0)
     with pytest.raises(UsageError, match="which"):
         c.press("forward", 0.0, which=[500])
+
+
+def test_event_buffer_overflow_after_a_hitch_loses_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
+    # With a 1-event buffer every tick overflows and must grow; the poses must not change.
+    from surfwalk.motion import crowd as crowd_module
+
+    monkeypatch.setattr(crowd_module, "EVENT_BUFFER_MIN", 1)
+    frames = np.concatenate([frame_times(60.0, 0.3), [2.0], 2.0 + frame_times(60.0, 0.5)])
+    walkers, crowd, _ = run_both(plane(half=50.0), "linear", False, frames)
+    assert crowd._keys["forward"]._buf_w.size > len(STARTS)  # it grew
+    for i, w in enumerate(walkers):
+        assert crowd.events_processed[i] == w.events_processed

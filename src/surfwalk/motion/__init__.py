@@ -24,6 +24,16 @@ from surfwalk.motion.walker import (
     Walker,
 )
 
+
+def __getattr__(name: str) -> object:
+    """``Crowd`` is imported on first use (it brings numba's compiled kernels)."""
+    if name == "Crowd":
+        from surfwalk.motion.crowd import Crowd
+
+        return Crowd
+    raise AttributeError(f"module 'surfwalk.motion' has no attribute {name!r}")
+
+
 __all__ = [
     "ACTIONS",
     "DEFAULT_STEP_HEIGHT_M",
@@ -38,6 +48,7 @@ __all__ = [
     "STATUS_NO_GROUND",
     "STATUS_OK",
     "Clock",
+    "Crowd",
     "FpsMeter",
     "KeyRepeat",
     "StepCandidate",

@@ -13,6 +13,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numba
+import numpy as np
 
 #: Batches at least this large (walkers) use the parallel kernels.
 PARALLEL_MIN_WALKERS = 8192
@@ -26,6 +27,9 @@ _STOP_DIST = 0.01
 _STOP_QUAT = 0.01
 _FPS = 60.0
 _LERP_BELOW_SIN = 1e-6
+_LERP_ABOVE_COS = math.cos(_LERP_BELOW_SIN)
+_LN_KEEP_POS = math.log(1.0 - _POS_FACTOR)
+_LN_KEEP_ROT = math.log(1.0 - _SLERP_FACTOR)
 
 
 def pick(serial: Callable[..., Any], parallel: Callable[..., Any], n: int) -> Callable[..., Any]:
@@ -34,32 +38,58 @@ def pick(serial: Callable[..., Any], parallel: Callable[..., Any], n: int) -> Ca
 
 
 @numba.njit(cache=True, inline="always")
-def _slerp_into(a: Any, b: Any, t: float, out: Any) -> None:
-    """pose.slerp(a[0:4], b[0:4], t) written into out[0:4]; out may be a."""
-    na = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + a[3] * a[3])
-    nb = math.sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2] + b[3] * b[3])
-    a0, a1, a2, a3 = a[0] / na, a[1] / na, a[2] / na, a[3] / na
-    b0, b1, b2, b3 = b[0] / nb, b[1] / nb, b[2] / nb, b[3] / nb
+def _slerp4(
+    a0: float, a1: float, a2: float, a3: float, b0: float, b1: float, b2: float, b3: float,
+    t: float,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """pose.slerp((a0..a3), (b0..b3), t): shortest path, normalized lerp when nearly parallel.
+
+    Scalars in and out (array views in the inner loop cost more than the arithmetic);
+    reciprocals instead of divisions (equal to pose.slerp within an ulp, and cheaper).
+    """
+    ia = 1.0 / math.sqrt(a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3)
+    ib = 1.0 / math.sqrt(b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3)
+    a0, a1, a2, a3 = a0 * ia, a1 * ia, a2 * ia, a3 * ia
+    b0, b1, b2, b3 = b0 * ib, b1 * ib, b2 * ib, b3 * ib
     d = a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3
     if d < 0.0:
         b0, b1, b2, b3, d = -b0, -b1, -b2, -b3, -d
     d = min(1.0, d)
-    theta = math.acos(d)
-    s = math.sin(theta)
+    # nearly parallel (the common case of a walker that is not turning): the normalized lerp,
+    # without acos/sin. d >= cos(1e-6) is where pose.slerp's sin(theta) < 1e-6 picks it too.
+    if d >= _LERP_ABOVE_COS:
+        s = 0.0
+        theta = 0.0
+    else:
+        theta = math.acos(d)
+        s = math.sin(theta)
     if s < _LERP_BELOW_SIN:
         r0 = a0 + (b0 - a0) * t
         r1 = a1 + (b1 - a1) * t
         r2 = a2 + (b2 - a2) * t
         r3 = a3 + (b3 - a3) * t
     else:
-        wa = math.sin((1.0 - t) * theta) / s
-        wb = math.sin(t * theta) / s
+        inv_s = 1.0 / s
+        wa = math.sin((1.0 - t) * theta) * inv_s
+        wb = math.sin(t * theta) * inv_s
         r0 = wa * a0 + wb * b0
         r1 = wa * a1 + wb * b1
         r2 = wa * a2 + wb * b2
         r3 = wa * a3 + wb * b3
-    n = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2 + r3 * r3)
-    out[0], out[1], out[2], out[3] = r0 / n, r1 / n, r2 / n, r3 / n
+    inv = 1.0 / math.sqrt(r0 * r0 + r1 * r1 + r2 * r2 + r3 * r3)
+    return r0 * inv, r1 * inv, r2 * inv, r3 * inv
+
+
+@numba.njit(cache=True, inline="always")
+def _slerp_rows(qa: Any, i: int, qb: Any, k: int, t: float, out: Any, m: int) -> None:
+    """out[m] = slerp(qa[i], qb[k], t) for (n, 4) arrays (out may be qa with m = i)."""
+    r0, r1, r2, r3 = _slerp4(
+        qa[i, 0], qa[i, 1], qa[i, 2], qa[i, 3], qb[k, 0], qb[k, 1], qb[k, 2], qb[k, 3], t
+    )
+    out[m, 0] = r0
+    out[m, 1] = r1
+    out[m, 2] = r2
+    out[m, 3] = r3
 
 
 @numba.njit(cache=True, inline="always")
@@ -71,18 +101,20 @@ def _fractions(mode: int, dt: float, rate: float) -> tuple[float, float]:
         v = min(max(dt * rate, 0.0), 1.0)
         return v, v
     e = _FPS * max(dt, 0.0)
-    return 1.0 - (1.0 - _POS_FACTOR) ** e, 1.0 - (1.0 - _SLERP_FACTOR) ** e
+    # (1 − factor)^e as exp(e·ln(1 − factor)): equal within a few ulps, cheaper than pow
+    return 1.0 - math.exp(e * _LN_KEEP_POS), 1.0 - math.exp(e * _LN_KEEP_ROT)
 
 
 @numba.njit(cache=True, inline="always")
 def _segment_pose(
     i: int, t: float, mode: int, rate: float, t0: Any, p0: Any, q0: Any, pt: Any, qt: Any,
-    out_p: Any, out_q: Any,
+    out_p: Any, out_q: Any, m: int,
 ) -> None:  # fmt: skip
+    """out_p[m], out_q[m] = walker i's segment pose at time t (out may be p0/q0 with m = i)."""
     vp, vq = _fractions(mode, t - t0[i], rate)
     for c in range(3):
-        out_p[c] = p0[i, c] + (pt[i, c] - p0[i, c]) * vp
-    _slerp_into(q0[i], qt[i], vq, out_q)
+        out_p[m, c] = p0[i, c] + (pt[i, c] - p0[i, c]) * vp
+    _slerp_rows(q0, i, qt, i, vq, out_q, m)
 
 
 @numba.njit(cache=True)
@@ -92,7 +124,7 @@ def segment_pose_at_serial(
 ) -> None:  # fmt: skip
     """out[j] = pose of walker idx[j]'s time-based segment at time t[j]."""
     for j in range(idx.shape[0]):
-        _segment_pose(idx[j], t[j], mode, rate, t0, p0, q0, pt, qt, out_p[j], out_q[j])
+        _segment_pose(idx[j], t[j], mode, rate, t0, p0, q0, pt, qt, out_p, out_q, j)
 
 
 @numba.njit(cache=True, parallel=True)
@@ -102,7 +134,7 @@ def segment_pose_at_parallel(
 ) -> None:  # fmt: skip
     """out[j] = pose of walker idx[j]'s time-based segment at time t[j]."""
     for j in numba.prange(idx.shape[0]):
-        _segment_pose(idx[j], t[j], mode, rate, t0, p0, q0, pt, qt, out_p[j], out_q[j])
+        _segment_pose(idx[j], t[j], mode, rate, t0, p0, q0, pt, qt, out_p, out_q, j)
 
 
 @numba.njit(cache=True)
@@ -112,7 +144,7 @@ def advance_time_based_serial(
 ) -> None:  # fmt: skip
     """Every walker's current pose = its segment pose at time t."""
     for i in range(t0.shape[0]):
-        _segment_pose(i, t, mode, rate, t0, p0, q0, pt, qt, cur_p[i], cur_q[i])
+        _segment_pose(i, t, mode, rate, t0, p0, q0, pt, qt, cur_p, cur_q, i)
 
 
 @numba.njit(cache=True, parallel=True)
@@ -122,7 +154,7 @@ def advance_time_based_parallel(
 ) -> None:  # fmt: skip
     """Every walker's current pose = its segment pose at time t."""
     for i in numba.prange(t0.shape[0]):
-        _segment_pose(i, t, mode, rate, t0, p0, q0, pt, qt, cur_p[i], cur_q[i])
+        _segment_pose(i, t, mode, rate, t0, p0, q0, pt, qt, cur_p, cur_q, i)
 
 
 @numba.njit(cache=True, inline="always")
@@ -137,7 +169,7 @@ def _linear_frame(
     v = min(max(frames[i] * ratio, 0.0), 1.0)
     for c in range(3):
         cur_p[i, c] = p0[i, c] + (pt[i, c] - p0[i, c]) * v
-    _slerp_into(q0[i], qt[i], v, cur_q[i])
+    _slerp_rows(q0, i, qt, i, v, cur_q, i)
 
 
 @numba.njit(cache=True)
@@ -176,7 +208,7 @@ def _lecture_step(i: int, pt: Any, qt: Any, cur_p: Any, cur_q: Any) -> None:
     cur_p[i, 0] += d0 * _POS_FACTOR
     cur_p[i, 1] += d1 * _POS_FACTOR
     cur_p[i, 2] += d2 * _POS_FACTOR
-    _slerp_into(cur_q[i], qt[i], _SLERP_FACTOR, cur_q[i])
+    _slerp_rows(cur_q, i, qt, i, _SLERP_FACTOR, cur_q, i)
 
 
 @numba.njit(cache=True)
@@ -233,3 +265,290 @@ def show_parallel(height: float, cur_p: Any, ground_z: Any, shown: Any) -> None:
         shown[i, 1] = cur_p[i, 1]
         g = ground_z[i]
         shown[i, 2] = g + height if g == g else cur_p[i, 2]
+
+
+# ---------------------------------------------------------------------------------------- events
+
+
+@numba.njit(cache=True)
+def emit_events(
+    cand: Any, t: float, rate: float, t_press: Any, t_release: Any, k: Any, pending: Any,
+    out_w: Any, out_t: Any, next_time: Any,
+) -> tuple[int, int]:  # fmt: skip
+    """Write those events (walker, time) into out_w/out_t, advance k, clear finished holds.
+
+    Returns (written, missing). When out_w is full, the walkers from the first one that does not
+    fit on are left untouched and ``missing`` counts their events: call again with room (the
+    walkers already done emit nothing twice). next_time[0] gets the earliest next event time
+    left (a lower bound while some are missing).
+    """
+    cap = out_w.shape[0]
+    best = math.inf
+    m = 0
+    missing = 0
+    for j in range(cand.shape[0]):
+        i = cand[j]
+        if not pending[i]:
+            continue
+        kk = k[i]
+        while True:
+            te = t_press[i] + kk / rate  # timing.event_time
+            if te > t or te >= t_release[i]:
+                break
+            kk += 1
+        c = kk - k[i]
+        if missing > 0 or m + c > cap:
+            missing += c
+            best = min(best, t_press[i] + k[i] / rate)
+            continue
+        for q in range(k[i], kk):
+            out_w[m] = i
+            out_t[m] = t_press[i] + q / rate
+            m += 1
+        k[i] = kk
+        if te >= t_release[i]:
+            pending[i] = False
+        elif te < best:
+            best = te
+    next_time[0] = best
+    return m, missing
+
+
+@numba.njit(cache=True)
+def next_event_time(rate: float, t_press: Any, k: Any, pending: Any) -> float:
+    """The earliest next event time of the pending holds (inf when none)."""
+    best = math.inf
+    for i in range(t_press.shape[0]):
+        if pending[i]:
+            te = t_press[i] + k[i] / rate
+            if te < best:
+                best = te
+    return best
+
+
+@numba.njit(cache=True)
+def build_rounds(ws: Any, ts: Any, acts: Any, counts: Any) -> tuple[Any, Any, Any, Any, Any]:
+    """Order events into rounds: round r holds each walker's r-th event by (time, action).
+
+    ``counts`` is an all-zero (n,) int64 scratch array and is left all zero. Returns
+    (walker, time, action) in round order, the round offsets (n_rounds + 1,), and the distinct
+    walkers that have events.
+    """
+    e = ws.shape[0]
+    # counting sort by walker
+    walkers = np.empty(e, dtype=np.int64)
+    nw = 0
+    for j in range(e):
+        if counts[ws[j]] == 0:
+            walkers[nw] = ws[j]
+            nw += 1
+        counts[ws[j]] += 1
+    start = np.empty(nw + 1, dtype=np.int64)
+    start[0] = 0
+    for a in range(nw):
+        start[a + 1] = start[a] + counts[walkers[a]]
+        counts[walkers[a]] = start[a]  # now the write cursor of walker a's block
+    slot = np.empty(nw, dtype=np.int64)  # block number of each walker, via a second pass
+    by_w = np.empty(e, dtype=np.int64)
+    for j in range(e):
+        w = ws[j]
+        by_w[counts[w]] = j
+        counts[w] += 1
+    max_rank = 0
+    for a in range(nw):
+        slot[a] = start[a + 1] - start[a]
+        if slot[a] > max_rank:
+            max_rank = slot[a]
+        # insertion sort of the block by (time, action)
+        for x in range(start[a] + 1, start[a + 1]):
+            cur = by_w[x]
+            y = x - 1
+            while y >= start[a] and (
+                ts[by_w[y]] > ts[cur] or (ts[by_w[y]] == ts[cur] and acts[by_w[y]] > acts[cur])
+            ):
+                by_w[y + 1] = by_w[y]
+                y -= 1
+            by_w[y + 1] = cur
+        counts[walkers[a]] = 0
+    # rounds: rank r of every block, r = 0 .. max_rank-1
+    offsets = np.zeros(max_rank + 1, dtype=np.int64)
+    for a in range(nw):
+        for r in range(slot[a]):
+            offsets[r + 1] += 1
+    for r in range(max_rank):
+        offsets[r + 1] += offsets[r]
+    cursor = offsets[:-1].copy()
+    out_w = np.empty(e, dtype=np.int64)
+    out_t = np.empty(e, dtype=np.float64)
+    out_a = np.empty(e, dtype=np.int64)
+    for a in range(nw):
+        for r in range(slot[a]):
+            j = by_w[start[a] + r]
+            c = cursor[r]
+            out_w[c] = ws[j]
+            out_t[c] = ts[j]
+            out_a[c] = acts[j]
+            cursor[r] += 1
+    return out_w, out_t, out_a, offsets, walkers[:nw]
+
+
+# ---------------------------------------------------------------------------------------- one round
+
+# action codes, in ACTIONS order: 0 forward, 1 back, 2 left, 3 right
+
+
+@numba.njit(cache=True, inline="always")
+def _qmul(
+    aw: float, ax: float, ay: float, az: float, bw: float, bx: float, by: float, bz: float
+) -> tuple[float, float, float, float]:
+    """pose.quat_multiply, the same expression."""
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    )
+
+
+@numba.njit(cache=True, inline="always")
+def _round_begin(
+    j: int, idx: Any, te: Any, act: Any, turn: float, step: float, step_height: float,
+    t_floor: Any, events_processed: Any, heading: Any, target_p: Any, target_gz: Any,
+    out_te: Any, out_h: Any, out_xy: Any, out_zref: Any,
+) -> None:  # fmt: skip
+    i = idx[j]
+    t = max(te[j], t_floor[i])
+    t_floor[i] = t
+    out_te[j] = t
+    events_processed[i] += 1
+    hw, hx, hy, hz = heading[i, 0], heading[i, 1], heading[i, 2], heading[i, 3]
+    a = act[j]
+    if a >= 2:
+        yaw = (1.0 if a == 2 else -1.0) * turn
+        rw, rx, ry, rz = _qmul(hw, hx, hy, hz, math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0))
+        nn = math.sqrt(rw * rw + rx * rx + ry * ry + rz * rz)
+        hw, hx, hy, hz = rw / nn, rx / nn, ry / nn, rz / nn
+        out_xy[j, 0] = target_p[i, 0]
+        out_xy[j, 1] = target_p[i, 1]
+        out_zref[j] = math.nan
+    else:
+        # pose.quat_rotate(h, (1, 0, 0)): (h · (0, 1, 0, 0)) · conj(h), vector part
+        tw, tx, ty, tz = _qmul(hw, hx, hy, hz, 0.0, 1.0, 0.0, 0.0)
+        _, fx, fy, _ = _qmul(tw, tx, ty, tz, hw, -hx, -hy, -hz)
+        sign = 1.0 if a == 0 else -1.0
+        out_xy[j, 0] = target_p[i, 0] + sign * step * fx
+        out_xy[j, 1] = target_p[i, 1] + sign * step * fy
+        out_zref[j] = target_gz[i] + step_height
+    out_h[j, 0], out_h[j, 1], out_h[j, 2], out_h[j, 3] = hw, hx, hy, hz
+
+
+@numba.njit(cache=True)
+def round_begin_serial(
+    idx: Any, te: Any, act: Any, turn: float, step: float, step_height: float,
+    t_floor: Any, events_processed: Any, heading: Any, target_p: Any, target_gz: Any,
+    out_te: Any, out_h: Any, out_xy: Any, out_zref: Any,
+) -> None:  # fmt: skip
+    """First half of the Walker's _process_event for one event per walker idx[j] (distinct).
+
+    Clamps the time to the walker's floor, counts the event, turns the heading (left/right), and
+    for forward/back writes the candidate xy and the ground query's z_ref.
+    """
+    for j in range(idx.shape[0]):
+        _round_begin(
+            j, idx, te, act, turn, step, step_height, t_floor, events_processed, heading,
+            target_p, target_gz, out_te, out_h, out_xy, out_zref,
+        )  # fmt: skip
+
+
+@numba.njit(cache=True, parallel=True)
+def round_begin_parallel(
+    idx: Any, te: Any, act: Any, turn: float, step: float, step_height: float,
+    t_floor: Any, events_processed: Any, heading: Any, target_p: Any, target_gz: Any,
+    out_te: Any, out_h: Any, out_xy: Any, out_zref: Any,
+) -> None:  # fmt: skip
+    """round_begin_serial over both cores (the walkers of a round are distinct)."""
+    for j in numba.prange(idx.shape[0]):
+        _round_begin(
+            j, idx, te, act, turn, step, step_height, t_floor, events_processed, heading,
+            target_p, target_gz, out_te, out_h, out_xy, out_zref,
+        )  # fmt: skip
+
+
+@numba.njit(cache=True, inline="always")
+def _round_commit(
+    j: int, idx: Any, te: Any, act: Any, new_h: Any, xy: Any, gz: Any, mode: int,
+    per_frame: bool, rate: float, height: float,
+    status: Any, heading: Any, target_p: Any, target_q: Any, target_gz: Any, cur_p: Any,
+    cur_q: Any, seg_t0: Any, seg_p0: Any, seg_q0: Any, frames: Any, fresh: Any,
+) -> None:  # fmt: skip
+    i = idx[j]
+    move = act[j] < 2
+    if move:
+        if gz[j] != gz[j]:
+            status[i] = 1
+            return
+        status[i] = 0
+    # the pose at te, where the new segment starts, written over the old segment's start
+    # (each component is read before it is written)
+    if mode == 0:
+        for c in range(3):
+            seg_p0[i, c] = target_p[i, c]
+        for c in range(4):
+            seg_q0[i, c] = target_q[i, c]
+    elif per_frame:
+        for c in range(3):
+            seg_p0[i, c] = cur_p[i, c]
+        for c in range(4):
+            seg_q0[i, c] = cur_q[i, c]
+    else:
+        _segment_pose(
+            i, te[j], mode, rate, seg_t0, seg_p0, seg_q0, target_p, target_q, seg_p0, seg_q0, i
+        )
+    hw, hx, hy, hz = new_h[j, 0], new_h[j, 1], new_h[j, 2], new_h[j, 3]
+    nn = math.sqrt(hw * hw + hx * hx + hy * hy + hz * hz)
+    qw, qx, qy, qz = hw / nn, hx / nn, hy / nn, hz / nn
+    if qw * seg_q0[i, 0] + qx * seg_q0[i, 1] + qy * seg_q0[i, 2] + qz * seg_q0[i, 3] < 0.0:
+        qw, qx, qy, qz = -qw, -qx, -qy, -qz
+    heading[i, 0], heading[i, 1], heading[i, 2], heading[i, 3] = hw, hx, hy, hz
+    target_q[i, 0], target_q[i, 1], target_q[i, 2], target_q[i, 3] = qw, qx, qy, qz
+    if move:
+        target_p[i, 0] = xy[j, 0]
+        target_p[i, 1] = xy[j, 1]
+        target_p[i, 2] = gz[j] + height
+        target_gz[i] = gz[j]
+    seg_t0[i] = te[j]
+    frames[i] = 0
+    fresh[i] = True
+
+
+@numba.njit(cache=True)
+def round_commit_serial(
+    idx: Any, te: Any, act: Any, new_h: Any, xy: Any, gz: Any, mode: int, per_frame: bool,
+    rate: float, height: float,
+    status: Any, heading: Any, target_p: Any, target_q: Any, target_gz: Any, cur_p: Any,
+    cur_q: Any, seg_t0: Any, seg_p0: Any, seg_q0: Any, frames: Any, fresh: Any,
+) -> None:  # fmt: skip
+    """Second half of _process_event: refuse where no ground (status 1), else take the target.
+
+    ``gz`` is the ground z of each forward/back candidate (NaN where there is none).
+    """
+    for j in range(idx.shape[0]):
+        _round_commit(
+            j, idx, te, act, new_h, xy, gz, mode, per_frame, rate, height, status, heading,
+            target_p, target_q, target_gz, cur_p, cur_q, seg_t0, seg_p0, seg_q0, frames, fresh,
+        )  # fmt: skip
+
+
+@numba.njit(cache=True, parallel=True)
+def round_commit_parallel(
+    idx: Any, te: Any, act: Any, new_h: Any, xy: Any, gz: Any, mode: int, per_frame: bool,
+    rate: float, height: float,
+    status: Any, heading: Any, target_p: Any, target_q: Any, target_gz: Any, cur_p: Any,
+    cur_q: Any, seg_t0: Any, seg_p0: Any, seg_q0: Any, frames: Any, fresh: Any,
+) -> None:  # fmt: skip
+    """round_commit_serial over both cores (the walkers of a round are distinct)."""
+    for j in numba.prange(idx.shape[0]):
+        _round_commit(
+            j, idx, te, act, new_h, xy, gz, mode, per_frame, rate, height, status, heading,
+            target_p, target_q, target_gz, cur_p, cur_q, seg_t0, seg_p0, seg_q0, frames, fresh,
+        )  # fmt: skip

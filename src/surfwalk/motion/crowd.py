@@ -50,12 +50,14 @@ _OK, _NO_GROUND = 0, 1
 
 #: Seed of the random placement of ``Crowd(surface, n)``.
 CROWD_SEED = 557
+#: Smallest event buffer per action (events); it starts at one event per walker and grows.
+EVENT_BUFFER_MIN = 1024
 #: Random placement draws this many candidate points per walker before giving up on ground.
 PLACEMENT_TRIES = 20
 
 _MODE_CODE = {interp.MODE_NONE: 0, interp.MODE_LINEAR: 1, interp.MODE_EXPONENTIAL: 2}
-_TURN_SIGN = {"forward": 0.0, "back": 0.0, "left": 1.0, "right": -1.0}
-_MOVE_SIGN = {"forward": 1.0, "back": -1.0, "left": 0.0, "right": 0.0}
+# The kernels code actions by their index in ACTIONS: 0 forward, 1 back, 2 left, 3 right.
+assert ACTIONS == ("forward", "back", "left", "right")
 
 
 def _as_index(which: ArrayLike | None, n: int) -> NDArray[np.int64]:
@@ -73,38 +75,17 @@ def _as_index(which: ArrayLike | None, n: int) -> NDArray[np.int64]:
     return idx % n
 
 
-def _quat_mul_yaw(h: Vec, half: Vec) -> Vec:
-    """pose.quat_multiply(h, quat_from_yaw(2·half)) for (m, 4) h, normalized (as the Walker does)."""
-    bw, bz = np.cos(half), np.sin(half)
-    aw, ax, ay, az = h[:, 0], h[:, 1], h[:, 2], h[:, 3]
-    out = np.column_stack(
-        (
-            aw * bw - ax * 0.0 - ay * 0.0 - az * bz,
-            aw * 0.0 + ax * bw + ay * bz - az * 0.0,
-            aw * 0.0 - ax * bz + ay * bw + az * 0.0,
-            aw * bz + ax * 0.0 - ay * 0.0 + az * bw,
-        )
-    )
-    return out / np.linalg.norm(out, axis=1)[:, None]
-
-
-def _forward_of(h: Vec) -> Vec:
-    """Body x axis of (m, 4) unit quaternions (the first column of their rotation matrices)."""
-    w, x, y, z = h[:, 0], h[:, 1], h[:, 2], h[:, 3]
-    return np.column_stack(
-        (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y))
-    )
-
-
 class _Keys:
     """The holds of one action for every walker: press time, release time, next event index.
 
     One hold per walker; a new press while an older released hold still has unpopped events
-    moves those events to ``stash`` (rare: a tap and a new press within one frame).
+    moves those events to ``stash`` (rare: a tap and a new press within one frame). Event times
+    are t_press + k/rate, the formula of timing.KeyRepeat, bit for bit.
     """
 
     def __init__(self, n: int, rate: float) -> None:
         self.rate = rate
+        self.all = np.arange(n, dtype=np.int64)
         self.t_press = np.zeros(n)
         self.t_release = np.full(n, -math.inf)  # +inf while held; -inf: no hold
         self.k = np.zeros(n, dtype=np.int64)
@@ -112,14 +93,14 @@ class _Keys:
         self.pending = np.zeros(n, dtype=bool)  # the hold may still have events to emit
         self.stash: list[tuple[NDArray[np.int64], Vec]] = []  # (walker, time) events
         self.next_time = math.inf  # no pending event before this (a lower bound)
-
-    def event_time(self, idx: NDArray[np.int64], k: NDArray[np.int64]) -> Vec:
-        # timing.event_time: t_press + k / rate, the same operations
-        return self.t_press[idx] + k / self.rate
+        # reused output of emit_events (grows after a long hitch)
+        self._buf_w = np.empty(max(EVENT_BUFFER_MIN, n), dtype=np.int64)
+        self._buf_t = np.empty(self._buf_w.size)
+        self._next = np.empty(1)
 
     def press(self, idx: NDArray[np.int64], t: Vec) -> None:
-        new = idx[~self.held[idx]]
-        tn = t[~self.held[idx]]
+        up = ~self.held[idx]
+        new, tn = idx[up], t[up]
         old = new[self.pending[new]]
         if old.size:  # a released hold with events not yet popped: keep them
             w, te = self._emit(old, math.inf)
@@ -140,47 +121,30 @@ class _Keys:
         self.t_release[sel] = np.maximum(ts, np.nextafter(self.t_press[sel], math.inf))
         self.held[sel] = False
 
-    def _emit(self, idx: NDArray[np.int64], t: float) -> tuple[NDArray[np.int64], Vec]:
-        """All events of holds idx with time <= t (and before their release), as flat arrays."""
-        k0 = self.k[idx]
-        tp, tr = self.t_press[idx], self.t_release[idx]
-        limit = np.minimum(t, tr)
-        # count of k with t_press + k/rate <= t and < t_release: estimate, then fix exactly
-        with np.errstate(invalid="ignore"):
-            est = np.floor((np.minimum(limit, 1e300) - tp) * self.rate) + 1.0
-        kend = np.clip(np.nan_to_num(est, nan=0.0, posinf=0.0), 0, None).astype(np.int64)
-        kend = np.maximum(kend, k0)
-        for _ in range(3):
-            te = tp + kend / self.rate
-            up = (te <= t) & (te < tr)
-            kend[up] += 1
-            te_prev = tp + (kend - 1) / self.rate
-            down = (kend > k0) & ((te_prev > t) | (te_prev >= tr))
-            kend[down] -= 1
-        count = kend - k0
-        self.k[idx] = kend
-        done = tp + kend / self.rate >= tr
-        self.pending[idx[done]] = False
-        total = int(count.sum())
-        if total == 0:
-            return np.empty(0, dtype=np.int64), np.empty(0)
-        walker = np.repeat(idx, count)
-        start = np.repeat(np.cumsum(count) - count, count)
-        kk = np.repeat(k0, count) + (np.arange(total) - start)
-        return walker, self.t_press[walker] + kk / self.rate
+    def _emit(self, cand: NDArray[np.int64], t: float) -> tuple[NDArray[np.int64], Vec]:
+        """The events of holds ``cand`` with time <= t (before their release), as flat arrays.
+
+        t = inf only for released holds (finite release), so the count is finite.
+        """
+        args = (cand, t, self.rate, self.t_press, self.t_release, self.k, self.pending)
+        ws, ts = [], []
+        while True:
+            written, missing = kern.emit_events(*args, self._buf_w, self._buf_t, self._next)
+            ws.append(self._buf_w[:written].copy())
+            ts.append(self._buf_t[:written].copy())
+            if missing == 0:
+                break
+            size = max(2 * self._buf_w.size, missing)  # a long hitch: grow, emit the rest
+            self._buf_w = np.empty(size, dtype=np.int64)
+            self._buf_t = np.empty(size)
+        return (ws[0], ts[0]) if len(ws) == 1 else (np.concatenate(ws), np.concatenate(ts))
 
     def pop_until(self, t: float) -> tuple[NDArray[np.int64], Vec]:
         """(walker, time) of every event with time <= t not returned before."""
         if t < self.next_time and not self.stash:
             return np.empty(0, dtype=np.int64), np.empty(0)
-        idx = np.flatnonzero(self.pending)
-        w, te = self._emit(idx, t)
-        still = np.flatnonzero(self.pending)
-        self.next_time = (
-            float((self.t_press[still] + self.k[still] / self.rate).min())
-            if still.size
-            else math.inf
-        )
+        w, te = self._emit(self.all, t)
+        self.next_time = float(self._next[0])
         if self.stash:
             ws = [s[0] for s in self.stash] + [w]
             ts = [s[1] for s in self.stash] + [te]
@@ -249,6 +213,7 @@ class Crowd:
         self._start_ground_z = np.asarray(z, dtype=np.float64).copy()
         # buffers reused every tick
         self._all = np.arange(n, dtype=np.int64)
+        self._counts = np.zeros(n, dtype=np.int64)  # scratch of build_rounds, kept all zero
         self._xy = np.empty((n, 2))
         self._zref = np.empty(n)
         self._keys = {a: _Keys(n, self.event_rate) for a in ACTIONS}
@@ -432,85 +397,65 @@ class Crowd:
             self._seg_t0[:] = t
             np.maximum(self._t_floor, t, out=self._t_floor)
             self._segment_starts_at_update = False
-        rounds = self._event_rounds(t)
+        rounds, has_event = self._event_rounds(t)
         mode = self.effective_mode
         if rounds and self._per_frame and mode == interp.MODE_LINEAR:
             # as the Walker: this frame first ends its share of the running split
-            has_event = np.unique(np.concatenate([r[0] for r in rounds]))
             self._linear_frame(has_event)
         for idx, te, act in rounds:
             self._process_round(idx, te, act)
         self._t = t
         self._advance_all(t)
 
-    def _event_rounds(self, t: float) -> list[tuple[NDArray[np.int64], Vec, NDArray[np.int64]]]:
-        """The events with time <= t as rounds of distinct walkers, each in time order."""
+    def _event_rounds(
+        self, t: float
+    ) -> tuple[list[tuple[NDArray[np.int64], Vec, NDArray[np.int64]]], NDArray[np.int64]]:
+        """The events with time <= t as rounds of distinct walkers, each walker's in time order;
+        and the walkers that have events."""
         parts = []
         for a, action in enumerate(ACTIONS):
             w, te = self._keys[action].pop_until(t)
             if w.size:
                 parts.append((w, te, np.full(w.size, a, dtype=np.int64)))
         if not parts:
-            return []
+            return [], np.empty(0, dtype=np.int64)
         w = np.concatenate([p[0] for p in parts])
         te = np.concatenate([p[1] for p in parts])
         act = np.concatenate([p[2] for p in parts])
-        counts = np.bincount(w, minlength=self._n)
-        if counts.max() <= 1:
-            return [(w, te, act)]
-        # order by (walker, time, action), then the r-th event of each walker goes to round r
-        order = np.lexsort((act, te, w))
-        w, te, act = w[order], te[order], act[order]
-        first = np.cumsum(counts) - counts
-        rank = np.arange(w.size) - first[w]
-        return [(w[rank == r], te[rank == r], act[rank == r]) for r in range(int(rank.max()) + 1)]
+        w, te, act, offsets, has_event = kern.build_rounds(w, te, act, self._counts)
+        rounds = [
+            (
+                w[offsets[r] : offsets[r + 1]],
+                te[offsets[r] : offsets[r + 1]],
+                act[offsets[r] : offsets[r + 1]],
+            )
+            for r in range(len(offsets) - 1)
+        ]
+        return rounds, has_event
 
     def _process_round(self, idx: NDArray[np.int64], te: Vec, act: NDArray[np.int64]) -> None:
         """One event for each walker idx (distinct), at times te: the Walker's _process_event."""
-        te = np.maximum(te, self._t_floor[idx])
-        self._t_floor[idx] = te
-        self.events_processed[idx] += 1
-        turn_sign = np.array([_TURN_SIGN[a] for a in ACTIONS])[act]
-        move_sign = np.array([_MOVE_SIGN[a] for a in ACTIONS])[act]
-        heading = self._heading[idx]
-        is_turn = turn_sign != 0.0
-        if is_turn.any():
-            heading[is_turn] = _quat_mul_yaw(heading[is_turn], turn_sign[is_turn] * self.turn / 2.0)
-        new_p = self._target_p[idx]
-        new_gz = self._target_ground_z[idx]
-        accepted = np.ones(idx.size, dtype=bool)
-        mv = np.flatnonzero(~is_turn)
-        if mv.size:
-            fwd = _forward_of(heading[mv])
-            xy = np.empty((mv.size, 2))
-            xy[:, 0] = new_p[mv, 0] + move_sign[mv] * self.step * fwd[:, 0]
-            xy[:, 1] = new_p[mv, 1] + move_sign[mv] * self.step * fwd[:, 1]
-            gz, _, face = self.surface.ground_batch(xy, new_gz[mv] + self.step_height)
-            ok = face >= 0
-            self._status[idx[mv]] = np.where(ok, _OK, _NO_GROUND)
-            accepted[mv[~ok]] = False
-            good = mv[ok]
-            new_p[good, 0] = xy[ok, 0]
-            new_p[good, 1] = xy[ok, 1]
-            new_p[good, 2] = gz[ok] + self.height
-            new_gz[good] = gz[ok]
-        sel = np.flatnonzero(accepted)
-        if sel.size == 0:
-            return
-        i_acc = idx[sel]
-        p0, q0 = self._line_pose_at(i_acc, te[sel])
-        q_t = heading[sel] / np.linalg.norm(heading[sel], axis=1)[:, None]
-        flip = np.einsum("ij,ij->i", q_t, q0) < 0.0
-        q_t[flip] *= -1.0
-        self._heading[i_acc] = heading[sel]
-        self._target_q[i_acc] = q_t
-        self._target_p[i_acc] = new_p[sel]
-        self._target_ground_z[i_acc] = new_gz[sel]
-        self._seg_t0[i_acc] = te[sel]
-        self._seg_p0[i_acc] = p0
-        self._seg_q0[i_acc] = q0
-        self._frames[i_acc] = 0
-        self._fresh[i_acc] = True
+        m = idx.size
+        te_c = np.empty(m)
+        new_h = np.empty((m, 4))
+        xy = np.empty((m, 2))
+        zref = np.empty(m)
+        kern.pick(kern.round_begin_serial, kern.round_begin_parallel, m)(
+            idx, te, act, self.turn, self.step, self.step_height, self._t_floor,
+            self.events_processed, self._heading, self._target_p, self._target_ground_z,
+            te_c, new_h, xy, zref,
+        )  # fmt: skip
+        gz = np.full(m, np.nan)
+        moves = np.flatnonzero(act < 2)
+        if moves.size:
+            z, _, face = self.surface.ground_batch(xy[moves], zref[moves])
+            gz[moves] = np.where(np.asarray(face) >= 0, z, np.nan)
+        kern.pick(kern.round_commit_serial, kern.round_commit_parallel, m)(
+            idx, te_c, act, new_h, xy, gz, _MODE_CODE[self.effective_mode], self._per_frame,
+            self.event_rate, self.height, self._status, self._heading, self._target_p,
+            self._target_q, self._target_ground_z, self._cur_p, self._cur_q, self._seg_t0,
+            self._seg_p0, self._seg_q0, self._frames, self._fresh,
+        )  # fmt: skip
 
     def _line_pose_at(self, idx: NDArray[np.int64], te: Vec) -> tuple[Vec, Vec]:
         """The straight-line pose of walkers idx at times te (the Walker's _line_pose_at)."""
