@@ -8,6 +8,9 @@ from __future__ import annotations
 import datetime as dt
 import json
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import glfw
@@ -29,6 +32,8 @@ from surfwalk.viewer.app import (
     screenshot_name,
 )
 from surfwalk.viewer.record import Recorder, read_records
+
+REPO = Path(__file__).resolve().parents[2]
 
 # -- keys ----------------------------------------------------------------------------------------
 
@@ -261,3 +266,36 @@ def test_crowd_starts_are_spread_clear_of_the_walker_and_on_ground() -> None:
     # Near an edge, members that would stand off the surface are left out.
     edge = crowd_starts(plane, (49.0, 0.0), 0.0, 200)
     assert 0 < len(edge) < 200 and np.all(edge[:, 0] <= 50.0)
+
+
+# -- bad arguments: one line, exit 2, before any window (so no display is needed) ----------------
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--record", "/no/such/dir/r.jsonl"], ["--record", "no such directory"]),
+        (["--screenshot-dir", "/no/such/dir"], ["--screenshot-dir", "not a directory"]),
+        (["--script", "q 1s"], ["--script", "unknown key 'q'"]),
+        (["--exit-after-script"], ["--exit-after-script", "--script"]),
+        (["--size", "10x10"], ["--size"]),
+        (["--size", "wide"], ["--size", "WIDTHxHEIGHT"]),
+        (["--fps-cap", "-1"], ["--fps-cap"]),
+        (["--event-rate", "0"], ["--event-rate"]),
+        (["--terrain", "/no/such/terrain.obj"], ["/no/such/terrain.obj"]),
+    ],
+)
+def test_bad_arguments_are_one_line_errors(args: list[str], words: list[str]) -> None:
+    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO / "src"), env.get("PYTHONPATH")]))
+    proc = subprocess.run(
+        [sys.executable, "-m", "surfwalk", "view", *args], env=env, capture_output=True,
+        text=True, timeout=60,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    last = proc.stderr.strip().splitlines()[-1]  # argparse prints its usage above the error
+    assert last.startswith("surfwalk view: error:")
+    for word in words:
+        assert word in last
+    assert "display" not in last  # rejected before a window was tried

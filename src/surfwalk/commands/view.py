@@ -178,6 +178,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--exit-after-script: needs --script")
     if not args.screenshot_dir.is_dir():
         raise UsageError(f"--screenshot-dir {args.screenshot_dir}: not a directory")
+    if args.record is not None and not args.record.absolute().parent.is_dir():
+        raise UsageError(f"--record {args.record}: no such directory {args.record.parent}")
     script = load_script(args.script) if args.script is not None else None
 
     from surfwalk.viewer.app import ViewOptions, run_view  # imports moderngl and glfw
