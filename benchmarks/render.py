@@ -1,6 +1,7 @@
 """Render benchmark: frames offscreen (EGL) along a follow-camera path; median frame time.
 
-    python benchmarks/render.py [--frames 150] [--size 1280x720] [--no-panda] [--out PATH]
+    python benchmarks/render.py [--frames 150] [--rounds 2] [--size 1280x720] [--no-panda]
+                                [--terrains hills,jacksboro] [--out PATH]
 
 For each terrain (hills, jacksboro, and Roaming Ralph's ``../shared/data/ralph_world_all.ply``
 when present) a walker drives a fixed key script (``PATH_SCRIPT``); the follow camera's views along
@@ -17,9 +18,13 @@ When ``panda3d`` imports (``pip install panda3d``), Panda3D renders the same mes
 (``p3headlessgl``, EGL) with the same camera path and lens and copies each frame to RAM, lit by a
 directional plus an ambient light.
 
-Every case runs in a fresh subprocess, once without and once with
-``GLIBC_TUNABLES=glibc.malloc.trim_threshold=268435456`` (glibc reads it only at process start).
-Prints a table and writes ``benchmarks/results/render.json`` with the machine's description.
+Every case runs in a fresh subprocess, without and with
+``GLIBC_TUNABLES=glibc.malloc.trim_threshold=268435456`` (glibc reads it only at process start),
+``--rounds`` times alternately; the table keeps the least disturbed run (lowest median) of each,
+and also shows the CPU time of all threads per frame and the minor page faults per frame (both
+barely change with the machine's load, unlike wall time on a shared 2-core machine). Prints a
+table and writes ``benchmarks/results/render.json`` (every run, and the machine's description).
+Set ``SURFWALK_BENCH_DUMP=DIR`` to save each case's last frame as a PNG.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ import json
 import math
 import os
 import platform
+import resource
 import subprocess
 import sys
 import time
@@ -45,6 +51,9 @@ TUNABLE = "glibc.malloc.trim_threshold=268435456"
 #: Frames timed per case, and untimed frames first (shader compilation, first-touch of buffers).
 DEFAULT_FRAMES = 150
 WARMUP_FRAMES = 8
+#: Each case runs this many times, alternating with and without the tunable; the table shows the
+#: least disturbed run (lowest median) of each, since other work on the machine only adds time.
+DEFAULT_ROUNDS = 2
 DEFAULT_SIZE = (1280, 720)
 #: The walker's drive that makes the camera path: forward, turns both ways, forward again.
 PATH_SCRIPT = "w 2s, a 1.5s, w 2s, d 3s, w 2s, a 0.75s, w 1s"
@@ -117,27 +126,46 @@ def child_surfwalk(terrain: str, frames: int, size: tuple[int, int]) -> list[dic
     r = Renderer(ctx, surface, offscreen=True, size=size)
     proj = r.projection()
     times: dict[str, list[float]] = {k: [] for k in CONFIGS}
+    cpu: dict[str, list[float]] = {k: [] for k in CONFIGS}
+    faults: dict[str, list[int]] = {k: [] for k in CONFIGS}
     tris: dict[str, list[int]] = {k: [] for k in CONFIGS}
+    pixels = np.empty((size[1], size[0], 3), dtype=np.uint8)
     for i in range(-WARMUP_FRAMES, frames):
         k = max(i, 0)
         trail = models[max(0, k - 60) : k + 1, :3, 3]
         for name, cfg in CONFIGS.items():
             r.lod, r.cull = cfg["lod"], cfg["cull"]
-            t0 = time.perf_counter()
+            f0, c0, t0 = _faults(), time.process_time(), time.perf_counter()
             r.draw(views[k], proj, model=models[k], trail=trail, sphere_radius=radius)
-            r.read_pixels()
-            dt = time.perf_counter() - t0
+            r.read_pixels(out=pixels)
+            dt, dc, df = time.perf_counter() - t0, time.process_time() - c0, _faults() - f0
             if i >= 0:
                 times[name].append(dt)
+                cpu[name].append(dc)
+                faults[name].append(df)
                 tris[name].append(r.stats.triangles)
     info = {"gl_renderer": ctx.info["GL_RENDERER"], "gl_version": ctx.info["GL_VERSION"]}
     dump(r.read_pixels(), f"{short_name(terrain)}_surfwalk")
     r.release()
     ctx.release()
     return [
-        _row(terrain, surface, "surfwalk " + name, times[name], tris[name], info)
+        _row(
+            terrain,
+            surface,
+            "surfwalk " + name,
+            times[name],
+            cpu[name],
+            faults[name],
+            tris[name],
+            info,
+        )
         for name in CONFIGS
     ]
+
+
+def _faults() -> int:
+    """Minor page faults of this process so far (a heap given back and taken again faults)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt
 
 
 def child_panda(terrain: str, frames: int, size: tuple[int, int]) -> list[dict[str, Any]]:
@@ -215,17 +243,21 @@ def child_panda(terrain: str, frames: int, size: tuple[int, int]) -> list[dict[s
     local_from_world = np.eye(4)
     local_from_world[:3, 3] = -centre
     times: list[float] = []
+    cpu: list[float] = []
+    faults: list[int] = []
     for i in range(-WARMUP_FRAMES, frames):
         k = max(i, 0)
         world_from_cam = local_from_world @ np.linalg.inv(views[k]) @ gl_from_panda
-        t0 = time.perf_counter()
+        f0, c0, t0 = _faults(), time.process_time(), time.perf_counter()
         # Panda multiplies row vectors: its matrix is the transpose of ours.
         base.cam.set_mat(LMatrix4f(*world_from_cam.T.reshape(-1).tolist()))
         base.graphics_engine.render_frame()
         frame = bytes(tex.get_ram_image_as("RGB"))
-        dt = time.perf_counter() - t0
+        dt, dc, df = time.perf_counter() - t0, time.process_time() - c0, _faults() - f0
         if i >= 0:
             times.append(dt)
+            cpu.append(dc)
+            faults.append(df)
     # Panda's RAM image is bottom row first.
     dump(
         np.frombuffer(frame, np.uint8).reshape(size[1], size[0], 3)[::-1],
@@ -236,7 +268,8 @@ def child_panda(terrain: str, frames: int, size: tuple[int, int]) -> list[dict[s
 
     info["panda3d"] = getattr(panda3d, "__version__", "")
     base.destroy()
-    return [_row(terrain, surface, "panda3d", times, [len(surface.faces)] * len(times), info)]
+    n = len(surface.faces)
+    return [_row(terrain, surface, "panda3d", times, cpu, faults, [n] * len(times), info)]
 
 
 def _row(
@@ -244,6 +277,8 @@ def _row(
     surface: Any,
     renderer: str,
     times: list[float],
+    cpu: list[float],
+    faults: list[int],
     tris: list[int],
     info: dict[str, Any],
 ) -> dict[str, Any]:
@@ -257,6 +292,8 @@ def _row(
         "median_ms": float(np.median(t)),
         "p90_ms": float(np.percentile(t, 90)),
         "fps_at_median": float(1000.0 / np.median(t)),
+        "cpu_ms_median": float(1000.0 * np.median(cpu)),
+        "minor_faults_per_frame": float(np.mean(faults)),
         "drawn_triangles_median": int(np.median(tris)),
         **info,
     }
@@ -279,6 +316,19 @@ def run_child(kind: str, terrain: str, frames: int, size: str, tunable: bool) ->
         return []
     rows: list[Any] = json.loads(done.stdout.strip().splitlines()[-1])
     return rows
+
+
+def best_runs(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per (terrain, renderer, tunable), the run with the lowest median, in first-seen order,
+    with every run's median kept in ``round_medians_ms``."""
+    best: dict[tuple[str, str, bool], dict[str, Any]] = {}
+    medians: dict[tuple[str, str, bool], list[float]] = {}
+    for r in runs:
+        key = (r["terrain"], r["renderer"], r["tunable"])
+        medians.setdefault(key, []).append(r["median_ms"])
+        if key not in best or r["median_ms"] < best[key]["median_ms"]:
+            best[key] = r
+    return [{**r, "round_medians_ms": medians[k]} for k, r in best.items()]
 
 
 def machine() -> dict[str, Any]:
@@ -306,6 +356,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=DEFAULT_FRAMES)
     ap.add_argument("--size", default=f"{DEFAULT_SIZE[0]}x{DEFAULT_SIZE[1]}")
+    ap.add_argument("--rounds", type=int, default=DEFAULT_ROUNDS)
     ap.add_argument("--no-panda", action="store_true", help="skip the Panda3D rows")
     ap.add_argument("--terrains", default=None, help="comma-separated (default: all)")
     ap.add_argument("--out", default=str(RESULTS))
@@ -329,33 +380,42 @@ def main() -> None:
             print("panda3d is not installed: no Panda3D rows (pip install panda3d)")
     names = args.terrains.split(",") if args.terrains else terrains()
     info = machine()
-    rows: list[dict[str, Any]] = []
+    runs: list[dict[str, Any]] = []
     for terrain in names:
-        for tunable in (False, True):
-            for kind in kinds:
-                label = f"{kind} on {short_name(terrain)}, tunable {'on' if tunable else 'off'}"
-                print(f"running {label} ...", flush=True)
-                rows += run_child(kind, terrain, args.frames, args.size, tunable)
+        for round_ in range(args.rounds):
+            for tunable in (False, True):
+                for kind in kinds:
+                    label = f"{kind} on {short_name(terrain)}, tunable {'on' if tunable else 'off'}"
+                    print(f"running {label}, round {round_ + 1} ...", flush=True)
+                    runs += run_child(kind, terrain, args.frames, args.size, tunable)
     info["load_average_end"] = os.getloadavg()
+    rows = best_runs(runs)
 
     header = (
         f"{'terrain':<18}{'triangles':>10}  {'renderer':<20}{'trim tunable':<13}"
-        f"{'median ms':>10}{'p90 ms':>8}{'fps':>7}{'drawn tris':>11}"
+        f"{'median ms':>10}{'p90 ms':>8}{'fps':>7}{'cpu ms':>8}{'faults':>8}{'drawn tris':>11}"
     )
-    print(f"\n{w}x{h}, {args.frames} frames per case, render + read back; {info['cpu']}")
+    print(
+        f"\n{w}x{h}, {args.frames} frames per case, render + read back, best of {args.rounds} "
+        f"rounds; {info['cpu']}, {info['cores']} cores, load average "
+        f"{info['load_average_start'][0]:.1f} at start, {info['load_average_end'][0]:.1f} at end"
+    )
+    print("cpu ms: all threads' CPU time per frame; faults: minor page faults per frame")
     print(header)
     print("-" * len(header))
     for r in rows:
         print(
             f"{r['terrain']:<18}{r['triangles']:>10}  {r['renderer']:<20}"
             f"{'on' if r['tunable'] else 'off':<13}{r['median_ms']:>10.2f}{r['p90_ms']:>8.2f}"
-            f"{r['fps_at_median']:>7.1f}{r['drawn_triangles_median']:>11}"
+            f"{r['fps_at_median']:>7.1f}{r['cpu_ms_median']:>8.2f}"
+            f"{r['minor_faults_per_frame']:>8.0f}{r['drawn_triangles_median']:>11}"
         )
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     payload = {"size": [w, h], "frames": args.frames, "tunable": TUNABLE, "machine": info}
     payload["path_script"] = PATH_SCRIPT
     payload["rows"] = rows
+    payload["runs"] = runs
     out.write_text(json.dumps(payload, indent=2) + "\n")
     print(f"\nwrote {out}")
 

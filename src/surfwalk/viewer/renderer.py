@@ -584,11 +584,17 @@ class Renderer:
         _set(self._trail_prog, "u_clip_from_local", clip_bytes)
         self._trail_vao.render(moderngl.TRIANGLE_STRIP, vertices=len(ribbon))
 
-    def read_pixels(self) -> NDArray[np.uint8]:
-        """The framebuffer drawn into, as (H, W, 3) uint8 RGB, top row first."""
+    def read_pixels(self, out: NDArray[np.uint8] | None = None) -> NDArray[np.uint8]:
+        """The framebuffer drawn into, as (H, W, 3) uint8 RGB, top row first.
+
+        out: an (H, W, 3) uint8 array to fill and return instead of a new one (a caller reading
+        every frame then allocates nothing per frame).
+        """
         width, height = self._size
+        if out is not None and out.shape != (height, width, 3):
+            raise ValueError(f"read_pixels: out has shape {out.shape}, need {(height, width, 3)}")
         if width == 0 or height == 0:
-            return np.zeros((height, width, 3), dtype=np.uint8)
+            return np.zeros((height, width, 3), dtype=np.uint8) if out is None else out
         # Into a kept buffer (no new bytes object per frame), then flip rows: GL's first row is
         # the bottom one.
         if self._read_buffer.shape != (height, width, 3):
@@ -596,7 +602,10 @@ class Renderer:
         self._target().read_into(
             self._read_buffer, viewport=(0, 0, width, height), components=3, alignment=1
         )
-        return self._read_buffer[::-1].copy()
+        if out is None:
+            return self._read_buffer[::-1].copy()
+        np.copyto(out, self._read_buffer[::-1])
+        return out
 
     def release(self) -> None:
         """Free the GPU objects (the context stays)."""
