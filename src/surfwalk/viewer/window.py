@@ -12,6 +12,7 @@ carries glfw's own error text and names ``surfwalk drive`` as the headless alter
 
 from __future__ import annotations
 
+import os
 import re
 from types import TracebackType
 from typing import Any, Protocol
@@ -22,6 +23,8 @@ from surfwalk.errors import DisplayError
 
 #: The OpenGL version the renderer's shaders need (core profile).
 GL_VERSION = (3, 3)
+#: The first glfw version that lets the platform (X11 / Wayland) be chosen.
+PLATFORM_HINT_GLFW = (3, 4, 0)
 #: What a user without a display can run instead (named in every DisplayError).
 HEADLESS_HINT = "use `surfwalk drive` to run without a window"
 
@@ -47,6 +50,9 @@ class Window:
         # Our callback replaces pyGLFW's default one (which would print Python warnings): glfw's
         # messages are collected and end up in the one-line DisplayError.
         glfw.set_error_callback(self._on_error)
+        if os.environ.get("DISPLAY") and glfw.get_version() >= PLATFORM_HINT_GLFW:
+            # On a Wayland desktop with XWayland, take X11: moderngl finds a GLX context there.
+            glfw.init_hint(glfw.PLATFORM, glfw.PLATFORM_X11)
         if not glfw.init():
             raise DisplayError(self._message("no display: cannot initialise glfw"))
         glfw.default_window_hints()
