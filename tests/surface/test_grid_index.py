@@ -93,9 +93,9 @@ def test_points_on_cell_boundaries_always_hit():
 def test_index_reports_its_size():
     v, f = square(0.0, 0.0, 1.0, 0.0)
     index = GridIndex(v, f)
-    assert index.nbytes == sum(
-        a.nbytes for a in (index.tri, index.face_id, index.cell_start, index.tri_ids, index.params)
-    )
+    parts = (index.tri, index.face_id, index.cell_start, index.tri_ids, index.params)
+    assert index.nbytes == sum(a.nbytes for a in parts)
+    assert sorted(index.face_id.tolist()) == [0, 1]
     assert index.n_faces == 2
 
 

@@ -151,7 +151,7 @@ def test_tile_order_is_a_permutation_grouped_by_tile():
     xs = rng.uniform(gx0 + margin, gx0 + nx * s - margin, 3000)
     ys = rng.uniform(gy0 + margin, gy0 + ny * s - margin, 3000)
     xs[::10] = gx0 - 1.0  # outside: key 0, first
-    order = _kernels.grid_tile_order(index.params, index.cx, index.cy, xs, ys, 4)
+    order = _kernels.grid_tile_order(index.params, xs, ys, 4)
     assert np.array_equal(np.sort(order), np.arange(3000))
     tiles_x = -(-nx // 4)
     key = (np.floor((ys - gy0) / s) // 4) * tiles_x + np.floor((xs - gx0) / s) // 4 + 1

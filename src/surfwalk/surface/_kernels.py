@@ -144,8 +144,19 @@ def hf_batch_parallel(z, dx, dy, x0, y0, xs, ys, zr, out_z, out_n, out_f):  # pr
 # params P = [gx0, gy0, inv_s, nx, ny]: the grid's corner (relative), 1 / cell size, cell counts.
 # ---------------------------------------------------------------------------------------------
 
-P_GX0, P_GY0, P_INV_S, P_NX, P_NY = 0, 1, 2, 3, 4
-N_PARAMS = 5
+P_GX0, P_GY0, P_INV_S, P_NX, P_NY, P_CX, P_CY, P_TRI_IDS, P_FACE_ID = range(9)
+N_PARAMS = 9
+"""params also hold the centre (cx, cy) and where tri_ids and face_id start in the one int32
+array ``ints`` = [cell_start | tri_ids | face_id]: three array arguments per query instead of
+six, which is what numba's dispatcher charges for (each array argument is unboxed)."""
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _unpack(ints, params):  # pragma: no cover
+    """(cell_start, tri_ids, face_id) views of the packed int32 array."""
+    a = int(params[P_TRI_IDS])
+    b = int(params[P_FACE_ID])
+    return ints[:a], ints[a:b], ints[b:]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -335,8 +346,11 @@ def _face_normal(tri, t):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def grid_query(tri, face_id, cell_start, tri_ids, params, px, py, z_ref):  # pragma: no cover
-    """One ground query at the relative point (px, py): (z, nx, ny, nz, face)."""
+def grid_query(tri, ints, params, x, y, z_ref):  # pragma: no cover
+    """One ground query at the world point (x, y): (z, nx, ny, nz, face)."""
+    cell_start, tri_ids, face_id = _unpack(ints, params)
+    px = x - params[P_CX]
+    py = y - params[P_CY]
     cell = _grid_cell(params, px, py)
     z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref)
     if f < 0:
@@ -369,28 +383,28 @@ def _grid_point(
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def grid_batch_serial(
-    tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of
-):  # pragma: no cover
+def grid_batch_serial(tri, ints, params, xs, ys, zr, oz, on, of):  # pragma: no cover
     """Ground for every point (world coordinates), one thread, in input order."""
+    cell_start, tri_ids, face_id = _unpack(ints, params)
+    cx, cy = params[P_CX], params[P_CY]
     for i in range(xs.shape[0]):
         _grid_point(tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def grid_batch_parallel(
-    tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of
-):  # pragma: no cover
+def grid_batch_parallel(tri, ints, params, xs, ys, zr, oz, on, of):  # pragma: no cover
     """Ground for every point (world coordinates), all cores, in input order."""
+    cell_start, tri_ids, face_id = _unpack(ints, params)
+    cx, cy = params[P_CX], params[P_CY]
     for i in prange(xs.shape[0]):
         _grid_point(tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def grid_batch_ordered(
-    tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, order
-):  # pragma: no cover
+def grid_batch_ordered(tri, ints, params, xs, ys, zr, oz, on, of, order):  # pragma: no cover
     """Ground for every point, all cores, visiting the points in the given order (by tile)."""
+    cell_start, tri_ids, face_id = _unpack(ints, params)
+    cx, cy = params[P_CX], params[P_CY]
     for k in prange(order.shape[0]):
         _grid_point(
             tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, order[k]
@@ -398,9 +412,10 @@ def grid_batch_ordered(
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def _tile_keys(params, cx, cy, xs, ys, tile_cells, tiles_x, keys):  # pragma: no cover
+def _tile_keys(params, xs, ys, tile_cells, tiles_x, keys):  # pragma: no cover
     nx = int(params[P_NX])
     ny = int(params[P_NY])
+    cx, cy = params[P_CX], params[P_CY]
     for i in prange(xs.shape[0]):
         ci = _cell_coord(xs[i] - cx, params[P_GX0], params[P_INV_S], nx)
         cj = _cell_coord(ys[i] - cy, params[P_GY0], params[P_INV_S], ny)
@@ -411,7 +426,7 @@ def _tile_keys(params, cx, cy, xs, ys, tile_cells, tiles_x, keys):  # pragma: no
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def grid_tile_order(params, cx, cy, xs, ys, tile_cells):  # pragma: no cover
+def grid_tile_order(params, xs, ys, tile_cells):  # pragma: no cover
     """Permutation of the points grouped by tiles of tile_cells x tile_cells grid cells
     (a counting sort over few buckets; points outside the grid first)."""
     n = xs.shape[0]
@@ -419,7 +434,7 @@ def grid_tile_order(params, cx, cy, xs, ys, tile_cells):  # pragma: no cover
     tiles_y = (int(params[P_NY]) + tile_cells - 1) // tile_cells
     n_keys = tiles_x * tiles_y + 1
     keys = np.empty(n, dtype=np.int32)
-    _tile_keys(params, cx, cy, xs, ys, tile_cells, tiles_x, keys)
+    _tile_keys(params, xs, ys, tile_cells, tiles_x, keys)
     counts = np.zeros(n_keys + 1, dtype=np.int64)
     for i in range(n):
         counts[keys[i] + 1] += 1

@@ -22,6 +22,7 @@ All work is in numba kernels (surface/_kernels.py), compiled on first use and ca
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -37,6 +38,9 @@ MAX_CELLS_PER_TRIANGLE = 4.0
 
 BOX_PAD_REL = 1e-9
 """Triangle boxes are padded by this times the mesh's xy extent (m/m) before binning."""
+
+INT32_LIMIT = 2**31 - 1
+"""The packed cell lists are int32."""
 
 SORT_MIN_BATCH = 200_000
 """Batches of at least this many queries are visited tile by tile (better cache use)."""
@@ -99,7 +103,7 @@ class GridIndex:
         params = np.zeros(_kernels.N_PARAMS, dtype=np.float64)
         if count == 0:  # nothing can ever be ground: one empty cell
             self.cell_size = 1.0
-            params[:] = (0.0, 0.0, 1.0, 1, 1)
+            params[:5] = (0.0, 0.0, 1.0, 1, 1)
             pad = 0.0
         else:
             extent = max(xmax - xmin, ymax - ymin)
@@ -116,34 +120,55 @@ class GridIndex:
             nx = max(1, math.ceil(w / s))
             ny = max(1, math.ceil(h / s))
             self.cell_size = s
-            params[:] = (xmin - pad, ymin - pad, 1.0 / s, nx, ny)
-        self.params = params
+            params[:5] = (xmin - pad, ymin - pad, 1.0 / s, nx, ny)
+        params[_kernels.P_CX] = self.cx
+        params[_kernels.P_CY] = self.cy
         self.shape = (int(params[_kernels.P_NY]), int(params[_kernels.P_NX]))
         # triangles are stored sorted by the cell of their centroid (face_id maps back)
         order = _kernels.grid_spatial_order(vxyz, faces32, params)
         faces32 = faces32[order]
-        self.face_id = order.astype(np.int32)
-        self.cell_start, self.tri_ids = _kernels.grid_build(vxyz, faces32, params, pad)
+        cell_start, tri_ids = _kernels.grid_build(vxyz, faces32, params, pad)
+        if cell_start[-1] + cell_start.shape[0] + faces32.shape[0] > INT32_LIMIT:
+            raise SurfaceError(f"GridIndex: {self.n_faces} triangles need too many grid entries")
+        # one int32 array [cell_start | tri_ids | face_id]: fewer arguments per compiled call
+        self.ints = np.concatenate([cell_start.astype(np.int32), tri_ids, order.astype(np.int32)])
+        params[_kernels.P_TRI_IDS] = cell_start.shape[0]
+        params[_kernels.P_FACE_ID] = cell_start.shape[0] + tri_ids.shape[0]
+        self.params = params
         self.tri = _kernels.grid_pack(vxyz, faces32)
+        self.query = self._make_query()
 
     @property
     def nbytes(self) -> int:
         """Bytes held by the index's arrays."""
-        arrays = (self.tri, self.face_id, self.cell_start, self.tri_ids, self.params)
-        return int(sum(a.nbytes for a in arrays))
+        return int(self.tri.nbytes + self.ints.nbytes + self.params.nbytes)
 
-    def query(self, x: float, y: float, z_ref: float = math.inf) -> Hit:
-        """Ground under (x, y) at or below z_ref: (z, nx, ny, nz, face), NaN/-1 for none."""
-        return self._k.grid_query(
-            self.tri,
-            self.face_id,
-            self.cell_start,
-            self.tri_ids,
-            self.params,
-            x - self.cx,
-            y - self.cy,
-            z_ref,
-        )
+    @property
+    def cell_start(self) -> NDArray[np.int32]:
+        """(nx*ny + 2,) start of each cell's list in tri_ids (the last cell is 'outside')."""
+        return self.ints[: int(self.params[self._k.P_TRI_IDS])]
+
+    @property
+    def tri_ids(self) -> NDArray[np.int32]:
+        """Rows of ``tri`` listed in each cell, cell after cell."""
+        start, stop = int(self.params[self._k.P_TRI_IDS]), int(self.params[self._k.P_FACE_ID])
+        return self.ints[start:stop]
+
+    @property
+    def face_id(self) -> NDArray[np.int32]:
+        """Original face index of each row of ``tri``."""
+        return self.ints[int(self.params[self._k.P_FACE_ID]) :]
+
+    def _make_query(self) -> Callable[..., Hit]:
+        """The scalar query as a closure: no attribute lookups, three array arguments."""
+        kernel = self._k.grid_query
+        tri, ints, params = self.tri, self.ints, self.params
+
+        def query(x: float, y: float, z_ref: float = math.inf) -> Hit:
+            """Ground under (x, y) at or below z_ref: (z, nx, ny, nz, face), NaN/-1 for none."""
+            return kernel(tri, ints, params, x, y, z_ref)
+
+        return query
 
     def query_batch(
         self, x: ArrayLike, y: ArrayLike, z_ref: ArrayLike, *, parallel: bool | None = None
@@ -170,21 +195,13 @@ class GridIndex:
         oz = np.empty(n, dtype=np.float64)
         on = np.empty((n, 3), dtype=np.float64)
         of = np.empty(n, dtype=np.int64)
-        args = (
-            self.tri,
-            self.face_id,
-            self.cell_start,
-            self.tri_ids,
-            self.params,
-            self.cx,
-            self.cy,
-        )
+        args = (self.tri, self.ints, self.params)
         if parallel is None:
             parallel = n >= PARALLEL_MIN_BATCH
         if not parallel:
             k.grid_batch_serial(*args, xa, ya, za, oz, on, of)
         elif n >= SORT_MIN_BATCH:
-            order = k.grid_tile_order(self.params, self.cx, self.cy, xa, ya, SORT_TILE_CELLS)
+            order = k.grid_tile_order(self.params, xa, ya, SORT_TILE_CELLS)
             k.grid_batch_ordered(*args, xa, ya, za, oz, on, of, order)
         else:
             k.grid_batch_parallel(*args, xa, ya, za, oz, on, of)
