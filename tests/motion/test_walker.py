@@ -431,3 +431,31 @@ def test_a_tour_of_hills_stays_on_the_ground(mode: str, per_frame: bool) -> None
     assert np.all(face >= 0)
     np.testing.assert_allclose(sample[:, 2] - z, 1.0, atol=1e-9)
     assert w.target_position[0] ** 2 + w.target_position[1] ** 2 > 10.0**2  # it went somewhere
+
+
+def test_step_height_walks_under_a_bridge_and_the_lecture_ray_climbs_onto_it() -> None:
+    from surfwalk.surface import Surface
+
+    # ground z = 0 on [0, 10]², a bridge deck z = 3 over 4 <= x <= 6 (two layers)
+    v = np.array(
+        [
+            [0, 0, 0],
+            [10, 0, 0],
+            [10, 10, 0],
+            [0, 10, 0],
+            [4, 0, 3],
+            [6, 0, 3],
+            [6, 10, 3],
+            [4, 10, 3],
+        ],
+        dtype=float,
+    )
+    f = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]])
+    s = Surface.from_arrays(v, f)
+    under = Walker(s, start=(2.0, 5.0, 0.0), mode="none")  # type: ignore[arg-type]
+    run_session(under, hold("forward", 0.0, 0.5), [0.0, 0.5])  # 6 steps: x = 5, below the deck
+    np.testing.assert_allclose(under.position, [5.0, 5.0, 1.0], atol=1e-12)
+    assert under.ground is not None and under.ground.z == 0.0
+    ray = Walker(s, start=(2.0, 5.0, 0.0), mode="none", step_height=math.inf)  # type: ignore[arg-type]
+    run_session(ray, hold("forward", 0.0, 0.5), [0.0, 0.5])
+    np.testing.assert_allclose(ray.position, [5.0, 5.0, 4.0], atol=1e-12)

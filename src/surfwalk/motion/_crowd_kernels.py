@@ -137,24 +137,40 @@ def segment_pose_at_parallel(
         _segment_pose(idx[j], t[j], mode, rate, t0, p0, q0, pt, qt, out_p, out_q, j)
 
 
+@numba.njit(cache=True, inline="always")
+def _advance_time_based(
+    i: int, t: float, mode: int, rate: float, t0: Any, p0: Any, q0: Any, pt: Any, qt: Any,
+    cur_p: Any, cur_q: Any, height: float, step_height: float, xy: Any, z_ref: Any,
+) -> None:  # fmt: skip
+    _segment_pose(i, t, mode, rate, t0, p0, q0, pt, qt, cur_p, cur_q, i)
+    xy[i, 0] = cur_p[i, 0]
+    xy[i, 1] = cur_p[i, 1]
+    z_ref[i] = (cur_p[i, 2] - height) + step_height
+
+
 @numba.njit(cache=True)
 def advance_time_based_serial(
     t: float, mode: int, rate: float, t0: Any, p0: Any, q0: Any, pt: Any, qt: Any,
-    cur_p: Any, cur_q: Any,
+    cur_p: Any, cur_q: Any, height: float, step_height: float, xy: Any, z_ref: Any,
 ) -> None:  # fmt: skip
-    """Every walker's current pose = its segment pose at time t."""
+    """Every walker's current pose = its segment pose at time t; and the on-ground query's
+    inputs (as ground_inputs_serial)."""
     for i in range(t0.shape[0]):
-        _segment_pose(i, t, mode, rate, t0, p0, q0, pt, qt, cur_p, cur_q, i)
+        _advance_time_based(
+            i, t, mode, rate, t0, p0, q0, pt, qt, cur_p, cur_q, height, step_height, xy, z_ref
+        )
 
 
 @numba.njit(cache=True, parallel=True)
 def advance_time_based_parallel(
     t: float, mode: int, rate: float, t0: Any, p0: Any, q0: Any, pt: Any, qt: Any,
-    cur_p: Any, cur_q: Any,
+    cur_p: Any, cur_q: Any, height: float, step_height: float, xy: Any, z_ref: Any,
 ) -> None:  # fmt: skip
-    """Every walker's current pose = its segment pose at time t."""
+    """advance_time_based_serial over both cores."""
     for i in numba.prange(t0.shape[0]):
-        _segment_pose(i, t, mode, rate, t0, p0, q0, pt, qt, cur_p, cur_q, i)
+        _advance_time_based(
+            i, t, mode, rate, t0, p0, q0, pt, qt, cur_p, cur_q, height, step_height, xy, z_ref
+        )
 
 
 @numba.njit(cache=True, inline="always")

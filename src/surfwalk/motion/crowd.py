@@ -266,6 +266,7 @@ class Crowd:
         self._status = np.zeros(n, dtype=np.int8)
         self.events_processed = np.zeros(n, dtype=np.int64)
         self._segment_starts_at_update = False
+        self._at_rest = False
         for k in self._keys.values():
             k.reset()
 
@@ -398,6 +399,9 @@ class Crowd:
             np.maximum(self._t_floor, t, out=self._t_floor)
             self._segment_starts_at_update = False
         rounds, has_event = self._event_rounds(t)
+        if not rounds and self._at_rest:
+            self._t = t  # every pose is final until the next event: nothing to compute
+            return
         mode = self.effective_mode
         if rounds and self._per_frame and mode == interp.MODE_LINEAR:
             # as the Walker: this frame first ends its share of the running split
@@ -406,6 +410,24 @@ class Crowd:
             self._process_round(idx, te, act)
         self._t = t
         self._advance_all(t)
+        self._at_rest = self._poses_final(t)
+
+    def _poses_final(self, t: float) -> bool:
+        """Whether no pose can change before the next event (then ticks are skipped).
+
+        Exact: "none" shows the targets; the linear split's v is clamped at 1 once past one
+        event period (time-based) or 5 frames (frame-counted). The exponential modes never
+        finish exactly, so they always compute.
+        """
+        mode = self.effective_mode
+        if mode == interp.MODE_NONE:
+            return True
+        if mode != interp.MODE_LINEAR:
+            return False
+        if self._per_frame:
+            ratio = self.event_rate / self.assumed_fps
+            return bool(not self._fresh.any() and self._frames.min() * ratio >= 1.0)
+        return bool((t - self._seg_t0.max()) * self.event_rate >= 1.0)
 
     def _event_rounds(
         self, t: float
@@ -492,8 +514,11 @@ class Crowd:
             )
             kernel(
                 t, _MODE_CODE[mode], self.event_rate, self._seg_t0, self._seg_p0, self._seg_q0,
-                self._target_p, self._target_q, self._cur_p, self._cur_q,
+                self._target_p, self._target_q, self._cur_p, self._cur_q, self.height,
+                self.step_height, self._xy, self._zref,
             )  # fmt: skip
+            self._show(inputs_ready=True)
+            return
         elif mode == interp.MODE_LINEAR:
             self._linear_frame(self._all)
         else:
@@ -501,14 +526,19 @@ class Crowd:
             kernel(self._target_p, self._target_q, self._cur_p, self._cur_q)
         self._show()
 
-    def _show(self) -> None:
+    def _show(self, inputs_ready: bool = False) -> None:
+        """Shown positions from the current ones: re-projected onto the ground when on_ground.
+
+        ``inputs_ready``: the advance kernel has already written the query inputs.
+        """
         if not self.on_ground:
             np.copyto(self._shown, self._cur_p)
             return
         n = self._n
-        kern.pick(kern.ground_inputs_serial, kern.ground_inputs_parallel, n)(
-            self._cur_p, self.height, self.step_height, self._xy, self._zref
-        )
+        if not inputs_ready:
+            kern.pick(kern.ground_inputs_serial, kern.ground_inputs_parallel, n)(
+                self._cur_p, self.height, self.step_height, self._xy, self._zref
+            )
         gz, _, _ = self.surface.ground_batch(self._xy, self._zref)
         kern.pick(kern.show_serial, kern.show_parallel, n)(
             self.height, self._cur_p, np.ascontiguousarray(gz, dtype=np.float64), self._shown
@@ -527,6 +557,7 @@ class Crowd:
         self._fresh[:] = True
         np.maximum(self._t_floor, self._t, out=self._t_floor)
         self._segment_starts_at_update = self._t == -math.inf
+        self._at_rest = False
 
 
 def _random_starts(surface: Any, n: int) -> Vec:

@@ -42,6 +42,12 @@ With t equal to the previous, time-based modes change nothing; frame-counted mod
 frame (the lecture counts draw calls, not time). After a long hitch time-based modes process each
 event at its own time, so they catch up exactly; frame-counted modes advance one frame.
 
+Choices made here: a step moves along the heading (the target's yaw; with the default upright
+orientation that is exactly M_t_prev · ΔM); ``status`` is set by forward/back events only (a turn
+never fails). An event whose time is before an already processed event (a press stamped late) is
+processed at that earlier event's time, so segments stay in order. The time-based exponential mode
+has no stop threshold (see :mod:`surfwalk.motion.interpolation`).
+
 Hooks for what comes next (override one method each, no rewrite): :meth:`_accept_target` (slope
 limit, ledge policy; sets ``status``), :meth:`_orient_target` (upright by default; tilt to the
 surface normal), :meth:`_process_event` (one event at its time: the unit a fixed-step simulation
