@@ -260,3 +260,30 @@ def test_frustum_culls_boxes_behind_and_beside() -> None:
     centres = np.array([[10.0, 0.0, 0.0], [-10.0, 0.0, 0.0], [10.0, 30.0, 0.0], [200.0, 0, 0]])
     lo, hi = centres - 1.0, centres + 1.0
     assert frustum_visible(lo, hi, clip).tolist() == [True, False, False, False]
+
+
+def test_terrain_colours_ramp_rock_and_two_sided() -> None:
+    from surfwalk.viewer.renderer import terrain_colors
+
+    up = np.array([0.0, 0.0, 1.0])
+    steep = np.array([math.sin(math.radians(60)), 0.0, math.cos(math.radians(60))])
+    c = terrain_colors([0.0, 100.0, 0.0, 0.0], np.array([up, up, steep, -up]), (0.0, 100.0)).astype(
+        int
+    )
+    low, high, rock, down = c[:, :3]
+    assert low[1] > low[0] and low[1] > low[2]  # low ground is green
+    assert high.min() > 200  # the top of the range is snow
+    assert (rock[1] - rock[0]) < (low[1] - low[0]) / 2  # steep ground is mostly rock, not green
+    assert np.array_equal(down, low)  # a face pointing down is lit like one pointing up
+    assert np.all(c[:, 3] == 255)
+
+
+def test_read_pixels_into_a_given_array(renderer: Renderer, hills: Surface) -> None:
+    model = walker_matrix(hills, 0.0, 0.0, 0.0)
+    renderer.draw(FollowCamera().view_matrix(model), renderer.projection(), model=model)
+    fresh = renderer.read_pixels()
+    out = np.zeros((H, W, 3), dtype=np.uint8)
+    assert renderer.read_pixels(out=out) is out
+    assert np.array_equal(out, fresh)
+    with pytest.raises(ValueError):
+        renderer.read_pixels(out=np.zeros((H, W + 1, 3), dtype=np.uint8))

@@ -27,8 +27,10 @@ void main() {
     vec3 ambient = mix(vec3(0.30, 0.27, 0.24), vec3(0.62, 0.70, 0.85), 0.5 + 0.5 * n.z) * 0.5;
     float lambert = max(dot(n, u_sun), 0.0);
     vec3 view = normalize(u_eye - v_local);
+    // A soft fill light from the eye, so the side away from the sun still reads as round.
+    float fill = 0.3 * max(dot(n, view), 0.0);
     float spec = pow(max(dot(n, normalize(view + u_sun)), 0.0), 48.0) * step(0.0, lambert);
-    vec3 color = albedo * (ambient + 0.8 * lambert * vec3(1.0, 0.95, 0.85)) + 0.35 * spec;
+    vec3 color = albedo * (ambient + fill + 0.8 * lambert * vec3(1.0, 0.95, 0.85)) + 0.35 * spec;
     float dist = length(v_local - u_eye);
     float fog = u_fog_max * (1.0 - exp(-(dist * dist) / (u_fog_distance * u_fog_distance)));
     f_color = vec4(mix(color, u_sky, fog), u_alpha);
