@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import pytest
 from PIL import Image
-from xvfb import Xdo, read_records, viewer_command, wait_for, xvfb
+from xvfb import Xdo, die_with_parent, read_records, viewer_command, wait_for, xvfb
 
 from surfwalk.motion import MODES
 from surfwalk.surface.reference import ground_reference
@@ -147,7 +147,10 @@ def viewer(display: str, tmp_path_factory: pytest.TempPathFactory) -> Iterator[V
         "--screenshot-dir", str(shots), "--no-vsync",
     ]  # fmt: skip
     with out.open("wb") as fo, err.open("wb") as fe:
-        proc = subprocess.Popen(viewer_command(args), env=env_for(display), stdout=fo, stderr=fe)
+        proc = subprocess.Popen(
+            viewer_command(args), env=env_for(display), stdout=fo, stderr=fe,
+            preexec_fn=die_with_parent,
+        )  # fmt: skip
     xdo = Xdo(display)
     try:
         window = xdo.find_window("surfwalk")

@@ -12,9 +12,12 @@ Nothing here skips: if Xvfb or xdotool is missing the helpers raise, and the tes
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import json
 import os
 import shutil
+import signal
 import subprocess
 import time
 from collections.abc import Callable, Iterator, Sequence
@@ -28,6 +31,19 @@ SCREEN = "1280x1024x24"
 START_TIMEOUT_S = 20.0
 #: Poll interval while waiting for a file or a condition (s).
 POLL_S = 0.02
+
+
+#: prctl option: the signal the kernel sends this process when its parent dies (linux/prctl.h).
+PR_SET_PDEATHSIG = 1
+
+
+def die_with_parent() -> None:
+    """``preexec_fn`` for helper processes: SIGTERM them if the test run is killed.
+
+    Without it a pytest killed by a timeout leaves its Xvfb (and viewer) running forever.
+    """
+    libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+    libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 def require(tool: str) -> str:
@@ -54,6 +70,7 @@ def xvfb(*extra: str) -> Iterator[str]:
         pass_fds=(write_fd,),
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
+        preexec_fn=die_with_parent,
     )
     os.close(write_fd)
     try:
