@@ -11,13 +11,14 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import cast
 
 import matplotlib
 import moderngl
 from PIL import Image, ImageDraw, ImageFont
+
+from surfwalk.viewer import gl
 
 #: The HUD's font files, in order of preference, inside matplotlib's data directory.
 FONT_FILES = ("fonts/ttf/DejaVuSansMono.ttf", "fonts/ttf/DejaVuSans.ttf")
@@ -103,10 +104,6 @@ def render_panel(
     return panel
 
 
-def _shader(name: str) -> str:
-    return resources.files("surfwalk.viewer").joinpath("shaders", name).read_text(encoding="utf-8")
-
-
 @dataclass
 class _Panel:
     key: tuple[object, ...] | None = None
@@ -115,7 +112,9 @@ class _Panel:
 
 
 class Hud:
-    """The status panel (top-left) and the help overlay (centred), drawn over the scene.
+    """The status panel (top-left) and the help overlay, drawn over the scene.
+
+    The help overlay stands beside the status panel when the window is wide enough, else centred.
 
     ``set_status(lines)`` and ``set_help(rows | None)`` change the text (re-rendered only when it
     differs); ``draw(framebuffer_size)`` draws both with blending on and depth test off, restoring
@@ -126,9 +125,7 @@ class Hud:
         self.ctx = ctx
         self.scale = float(scale)
         self.font = load_font(self.scale)
-        self.program = ctx.program(
-            vertex_shader=_shader("hud.vert.glsl"), fragment_shader=_shader("hud.frag.glsl")
-        )
+        self.program = gl.program(ctx, "hud.vert.glsl", "hud.frag.glsl")
         self.vao = ctx.vertex_array(self.program, [])
         self._status = _Panel()
         self._help = _Panel()
