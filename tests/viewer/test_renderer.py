@@ -287,3 +287,44 @@ def test_read_pixels_into_a_given_array(renderer: Renderer, hills: Surface) -> N
     assert np.array_equal(out, fresh)
     with pytest.raises(ValueError):
         renderer.read_pixels(out=np.zeros((H, W + 1, 3), dtype=np.uint8))
+
+
+def _cracks(r: Renderer, view: np.ndarray, model: np.ndarray) -> int:
+    """Sky pixels in the LOD render that lie 3+ pixels inside the terrain of the full render."""
+    sky = np.round(np.array(SKY_RGB) * 255)
+    r.lod = True
+    r.draw(view, r.projection(), model=model)
+    coarse = r.read_pixels()
+    r.lod = False
+    r.draw(view, r.projection(), model=model)
+    full = r.read_pixels()
+    r.lod = True
+    terrain_full = np.abs(full - sky).sum(axis=2) > 3
+    inside = np.lib.stride_tricks.sliding_window_view(terrain_full, (7, 7)).all(axis=(2, 3))
+    sky_coarse = (np.abs(coarse - sky).sum(axis=2) <= 3)[3:-3, 3:-3]
+    return int((sky_coarse & inside).sum())
+
+
+def test_lod_levels_meet_without_cracks(
+    gl_ctx: moderngl.Context, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    surface = terrain("jacksboro")
+    r = Renderer(gl_ctx, surface, offscreen=True, size=(640, 360))
+    (x0, y0, _), (x1, y1, _) = surface.bounds
+    centre = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1), 600.0])
+    # The walker far above the terrain: no chunk is forced to full detail.
+    model = pose_to_matrix(centre + np.array([0.0, 0.0, 1e4]), quat_from_yaw(0.0))
+    views = [
+        OrbitCamera(centre, 9000.0, math.radians(-60), math.radians(el)).view_matrix()
+        for el in (20.0, 60.0)
+    ]
+    assert [_cracks(r, v, model) for v in views] == [0, 0]
+    # Without the skirts the same views do show the sky through cracks (the check can fail).
+    import surfwalk.viewer.renderer as renderer_module
+
+    ranges = renderer_module.draw_ranges
+    monkeypatch.setattr(
+        renderer_module, "draw_ranges", lambda ch, lv, eye=None: (ranges(ch, lv, eye)[0], [])
+    )
+    assert all(_cracks(r, v, model) > 20 for v in views)
+    r.release()
