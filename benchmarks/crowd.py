@@ -8,8 +8,10 @@ surface/) are timed separately, so the table shows what is the Crowd's own share
 
     PYTHONPATH=src python benchmarks/crowd.py [--quick] [--json PATH]
 
-Prints a table and writes JSON (default benchmarks/results/crowd.json). The machine is shared with
-whatever else runs: the JSON records the load average before and after.
+Prints a table and writes JSON (default benchmarks/results/crowd.json): median, min and p90 wall
+ms per tick, CPU ms per tick (both threads; on a machine busy with other work the wall time waits
+for a core, the CPU time does not), the ground queries' share, events per tick. The machine is
+shared with whatever else runs: the JSON records the load average before and after.
 
 OMP_WAIT_POLICY=PASSIVE is set before numba starts (unless already set): with GNU OpenMP's default
 spin-waiting, the idle worker threads of one parallel kernel spin on the cores the next serial step
@@ -98,10 +100,12 @@ def run_size(surface: Any, n: int, mode: str, per_frame: bool, ticks: int) -> di
     timed.seconds, timed.points = 0.0, 0
     events0 = int(crowd.events_processed.sum())
     times = []
+    cpu0 = time.process_time()
     for i in range(WARMUP_TICKS, WARMUP_TICKS + ticks):
         t = time.perf_counter()
         crowd.update(i / FPS)
         times.append(time.perf_counter() - t)
+    cpu_ms = (time.process_time() - cpu0) / ticks * 1e3
     ms = np.array(times) * 1e3
     assert np.all(np.isfinite(crowd.positions))
     return {
@@ -111,6 +115,8 @@ def run_size(surface: Any, n: int, mode: str, per_frame: bool, ticks: int) -> di
         "ticks": ticks,
         "build_s": build_s,
         "median_ms": float(np.median(ms)),
+        "min_ms": float(ms.min()),
+        "cpu_ms_per_tick": cpu_ms,
         "mean_ms": float(ms.mean()),
         "p90_ms": float(np.percentile(ms, 90)),
         "ground_ms_per_tick": timed.seconds / ticks * 1e3,
@@ -168,8 +174,8 @@ def main() -> int:
     surface = terrain("hills")
     rows = []
     print(
-        f"{'walkers':>9} {'mode':<22} {'median ms':>9} {'p90 ms':>7} {'ground ms':>9} "
-        f"{'own ms':>7} {'events/tick':>11} {'build s':>7}"
+        f"{'walkers':>9} {'mode':<26} {'median ms':>9} {'min ms':>7} {'p90 ms':>7} "
+        f"{'cpu ms':>7} {'ground ms':>9} {'own ms':>7} {'events/tick':>11} {'build s':>7}"
     )
     plan = [(n, "linear", False) for n in SIZES]
     plan += [(MODES_AT, m, pf) for m, pf in MODES if (m, pf) != ("linear", False)]
@@ -179,9 +185,9 @@ def main() -> int:
         rows.append(r)
         label = f"{mode}, {'frame-counted' if per_frame else 'time-based'}"
         print(
-            f"{n:>9,} {label:<22} {r['median_ms']:>9.2f} {r['p90_ms']:>7.2f} "
-            f"{r['ground_ms_per_tick']:>9.2f} {r['own_ms_per_tick']:>7.2f} "
-            f"{r['events_per_tick']:>11,.0f} {r['build_s']:>7.2f}"
+            f"{n:>9,} {label:<26} {r['median_ms']:>9.2f} {r['min_ms']:>7.2f} {r['p90_ms']:>7.2f} "
+            f"{r['cpu_ms_per_tick']:>7.2f} {r['ground_ms_per_tick']:>9.2f} "
+            f"{r['own_ms_per_tick']:>7.2f} {r['events_per_tick']:>11,.0f} {r['build_s']:>7.2f}"
         )
     starts = start_times()
     print(

@@ -9,6 +9,13 @@ the thread pool costs more than a small batch (and much more when the machine is
 from __future__ import annotations
 
 import math
+import os
+
+# GNU OpenMP (numba's default threading layer here) lets idle worker threads spin after each
+# parallel kernel, on the cores the next serial step needs: on a busy 2-core machine a 100k tick
+# took 47 ms spinning and 11 ms with passive waiting. The setting is read when the OpenMP runtime
+# starts (the first parallel kernel of the process), and a value set by the user wins.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 from collections.abc import Callable
 from typing import Any
 
@@ -289,14 +296,15 @@ def show_parallel(height: float, cur_p: Any, ground_z: Any, shown: Any) -> None:
 @numba.njit(cache=True)
 def emit_events(
     cand: Any, t: float, rate: float, t_press: Any, t_release: Any, k: Any, pending: Any,
-    out_w: Any, out_t: Any, next_time: Any,
+    next_te: Any, out_w: Any, out_t: Any, next_time: Any,
 ) -> tuple[int, int]:  # fmt: skip
     """Write those events (walker, time) into out_w/out_t, advance k, clear finished holds.
 
-    Returns (written, missing). When out_w is full, the walkers from the first one that does not
-    fit on are left untouched and ``missing`` counts their events: call again with room (the
-    walkers already done emit nothing twice). next_time[0] gets the earliest next event time
-    left (a lower bound while some are missing).
+    ``next_te[i]`` is walker i's next event time (t_press + k/rate; inf when none is pending), so
+    walkers with nothing due cost one comparison. Returns (written, missing). When out_w is
+    full, the walkers from the first one that does not fit on are left untouched and ``missing``
+    counts their events: call again with room (the walkers already done emit nothing twice).
+    next_time[0] gets the earliest next event time left (a lower bound while some are missing).
     """
     cap = out_w.shape[0]
     best = math.inf
@@ -304,7 +312,12 @@ def emit_events(
     missing = 0
     for j in range(cand.shape[0]):
         i = cand[j]
+        if next_te[i] > t:
+            if next_te[i] < best:
+                best = next_te[i]
+            continue
         if not pending[i]:
+            next_te[i] = math.inf
             continue
         kk = k[i]
         while True:
@@ -315,7 +328,7 @@ def emit_events(
         c = kk - k[i]
         if missing > 0 or m + c > cap:
             missing += c
-            best = min(best, t_press[i] + k[i] / rate)
+            best = min(best, next_te[i])
             continue
         for q in range(k[i], kk):
             out_w[m] = i
@@ -324,22 +337,13 @@ def emit_events(
         k[i] = kk
         if te >= t_release[i]:
             pending[i] = False
-        elif te < best:
-            best = te
-    next_time[0] = best
-    return m, missing
-
-
-@numba.njit(cache=True)
-def next_event_time(rate: float, t_press: Any, k: Any, pending: Any) -> float:
-    """The earliest next event time of the pending holds (inf when none)."""
-    best = math.inf
-    for i in range(t_press.shape[0]):
-        if pending[i]:
-            te = t_press[i] + k[i] / rate
+            next_te[i] = math.inf
+        else:
+            next_te[i] = te
             if te < best:
                 best = te
-    return best
+    next_time[0] = best
+    return m, missing
 
 
 @numba.njit(cache=True)

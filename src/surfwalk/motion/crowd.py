@@ -91,6 +91,7 @@ class _Keys:
         self.k = np.zeros(n, dtype=np.int64)
         self.held = np.zeros(n, dtype=bool)
         self.pending = np.zeros(n, dtype=bool)  # the hold may still have events to emit
+        self.next_te = np.full(n, math.inf)  # next event time of a pending hold, else inf
         self.stash: list[tuple[NDArray[np.int64], Vec]] = []  # (walker, time) events
         self.next_time = math.inf  # no pending event before this (a lower bound)
         # reused output of emit_events (grows after a long hitch)
@@ -111,6 +112,7 @@ class _Keys:
         self.k[new] = 0
         self.held[new] = True
         self.pending[new] = True
+        self.next_te[new] = tn  # t_press + 0/rate
         if tn.size:
             self.next_time = min(self.next_time, float(tn.min()))
 
@@ -126,7 +128,9 @@ class _Keys:
 
         t = inf only for released holds (finite release), so the count is finite.
         """
-        args = (cand, t, self.rate, self.t_press, self.t_release, self.k, self.pending)
+        args = (
+            cand, t, self.rate, self.t_press, self.t_release, self.k, self.pending, self.next_te,
+        )  # fmt: skip
         ws, ts = [], []
         while True:
             written, missing = kern.emit_events(*args, self._buf_w, self._buf_t, self._next)
@@ -156,6 +160,7 @@ class _Keys:
         self.t_release[:] = -math.inf
         self.held[:] = False
         self.pending[:] = False
+        self.next_te[:] = math.inf
         self.k[:] = 0
         self.stash = []
         self.next_time = math.inf
