@@ -140,7 +140,8 @@ def test_scalar_batch_serial_parallel_and_ordered_paths_agree(monkeypatch):
     assert (serial[2] == -1).any() and (serial[2] >= 0).any()
 
 
-def test_tile_order_is_a_permutation_grouped_by_tile():
+@pytest.mark.parametrize("n_chunks", [1, 2, 3])
+def test_bucketing_is_a_permutation_grouped_by_tile(n_chunks):
     v, f = delaunay_mesh()
     index = GridIndex(v, f)
     rng = np.random.default_rng(12)
@@ -150,13 +151,19 @@ def test_tile_order_is_a_permutation_grouped_by_tile():
     margin = 1e-6
     xs = rng.uniform(gx0 + margin, gx0 + nx * s - margin, 3000)
     ys = rng.uniform(gy0 + margin, gy0 + ny * s - margin, 3000)
+    zr = rng.normal(size=3000)
     xs[::10] = gx0 - 1.0  # outside: key 0, first
-    order = _kernels.grid_tile_order(index.params, xs, ys, 4)
-    assert np.array_equal(np.sort(order), np.arange(3000))
+    bx, by, bz, idx = _kernels.grid_bucket(index.params, xs, ys, zr, 4, n_chunks)
+    assert np.array_equal(np.sort(idx), np.arange(3000))
+    assert np.array_equal(bx, xs[idx]) and np.array_equal(by, ys[idx])
+    assert np.array_equal(bz, zr[idx])
     tiles_x = -(-nx // 4)
     key = (np.floor((ys - gy0) / s) // 4) * tiles_x + np.floor((xs - gx0) / s) // 4 + 1
     key[::10] = 0
-    assert (np.diff(key[order]) >= 0).all()
+    assert (np.diff(key[idx]) >= 0).all()
+    # within a tile the input order is kept (a stable sort)
+    same = np.diff(key[idx]) == 0
+    assert (np.diff(idx)[same] > 0).all()
 
 
 def test_shared_edges_are_watertight_at_large_offsets():

@@ -401,48 +401,75 @@ def grid_batch_parallel(tri, ints, params, xs, ys, zr, oz, on, of):  # pragma: n
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def grid_batch_ordered(tri, ints, params, xs, ys, zr, oz, on, of, order):  # pragma: no cover
-    """Ground for every point, all cores, visiting the points in the given order (by tile)."""
-    cell_start, tri_ids, face_id = _unpack(ints, params)
-    cx, cy = params[P_CX], params[P_CY]
-    for k in prange(order.shape[0]):
-        _grid_point(
-            tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, order[k]
-        )
+def grid_bucket(params, xs, ys, zr, tile_cells, n_chunks):  # pragma: no cover
+    """The points grouped by tiles of tile_cells x tile_cells grid cells, copied into new
+    contiguous arrays (xs, ys, zr, original index); points outside the grid come first.
 
-
-@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def _tile_keys(params, xs, ys, tile_cells, tiles_x, keys):  # pragma: no cover
+    A counting sort over few buckets, in n_chunks independent parts (one per thread): each
+    part counts its keys, one prefix sum over (key, part) gives every part its own slots."""
+    n = xs.shape[0]
     nx = int(params[P_NX])
     ny = int(params[P_NY])
     cx, cy = params[P_CX], params[P_CY]
-    for i in prange(xs.shape[0]):
-        ci = _cell_coord(xs[i] - cx, params[P_GX0], params[P_INV_S], nx)
-        cj = _cell_coord(ys[i] - cy, params[P_GY0], params[P_INV_S], ny)
-        if ci < 0 or cj < 0:
-            keys[i] = 0
-        else:
-            keys[i] = (cj // tile_cells) * tiles_x + ci // tile_cells + 1
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def grid_tile_order(params, xs, ys, tile_cells):  # pragma: no cover
-    """Permutation of the points grouped by tiles of tile_cells x tile_cells grid cells
-    (a counting sort over few buckets; points outside the grid first)."""
-    n = xs.shape[0]
-    tiles_x = (int(params[P_NX]) + tile_cells - 1) // tile_cells
-    tiles_y = (int(params[P_NY]) + tile_cells - 1) // tile_cells
+    gx0, gy0, inv_s = params[P_GX0], params[P_GY0], params[P_INV_S]
+    tiles_x = (nx + tile_cells - 1) // tile_cells
+    tiles_y = (ny + tile_cells - 1) // tile_cells
     n_keys = tiles_x * tiles_y + 1
     keys = np.empty(n, dtype=np.int32)
-    _tile_keys(params, xs, ys, tile_cells, tiles_x, keys)
-    counts = np.zeros(n_keys + 1, dtype=np.int64)
-    for i in range(n):
-        counts[keys[i] + 1] += 1
-    for c in range(n_keys):
-        counts[c + 1] += counts[c]
-    order = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        k = keys[i]
-        order[counts[k]] = i
-        counts[k] += 1
-    return order
+    chunk = (n + n_chunks - 1) // n_chunks
+    counts = np.zeros((n_chunks, n_keys), dtype=np.int64)
+    for c in prange(n_chunks):
+        for i in range(c * chunk, min(n, (c + 1) * chunk)):
+            ci = _cell_coord(xs[i] - cx, gx0, inv_s, nx)
+            cj = _cell_coord(ys[i] - cy, gy0, inv_s, ny)
+            k = 0
+            if ci >= 0 and cj >= 0:
+                k = (cj // tile_cells) * tiles_x + ci // tile_cells + 1
+            keys[i] = k
+            counts[c, k] += 1
+    total = 0
+    for k in range(n_keys):
+        for c in range(n_chunks):
+            m = counts[c, k]
+            counts[c, k] = total
+            total += m
+    xs_s = np.empty(n, dtype=np.float64)
+    ys_s = np.empty(n, dtype=np.float64)
+    zr_s = np.empty(n, dtype=np.float64)
+    idx = np.empty(n, dtype=np.int64)
+    for c in prange(n_chunks):
+        for i in range(c * chunk, min(n, (c + 1) * chunk)):
+            k = keys[i]
+            p = counts[c, k]
+            counts[c, k] = p + 1
+            xs_s[p] = xs[i]
+            ys_s[p] = ys[i]
+            zr_s[p] = zr[i]
+            idx[p] = i
+    return xs_s, ys_s, zr_s, idx
+
+
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def grid_batch_scatter(tri, ints, params, xs, ys, zr, idx, oz, on, of):  # pragma: no cover
+    """Ground for contiguous (grouped) points, all cores; result k goes to slot idx[k]."""
+    cell_start, tri_ids, face_id = _unpack(ints, params)
+    cx, cy = params[P_CX], params[P_CY]
+    for k in prange(xs.shape[0]):
+        px = xs[k] - cx
+        py = ys[k] - cy
+        cell = _grid_cell(params, px, py)
+        z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, zr[k])
+        i = idx[k]
+        if f >= 0:
+            nx, ny, nz = _face_normal(tri, f)
+            oz[i] = z
+            on[i, 0] = nx
+            on[i, 1] = ny
+            on[i, 2] = nz
+            of[i] = face_id[f]
+        else:
+            oz[i] = np.nan
+            on[i, 0] = np.nan
+            on[i, 1] = np.nan
+            on[i, 2] = np.nan
+            of[i] = -1

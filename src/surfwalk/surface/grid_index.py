@@ -45,10 +45,16 @@ INT32_LIMIT = 2**31 - 1
 SORT_MIN_BATCH = 200_000
 """Batches of at least this many queries are visited tile by tile (better cache use)."""
 
-SORT_TILE_CELLS = 32
+SORT_TILE_CELLS = 8
 """Side of the square tiles of grid cells that large batches are grouped by (cells)."""
 
 NO_GROUND: Hit = (math.nan, math.nan, math.nan, math.nan, -1)
+
+
+def _threads() -> int:
+    import numba
+
+    return int(numba.get_num_threads())
 
 
 class GridIndex:
@@ -201,8 +207,9 @@ class GridIndex:
         if not parallel:
             k.grid_batch_serial(*args, xa, ya, za, oz, on, of)
         elif n >= SORT_MIN_BATCH:
-            order = k.grid_tile_order(self.params, xa, ya, SORT_TILE_CELLS)
-            k.grid_batch_ordered(*args, xa, ya, za, oz, on, of, order)
+            # group the points by tile (copies: contiguous reads beat indirect ones 3:1)
+            xs, ys, zs, idx = k.grid_bucket(self.params, xa, ya, za, SORT_TILE_CELLS, _threads())
+            k.grid_batch_scatter(*args, xs, ys, zs, idx, oz, on, of)
         else:
             k.grid_batch_parallel(*args, xa, ya, za, oz, on, of)
         return oz, on, of
