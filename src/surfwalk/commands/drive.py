@@ -13,6 +13,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from surfwalk.commands._terrain import add_file_options, file_options
 from surfwalk.drive import SETTLE_S
 from surfwalk.errors import SurfwalkError, UsageError
 from surfwalk.motion.walker import DEFAULT_STEP_HEIGHT_M
@@ -163,6 +164,7 @@ def register(subparsers: Any) -> None:
         help="show progress on stderr even when it is not a terminal",
     )
     opt("--quiet", action="store_true", help="print nothing but errors")
+    add_file_options(p)
     p.set_defaults(func=run)
 
 
@@ -197,7 +199,7 @@ def run(args: argparse.Namespace) -> int:
     start_arg = None if args.start is None else _start(args.start)
     write_frames = _frames_writer() if args.frames else None
     _check_out(args.out)
-    surface, terrain_name = _terrain(args.terrain)
+    surface, terrain_name = _terrain(args.terrain, file_options(args))
     start = _resolve_start(surface, start_arg)
     out = _prepare_out(args.out)  # the first change on disk: everything above is checked
 
@@ -372,10 +374,10 @@ def _bounds_text(surface: Any) -> str:
     return f"x {x0:g}..{x1:g}, y {y0:g}..{y1:g}"
 
 
-def _terrain(arg: str) -> tuple[Any, str]:
+def _terrain(arg: str, load_options: dict[str, Any]) -> tuple[Any, str]:
     from surfwalk.surface.terrains import resolve_terrain
 
-    surface = resolve_terrain(arg)
+    surface = resolve_terrain(arg, **load_options)
     name = arg if not (os.sep in arg or Path(arg).suffix) else Path(arg).name
     return surface, name
 

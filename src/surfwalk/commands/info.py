@@ -18,6 +18,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
+from surfwalk.commands._terrain import add_file_options
 from surfwalk.errors import SurfaceError
 from surfwalk.surface.surface import Surface
 
@@ -38,18 +39,7 @@ def register(subparsers: Any) -> None:
         "...). Exit status 0 when the surface is usable, 1 when it is not.",
     )
     p.add_argument("terrain", metavar="PATH|NAME", help="a built-in terrain name or a file")
-    p.add_argument(
-        "--cell-size",
-        type=float,
-        nargs="+",
-        metavar="M",
-        help="heightmap files: cell size in metres, DX or DX DY (default 1)",
-    )
-    p.add_argument(
-        "--z-scale", type=float, default=1.0, help="vertical scale of the file's heights"
-    )
-    p.add_argument("--up", choices=("y", "z"), help="mesh files: the file's up axis")
-    p.add_argument("--key", help=".npz files: the array to read (default: the first)")
+    add_file_options(p)
     p.set_defaults(func=run)
 
 
@@ -59,7 +49,7 @@ def run(args: argparse.Namespace, out: TextIO | None = None) -> int:
     lines, usable = report_lines(
         args.terrain,
         cell_size=getattr(args, "cell_size", None),
-        z_scale=getattr(args, "z_scale", 1.0),
+        z_scale=getattr(args, "z_scale", None) or 1.0,
         up=getattr(args, "up", None),
         key=getattr(args, "key", None),
     )

@@ -12,6 +12,7 @@ import re
 from pathlib import Path
 from typing import Any
 
+from surfwalk.commands._terrain import add_file_options, file_options
 from surfwalk.errors import UsageError
 from surfwalk.motion.interpolation import (
     DEFAULT_STEP_M,
@@ -167,6 +168,7 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--no-lod", dest="lod", action="store_false", help="draw the terrain at full detail"
     )
+    add_file_options(p)
     p.set_defaults(func=run)
 
 
@@ -186,6 +188,7 @@ def run(args: argparse.Namespace) -> int:
 
     options = ViewOptions(
         terrain=args.terrain,
+        terrain_options=file_options(args),
         mode=args.mode,
         per_frame=args.per_frame,
         event_rate=args.event_rate,

@@ -22,7 +22,7 @@ import math
 import time
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -81,6 +81,7 @@ class ViewOptions:
     """What ``surfwalk view`` was asked for (the CLI's options, parsed)."""
 
     terrain: str = DEFAULT_TERRAIN
+    terrain_options: dict[str, Any] = field(default_factory=dict)  # load_surface keywords
     mode: str = interp.MODE_LINEAR
     per_frame: bool = False
     event_rate: float = interp.LECTURE_EVENT_RATE_HZ
@@ -541,7 +542,7 @@ def make_crowd(surface: Any, walker: Walker, options: ViewOptions) -> Crowd | No
 
 def run_view(options: ViewOptions) -> int:
     """Open the window on ``options.terrain`` and run until Esc; the exit status (0)."""
-    surface = resolve_terrain(options.terrain)
+    surface = resolve_terrain(options.terrain, **options.terrain_options)
     walker = Walker(
         surface,
         height=options.height,

@@ -1,0 +1,62 @@
+"""The options every subcommand shares for reading a terrain file (heightmap scale, up axis)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+from surfwalk.errors import UsageError
+
+
+def add_file_options(parser: argparse.ArgumentParser) -> None:
+    """Add --cell-size, --z-scale, --origin, --up and --key (they apply to --terrain PATH)."""
+    g = parser.add_argument_group("terrain files")
+    g.add_argument(
+        "--cell-size",
+        type=float,
+        nargs="+",
+        metavar="M",
+        help="heightmap files: cell size in metres, DX or DX DY (default 1)",
+    )
+    g.add_argument(
+        "--z-scale", type=float, help="heightmap files: metres per stored height unit (default 1)"
+    )
+    g.add_argument(
+        "--origin",
+        type=float,
+        nargs=2,
+        metavar=("X0", "Y0"),
+        help="heightmap files: world x, y (m) of the south-west corner (default 0 0)",
+    )
+    g.add_argument(
+        "--up", choices=("y", "z"), help="mesh files: the file's up axis (default z; glTF: y)"
+    )
+    g.add_argument("--key", help=".npz files: the array to read (default: the first)")
+
+
+def file_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The given file options as keyword arguments of ``surface.loaders.load_surface``."""
+    out: dict[str, Any] = {}
+    cell = getattr(args, "cell_size", None)
+    if cell is not None:
+        if len(cell) not in (1, 2):
+            raise UsageError(f"--cell-size: give DX or DX DY, got {len(cell)} numbers")
+        if not all(math.isfinite(c) and c > 0 for c in cell):
+            raise UsageError(f"--cell-size: must be positive, got {' '.join(map(str, cell))}")
+        out["cell_size"] = (cell[0], cell[-1])
+    z_scale = getattr(args, "z_scale", None)
+    if z_scale is not None:
+        if not (math.isfinite(z_scale) and z_scale != 0):
+            raise UsageError(f"--z-scale: must be a finite non-zero number, got {z_scale}")
+        out["z_scale"] = z_scale
+    origin = getattr(args, "origin", None)
+    if origin is not None:
+        if not all(math.isfinite(o) for o in origin):
+            raise UsageError(f"--origin: must be finite, got {origin[0]} {origin[1]}")
+        out["origin"] = (origin[0], origin[1])
+    for name in ("up", "key"):
+        value = getattr(args, name, None)
+        if value is not None:
+            out[name] = value
+    return out
