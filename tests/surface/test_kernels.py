@@ -153,7 +153,9 @@ def test_bucketing_is_a_permutation_grouped_by_tile(n_chunks):
     ys = rng.uniform(gy0 + margin, gy0 + ny * s - margin, 3000)
     zr = rng.normal(size=3000)
     xs[::10] = gx0 - 1.0  # outside: key 0, first
-    bx, by, bz, idx = _kernels.grid_bucket(index.params, xs, ys, zr, 4, n_chunks)
+    bx, by, bz = np.empty(3000), np.empty(3000), np.empty(3000)
+    idx = np.empty(3000, dtype=np.int64)
+    _kernels.grid_bucket(index.params, xs, ys, zr, 4, n_chunks, bx, by, bz, idx)
     assert np.array_equal(np.sort(idx), np.arange(3000))
     assert np.array_equal(bx, xs[idx]) and np.array_equal(by, ys[idx])
     assert np.array_equal(bz, zr[idx])

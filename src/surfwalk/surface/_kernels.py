@@ -283,16 +283,15 @@ def grid_spatial_order(vxyz, faces, params):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def grid_pack(vxyz, faces):  # pragma: no cover
-    """Per-triangle rows (ax, ay, bx, by, cx, cy, az, bz, cz): one contiguous read per candidate."""
-    tri = np.empty((faces.shape[0], 9), dtype=np.float64)
+def grid_pack(vxyz, faces, tri):  # pragma: no cover
+    """Fill tri (m, 9) with per-triangle rows (ax, ay, bx, by, cx, cy, az, bz, cz): one
+    contiguous read per candidate. (tri comes from numpy, which asks Linux for huge pages.)"""
     for t in prange(faces.shape[0]):
         for k in range(3):
             v = faces[t, k]
             tri[t, 2 * k] = vxyz[v, 0]
             tri[t, 2 * k + 1] = vxyz[v, 1]
             tri[t, 6 + k] = vxyz[v, 2]
-    return tri
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -401,9 +400,11 @@ def grid_batch_parallel(tri, ints, params, xs, ys, zr, oz, on, of):  # pragma: n
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def grid_bucket(params, xs, ys, zr, tile_cells, n_chunks):  # pragma: no cover
-    """The points grouped by tiles of tile_cells x tile_cells grid cells, copied into new
-    contiguous arrays (xs, ys, zr, original index); points outside the grid come first.
+def grid_bucket(
+    params, xs, ys, zr, tile_cells, n_chunks, xs_s, ys_s, zr_s, idx
+):  # pragma: no cover
+    """The points grouped by tiles of tile_cells x tile_cells grid cells, copied into the
+    contiguous arrays xs_s, ys_s, zr_s and idx (original index); points outside come first.
 
     A counting sort over few buckets, in n_chunks independent parts (one per thread): each
     part counts its keys, one prefix sum over (key, part) gives every part its own slots."""
@@ -433,10 +434,6 @@ def grid_bucket(params, xs, ys, zr, tile_cells, n_chunks):  # pragma: no cover
             m = counts[c, k]
             counts[c, k] = total
             total += m
-    xs_s = np.empty(n, dtype=np.float64)
-    ys_s = np.empty(n, dtype=np.float64)
-    zr_s = np.empty(n, dtype=np.float64)
-    idx = np.empty(n, dtype=np.int64)
     for c in prange(n_chunks):
         for i in range(c * chunk, min(n, (c + 1) * chunk)):
             k = keys[i]
@@ -446,7 +443,6 @@ def grid_bucket(params, xs, ys, zr, tile_cells, n_chunks):  # pragma: no cover
             ys_s[p] = ys[i]
             zr_s[p] = zr[i]
             idx[p] = i
-    return xs_s, ys_s, zr_s, idx
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)

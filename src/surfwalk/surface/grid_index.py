@@ -141,7 +141,8 @@ class GridIndex:
         params[_kernels.P_TRI_IDS] = cell_start.shape[0]
         params[_kernels.P_FACE_ID] = cell_start.shape[0] + tri_ids.shape[0]
         self.params = params
-        self.tri = _kernels.grid_pack(vxyz, faces32)
+        self.tri = np.empty((faces32.shape[0], 9), dtype=np.float64)
+        _kernels.grid_pack(vxyz, faces32, self.tri)
         self.query = self._make_query()
 
     @property
@@ -208,7 +209,9 @@ class GridIndex:
             k.grid_batch_serial(*args, xa, ya, za, oz, on, of)
         elif n >= SORT_MIN_BATCH:
             # group the points by tile (copies: contiguous reads beat indirect ones 3:1)
-            xs, ys, zs, idx = k.grid_bucket(self.params, xa, ya, za, SORT_TILE_CELLS, _threads())
+            xs, ys, zs = np.empty(n), np.empty(n), np.empty(n)  # numpy asks for huge pages
+            idx = np.empty(n, dtype=np.int64)
+            k.grid_bucket(self.params, xa, ya, za, SORT_TILE_CELLS, _threads(), xs, ys, zs, idx)
             k.grid_batch_scatter(*args, xs, ys, zs, idx, oz, on, of)
         else:
             k.grid_batch_parallel(*args, xa, ya, za, oz, on, of)
