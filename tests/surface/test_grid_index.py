@@ -93,8 +93,10 @@ def test_points_on_cell_boundaries_always_hit():
 def test_index_reports_its_size():
     v, f = square(0.0, 0.0, 1.0, 0.0)
     index = GridIndex(v, f)
-    parts = (index.tri, index.face_id, index.cell_start, index.tri_ids, index.params)
-    assert index.nbytes == sum(a.nbytes for a in parts)
+    assert index.nbytes == index.tri.nbytes + index.ints.nbytes + index.params.nbytes
+    assert index.tri.shape == (2, 9)
+    # every triangle is listed in every cell its box touches, and nowhere else
+    assert index.cell_counts().sum() == index.n_refs >= 2
     assert sorted(index.face_id.tolist()) == [0, 1]
     assert index.n_faces == 2
 

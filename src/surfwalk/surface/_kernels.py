@@ -144,19 +144,30 @@ def hf_batch_parallel(z, dx, dy, x0, y0, xs, ys, zr, out_z, out_n, out_f):  # pr
 # params P = [gx0, gy0, inv_s, nx, ny]: the grid's corner (relative), 1 / cell size, cell counts.
 # ---------------------------------------------------------------------------------------------
 
-P_GX0, P_GY0, P_INV_S, P_NX, P_NY, P_CX, P_CY, P_TRI_IDS, P_FACE_ID = range(9)
-N_PARAMS = 9
-"""params also hold the centre (cx, cy) and where tri_ids and face_id start in the one int32
-array ``ints`` = [cell_start | tri_ids | face_id]: three array arguments per query instead of
-six, which is what numba's dispatcher charges for (each array argument is unboxed)."""
+P_GX0, P_GY0, P_INV_S, P_NX, P_NY, P_CX, P_CY, P_FACE_ID, P_IDS, P_WIDE = range(10)
+N_PARAMS = 10
+"""params also hold the centre (cx, cy) and the layout of the one int32 array ``ints``:
+
+    [cells (2 n + 2) | face_id (m) | ids]
+
+``cells`` interleaves, per grid cell c (n = nx*ny + 1 cells, the last one the empty 'outside'
+cell), the start of its list and a base row: cells[2c] = start, cells[2c + 1] = base,
+cells[2c + 2] = end. ``ids`` lists the triangle rows of every cell as uint16 offsets from the
+cell's base (two per int32 slot; rows listed in one cell are close together because triangles
+are stored in cell order), or, when some cell spans more than 65,535 rows (P_WIDE = 1), as
+absolute int32 rows. Three array arguments per compiled call instead of six (numba's dispatcher
+unboxes each array argument), and 2 bytes per list entry instead of 4."""
+
+UINT16_SPAN = 65_535
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _unpack(ints, params):  # pragma: no cover
-    """(cell_start, tri_ids, face_id) views of the packed int32 array."""
-    a = int(params[P_TRI_IDS])
+    """(cells, (ids32, ids16, wide), face_id) views of the packed int32 array."""
     b = int(params[P_FACE_ID])
-    return ints[:a], ints[a:b], ints[b:]
+    c = int(params[P_IDS])
+    ids = ints[c:]
+    return ints[:b], (ids, ids.view(np.uint16), params[P_WIDE] != 0.0), ints[b:c]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -255,6 +266,38 @@ def grid_build(vxyz, faces, params, pad):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def grid_compact(cell_start, tri_ids, cells):  # pragma: no cover
+    """Fill cells (2 n + 2,) int32 with interleaved (start, base) per cell (base = the lowest
+    row the cell lists) and the end; return the largest row span of one cell."""
+    n = cell_start.shape[0] - 1
+    span = 0
+    for c in range(n):
+        lo = 0
+        if cell_start[c + 1] > cell_start[c]:
+            lo = tri_ids[cell_start[c]]
+            hi = lo
+            for k in range(cell_start[c], cell_start[c + 1]):
+                lo = min(lo, tri_ids[k])
+                hi = max(hi, tri_ids[k])
+            span = max(span, hi - lo)
+        cells[2 * c] = cell_start[c]
+        cells[2 * c + 1] = lo
+    cells[2 * n] = cell_start[n]
+    cells[2 * n + 1] = 0
+    return span
+
+
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def grid_offsets(cells, tri_ids, out16):  # pragma: no cover
+    """out16[k] = tri_ids[k] - base of the cell that lists entry k."""
+    n = cells.shape[0] // 2 - 1
+    for c in prange(n):
+        base = cells[2 * c + 1]
+        for k in range(cells[2 * c], cells[2 * c + 2]):
+            out16[k] = tri_ids[k] - base
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def grid_spatial_order(vxyz, faces, params):  # pragma: no cover
     """Permutation of the triangles sorted by the grid cell of their centroid (counting sort),
     so that the triangles listed in one cell lie close together in memory."""
@@ -307,13 +350,13 @@ def _grid_cell(params, px, py):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref):  # pragma: no cover
-    """(z, row) of the highest hit <= z_ref among the cell's triangles (row -1: none);
+def _hit_list(tri, face_id, ids, base, start, stop, px, py, z_ref):  # pragma: no cover
+    """(z, row) of the highest hit <= z_ref among rows base + ids[start:stop] (row -1: none);
     equal heights: the lowest original face index face_id[row]."""
     best = -np.inf
     best_face = -1
-    for k in range(cell_start[cell], cell_start[cell + 1]):
-        t = tri_ids[k]
+    for k in range(start, stop):
+        t = base + ids[k]
         hit, z = vertical_hit(
             tri[t, 0], tri[t, 1], tri[t, 6],
             tri[t, 2], tri[t, 3], tri[t, 7],
@@ -324,6 +367,17 @@ def _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref):  # p
             best = z
             best_face = t
     return best, best_face
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _grid_cell_hit(tri, face_id, cells, ids, cell, px, py, z_ref):  # pragma: no cover
+    """(z, row) of the highest hit <= z_ref among the cell's triangles (row -1: none)."""
+    start = cells[2 * cell]
+    stop = cells[2 * cell + 2]
+    ids32, ids16, wide = ids
+    if wide:
+        return _hit_list(tri, face_id, ids32, 0, start, stop, px, py, z_ref)
+    return _hit_list(tri, face_id, ids16, cells[2 * cell + 1], start, stop, px, py, z_ref)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -390,10 +444,20 @@ def grid_batch_serial(tri, ints, params, xs, ys, zr, oz, on, of):  # pragma: no 
         _grid_point(tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i)
 
 
-@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def grid_batch_parallel(tri, ints, params, xs, ys, zr, oz, on, of):  # pragma: no cover
     """Ground for every point (world coordinates), all cores, in input order."""
-    cell_start, tri_ids, face_id = _unpack(ints, params)
+    cell_start, (ids32, ids16, wide), face_id = _unpack(ints, params)
+    _parallel_impl(tri, cell_start, ids32, ids16, wide, face_id, params, xs, ys, zr, oz, on, of)
+
+
+# the parallel loops take the unpacked views as arguments: numba's parfor pass cannot analyse
+# the .view() inside _unpack
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def _parallel_impl(
+    tri, cell_start, ids32, ids16, wide, face_id, params, xs, ys, zr, oz, on, of
+):  # pragma: no cover
+    tri_ids = (ids32, ids16, wide)
     cx, cy = params[P_CX], params[P_CY]
     for i in prange(xs.shape[0]):
         _grid_point(tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i)
@@ -445,10 +509,18 @@ def grid_bucket(
             idx[p] = i
 
 
-@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def grid_batch_scatter(tri, ints, params, xs, ys, zr, idx, oz, on, of):  # pragma: no cover
     """Ground for contiguous (grouped) points, all cores; result k goes to slot idx[k]."""
-    cell_start, tri_ids, face_id = _unpack(ints, params)
+    cell_start, (ids32, ids16, wide), face_id = _unpack(ints, params)
+    _scatter_impl(tri, cell_start, ids32, ids16, wide, face_id, params, xs, ys, zr, idx, oz, on, of)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def _scatter_impl(
+    tri, cell_start, ids32, ids16, wide, face_id, params, xs, ys, zr, idx, oz, on, of
+):  # pragma: no cover
+    tri_ids = (ids32, ids16, wide)
     cx, cy = params[P_CX], params[P_CY]
     for k in prange(xs.shape[0]):
         px = xs[k] - cx

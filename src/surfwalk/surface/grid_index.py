@@ -1,20 +1,30 @@
 """A uniform XY grid of triangles for vertical-ray ground queries on any triangle mesh.
 
-Each grid cell lists (CSR layout: ``cell_start``, ``tri_ids``) every triangle whose xy bounding
-box, padded by a small relative margin, overlaps the cell. A query visits the one cell holding
-(x, y), tests each listed triangle with the watertight vertical-ray test (watertight.py) and keeps
-the highest hit at or below z_ref (equal heights: the lowest face index). A point on a cell
-boundary is safe: the cell coordinate is computed by the same monotone formula at build and at
-query time, so a triangle containing the point is listed in whichever cell the point falls in,
-and the padding covers the rest.
+Each grid cell lists (CSR layout: a start per cell, then the lists) every triangle whose xy
+bounding box, padded by a small relative margin, overlaps the cell. A query visits the one cell
+holding (x, y), tests each listed triangle with the watertight vertical-ray test (watertight.py)
+and keeps the highest hit at or below z_ref (equal heights: the lowest face index). A point on a
+cell boundary is safe: the cell coordinate is computed by the same monotone formula at build and
+at query time, so a triangle containing the point is listed in whichever cell the point falls
+in, and the padding covers the rest.
 
 The cell size is the mean xy extent of the triangles times ``CELL_SIZE_PER_EXTENT`` (a cell then
 holds a handful of triangles and a triangle lands in about four cells), limited to at most
 ``MAX_CELLS_PER_TRIANGLE`` cells per triangle for meshes with a few huge and many tiny triangles.
 
+Storage (72 bytes per triangle, 4 for face_id, 2 per list entry and 8 per cell): the triangles are
+sorted by the cell of their centroid and stored as rows of 9 float64 (the xy of the three
+vertices relative to the centre, then their z), so a cell's candidates are a few contiguous
+reads; ``face_id`` maps a row back to the caller's face index. The cell lists hold 2-byte
+offsets from a per-cell base row (4-byte rows when a cell spans more than 65,535 rows).
+
 Vertices are stored as (x - cx, y - cy, z) about the centre (cx, cy) of the mesh's xy bounds,
 subtracted once in float64, so the edge functions work on small numbers even at UTM offsets.
 Degenerate triangles (zero xy-area, vertical ones included) are left out: they are never ground.
+
+Large batches are grouped by tiles of ``SORT_TILE_CELLS`` x ``SORT_TILE_CELLS`` cells into
+contiguous copies first (a counting sort), then answered on all cores and written back to their
+places: random points then read the index almost sequentially.
 
 All work is in numba kernels (surface/_kernels.py), compiled on first use and cached on disk.
 """
@@ -134,12 +144,22 @@ class GridIndex:
         order = _kernels.grid_spatial_order(vxyz, faces32, params)
         faces32 = faces32[order]
         cell_start, tri_ids = _kernels.grid_build(vxyz, faces32, params, pad)
-        if cell_start[-1] + cell_start.shape[0] + faces32.shape[0] > INT32_LIMIT:
+        if cell_start[-1] + 2 * cell_start.shape[0] + faces32.shape[0] > INT32_LIMIT:
             raise SurfaceError(f"GridIndex: {self.n_faces} triangles need too many grid entries")
-        # one int32 array [cell_start | tri_ids | face_id]: fewer arguments per compiled call
-        self.ints = np.concatenate([cell_start.astype(np.int32), tri_ids, order.astype(np.int32)])
-        params[_kernels.P_TRI_IDS] = cell_start.shape[0]
-        params[_kernels.P_FACE_ID] = cell_start.shape[0] + tri_ids.shape[0]
+        cells = np.empty(2 * cell_start.shape[0], dtype=np.int32)
+        span = _kernels.grid_compact(cell_start, tri_ids, cells)
+        if span <= _kernels.UINT16_SPAN:  # 2-byte offsets from each cell's base row
+            ids16 = np.zeros(tri_ids.shape[0] + tri_ids.shape[0] % 2, dtype=np.uint16)
+            _kernels.grid_offsets(cells, tri_ids, ids16)
+            ids = ids16.view(np.int32)
+        else:  # absolute rows
+            ids = tri_ids
+        params[_kernels.P_WIDE] = float(span > _kernels.UINT16_SPAN)
+        # one int32 array [cells | face_id | ids]: fewer arguments per compiled call
+        self.ints = np.concatenate([cells, order.astype(np.int32), ids])
+        params[_kernels.P_FACE_ID] = cells.shape[0]
+        params[_kernels.P_IDS] = cells.shape[0] + faces32.shape[0]
+        self.n_refs = int(tri_ids.shape[0])
         self.params = params
         self.tri = np.empty((faces32.shape[0], 9), dtype=np.float64)
         _kernels.grid_pack(vxyz, faces32, self.tri)
@@ -150,21 +170,17 @@ class GridIndex:
         """Bytes held by the index's arrays."""
         return int(self.tri.nbytes + self.ints.nbytes + self.params.nbytes)
 
-    @property
-    def cell_start(self) -> NDArray[np.int32]:
-        """(nx*ny + 2,) start of each cell's list in tri_ids (the last cell is 'outside')."""
-        return self.ints[: int(self.params[self._k.P_TRI_IDS])]
-
-    @property
-    def tri_ids(self) -> NDArray[np.int32]:
-        """Rows of ``tri`` listed in each cell, cell after cell."""
-        start, stop = int(self.params[self._k.P_TRI_IDS]), int(self.params[self._k.P_FACE_ID])
-        return self.ints[start:stop]
+    def cell_counts(self) -> NDArray[np.int64]:
+        """(nx*ny,) number of triangles listed in each grid cell (row-major, x fastest)."""
+        cells = self.ints[: int(self.params[self._k.P_FACE_ID])]
+        starts: NDArray[np.int64] = cells[0::2].astype(np.int64)
+        return np.diff(starts)[:-1]
 
     @property
     def face_id(self) -> NDArray[np.int32]:
         """Original face index of each row of ``tri``."""
-        return self.ints[int(self.params[self._k.P_FACE_ID]) :]
+        p = self.params
+        return self.ints[int(p[self._k.P_FACE_ID]) : int(p[self._k.P_IDS])]
 
     def _make_query(self) -> Callable[..., Hit]:
         """The scalar query as a closure: no attribute lookups, three array arguments."""
