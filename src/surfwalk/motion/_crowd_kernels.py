@@ -100,6 +100,68 @@ def _slerp_rows(qa: Any, i: int, qb: Any, k: int, t: float, out: Any, m: int) ->
 
 
 @numba.njit(cache=True, inline="always")
+def _rot_setup(q0: Any, i: int, qt: Any, rot: Any) -> None:
+    """Prepare slerp(q0[i], qt[i], ·) of a segment once (the part of pose.slerp without t).
+
+    q0[i] is normalized in place; rot[i] = (b (4): qt[i] normalized, sign flipped to the short
+    way; theta; 1/sin(theta), or 0 where pose.slerp uses the normalized lerp).
+    """
+    ia = 1.0 / math.sqrt(q0[i, 0] ** 2 + q0[i, 1] ** 2 + q0[i, 2] ** 2 + q0[i, 3] ** 2)
+    ib = 1.0 / math.sqrt(qt[i, 0] ** 2 + qt[i, 1] ** 2 + qt[i, 2] ** 2 + qt[i, 3] ** 2)
+    d = 0.0
+    for c in range(4):
+        q0[i, c] *= ia
+        rot[i, c] = qt[i, c] * ib
+        d += q0[i, c] * rot[i, c]
+    if d < 0.0:
+        for c in range(4):
+            rot[i, c] = -rot[i, c]
+        d = -d
+    d = min(1.0, d)
+    if d >= _LERP_ABOVE_COS:
+        rot[i, 4] = 0.0
+        rot[i, 5] = 0.0
+        return
+    theta = math.acos(d)
+    s = math.sin(theta)
+    rot[i, 4] = theta
+    rot[i, 5] = 1.0 / s if s >= _LERP_BELOW_SIN else 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _rot_at(q0: Any, i: int, rot: Any, t: float, out: Any, m: int) -> None:
+    """out[m] = slerp(q0[i], target, t) from the prepared rot[i] (see _rot_setup)."""
+    a0, a1, a2, a3 = q0[i, 0], q0[i, 1], q0[i, 2], q0[i, 3]
+    b0, b1, b2, b3 = rot[i, 0], rot[i, 1], rot[i, 2], rot[i, 3]
+    inv_s = rot[i, 5]
+    if inv_s == 0.0:
+        r0 = a0 + (b0 - a0) * t
+        r1 = a1 + (b1 - a1) * t
+        r2 = a2 + (b2 - a2) * t
+        r3 = a3 + (b3 - a3) * t
+    else:
+        theta = rot[i, 4]
+        wa = math.sin((1.0 - t) * theta) * inv_s
+        wb = math.sin(t * theta) * inv_s
+        r0 = wa * a0 + wb * b0
+        r1 = wa * a1 + wb * b1
+        r2 = wa * a2 + wb * b2
+        r3 = wa * a3 + wb * b3
+    inv = 1.0 / math.sqrt(r0 * r0 + r1 * r1 + r2 * r2 + r3 * r3)
+    out[m, 0] = r0 * inv
+    out[m, 1] = r1 * inv
+    out[m, 2] = r2 * inv
+    out[m, 3] = r3 * inv
+
+
+@numba.njit(cache=True)
+def rot_setup_all(q0: Any, qt: Any, rot: Any) -> None:
+    """_rot_setup for every walker (after a mode change or a reset)."""
+    for i in range(q0.shape[0]):
+        _rot_setup(q0, i, qt, rot)
+
+
+@numba.njit(cache=True, inline="always")
 def _fractions(mode: int, dt: float, rate: float) -> tuple[float, float]:
     """interpolation.segment_fractions: mode 0 none, 1 linear, 2 exponential."""
     if mode == 0:
@@ -114,14 +176,17 @@ def _fractions(mode: int, dt: float, rate: float) -> tuple[float, float]:
 
 @numba.njit(cache=True, inline="always")
 def _segment_pose(
-    i: int, t: float, mode: int, rate: float, t0: Any, p0: Any, q0: Any, pt: Any, qt: Any,
+    i: int, t: float, mode: int, rate: float, t0: Any, p0: Any, q0: Any, pt: Any, rot: Any,
     out_p: Any, out_q: Any, m: int,
 ) -> None:  # fmt: skip
-    """out_p[m], out_q[m] = walker i's segment pose at time t (out may be p0/q0 with m = i)."""
+    """out_p[m], out_q[m] = walker i's segment pose at time t (out may be p0/q0 with m = i).
+
+    ``rot`` is the segment's prepared rotation (_rot_setup of q0 toward the target).
+    """
     vp, vq = _fractions(mode, t - t0[i], rate)
     for c in range(3):
         out_p[m, c] = p0[i, c] + (pt[i, c] - p0[i, c]) * vp
-    _slerp_rows(q0, i, qt, i, vq, out_q, m)
+    _rot_at(q0, i, rot, vq, out_q, m)
 
 
 @numba.njit(cache=True)
@@ -192,7 +257,7 @@ def _linear_frame(
     v = min(max(frames[i] * ratio, 0.0), 1.0)
     for c in range(3):
         cur_p[i, c] = p0[i, c] + (pt[i, c] - p0[i, c]) * v
-    _slerp_rows(q0, i, qt, i, v, cur_q, i)
+    _rot_at(q0, i, qt, v, cur_q, i)  # qt: the segment's prepared rotation
 
 
 @numba.njit(cache=True)
@@ -499,7 +564,7 @@ def _round_commit(
     j: int, idx: Any, te: Any, act: Any, new_h: Any, xy: Any, gz: Any, mode: int,
     per_frame: bool, rate: float, height: float,
     status: Any, heading: Any, target_p: Any, target_q: Any, target_gz: Any, cur_p: Any,
-    cur_q: Any, seg_t0: Any, seg_p0: Any, seg_q0: Any, frames: Any, fresh: Any,
+    cur_q: Any, seg_t0: Any, seg_p0: Any, seg_q0: Any, seg_rot: Any, frames: Any, fresh: Any,
 ) -> None:  # fmt: skip
     i = idx[j]
     move = act[j] < 2
@@ -522,7 +587,7 @@ def _round_commit(
             seg_q0[i, c] = cur_q[i, c]
     else:
         _segment_pose(
-            i, te[j], mode, rate, seg_t0, seg_p0, seg_q0, target_p, target_q, seg_p0, seg_q0, i
+            i, te[j], mode, rate, seg_t0, seg_p0, seg_q0, target_p, seg_rot, seg_p0, seg_q0, i
         )
     hw, hx, hy, hz = new_h[j, 0], new_h[j, 1], new_h[j, 2], new_h[j, 3]
     nn = math.sqrt(hw * hw + hx * hx + hy * hy + hz * hz)
@@ -537,6 +602,7 @@ def _round_commit(
         target_p[i, 2] = gz[j] + height
         target_gz[i] = gz[j]
     seg_t0[i] = te[j]
+    _rot_setup(seg_q0, i, target_q, seg_rot)
     frames[i] = 0
     fresh[i] = True
 
@@ -546,7 +612,7 @@ def round_commit_serial(
     idx: Any, te: Any, act: Any, new_h: Any, xy: Any, gz: Any, mode: int, per_frame: bool,
     rate: float, height: float,
     status: Any, heading: Any, target_p: Any, target_q: Any, target_gz: Any, cur_p: Any,
-    cur_q: Any, seg_t0: Any, seg_p0: Any, seg_q0: Any, frames: Any, fresh: Any,
+    cur_q: Any, seg_t0: Any, seg_p0: Any, seg_q0: Any, seg_rot: Any, frames: Any, fresh: Any,
 ) -> None:  # fmt: skip
     """Second half of _process_event: refuse where no ground (status 1), else take the target.
 
@@ -555,7 +621,8 @@ def round_commit_serial(
     for j in range(idx.shape[0]):
         _round_commit(
             j, idx, te, act, new_h, xy, gz, mode, per_frame, rate, height, status, heading,
-            target_p, target_q, target_gz, cur_p, cur_q, seg_t0, seg_p0, seg_q0, frames, fresh,
+            target_p, target_q, target_gz, cur_p, cur_q, seg_t0, seg_p0, seg_q0, seg_rot, frames,
+            fresh,
         )  # fmt: skip
 
 
@@ -564,11 +631,12 @@ def round_commit_parallel(
     idx: Any, te: Any, act: Any, new_h: Any, xy: Any, gz: Any, mode: int, per_frame: bool,
     rate: float, height: float,
     status: Any, heading: Any, target_p: Any, target_q: Any, target_gz: Any, cur_p: Any,
-    cur_q: Any, seg_t0: Any, seg_p0: Any, seg_q0: Any, frames: Any, fresh: Any,
+    cur_q: Any, seg_t0: Any, seg_p0: Any, seg_q0: Any, seg_rot: Any, frames: Any, fresh: Any,
 ) -> None:  # fmt: skip
     """round_commit_serial over both cores (the walkers of a round are distinct)."""
     for j in numba.prange(idx.shape[0]):
         _round_commit(
             j, idx, te, act, new_h, xy, gz, mode, per_frame, rate, height, status, heading,
-            target_p, target_q, target_gz, cur_p, cur_q, seg_t0, seg_p0, seg_q0, frames, fresh,
+            target_p, target_q, target_gz, cur_p, cur_q, seg_t0, seg_p0, seg_q0, seg_rot, frames,
+            fresh,
         )  # fmt: skip

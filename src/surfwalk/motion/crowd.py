@@ -264,6 +264,8 @@ class Crowd:
         self._seg_t0 = np.full(n, -math.inf)
         self._seg_p0 = self._cur_p.copy()
         self._seg_q0 = self._cur_q.copy()
+        self._seg_rot = np.empty((n, 6))  # the segments' prepared slerps (_crowd_kernels)
+        kern.rot_setup_all(self._seg_q0, self._target_q, self._seg_rot)
         self._frames = np.zeros(n, dtype=np.int64)
         self._fresh = np.ones(n, dtype=bool)
         self._t = -math.inf
@@ -481,7 +483,7 @@ class Crowd:
             idx, te_c, act, new_h, xy, gz, _MODE_CODE[self.effective_mode], self._per_frame,
             self.event_rate, self.height, self._status, self._heading, self._target_p,
             self._target_q, self._target_ground_z, self._cur_p, self._cur_q, self._seg_t0,
-            self._seg_p0, self._seg_q0, self._frames, self._fresh,
+            self._seg_p0, self._seg_q0, self._seg_rot, self._frames, self._fresh,
         )  # fmt: skip
 
     def _line_pose_at(self, idx: NDArray[np.int64], te: Vec) -> tuple[Vec, Vec]:
@@ -496,7 +498,7 @@ class Crowd:
         kernel = kern.pick(kern.segment_pose_at_serial, kern.segment_pose_at_parallel, idx.size)
         kernel(
             idx, te, _MODE_CODE[mode], self.event_rate, self._seg_t0, self._seg_p0,
-            self._seg_q0, self._target_p, self._target_q, p, q,
+            self._seg_q0, self._target_p, self._seg_rot, p, q,
         )  # fmt: skip
         return p, q
 
@@ -504,7 +506,7 @@ class Crowd:
         kernel = kern.pick(kern.linear_frame_serial, kern.linear_frame_parallel, idx.size)
         kernel(
             idx, self.event_rate / self.assumed_fps, self._frames, self._fresh, self._seg_p0,
-            self._seg_q0, self._target_p, self._target_q, self._cur_p, self._cur_q,
+            self._seg_q0, self._target_p, self._seg_rot, self._cur_p, self._cur_q,
         )  # fmt: skip
 
     def _advance_all(self, t: float) -> None:
@@ -519,7 +521,7 @@ class Crowd:
             )
             kernel(
                 t, _MODE_CODE[mode], self.event_rate, self._seg_t0, self._seg_p0, self._seg_q0,
-                self._target_p, self._target_q, self._cur_p, self._cur_q, self.height,
+                self._target_p, self._seg_rot, self._cur_p, self._cur_q, self.height,
                 self.step_height, self._xy, self._zref,
             )  # fmt: skip
             self._show(inputs_ready=True)
@@ -558,6 +560,7 @@ class Crowd:
         self._seg_t0[:] = self._t
         np.copyto(self._seg_p0, self._cur_p)
         np.copyto(self._seg_q0, self._cur_q)
+        kern.rot_setup_all(self._seg_q0, self._target_q, self._seg_rot)
         self._frames[:] = 0
         self._fresh[:] = True
         np.maximum(self._t_floor, self._t, out=self._t_floor)
