@@ -43,7 +43,7 @@ SKIRT_DEPTH_FACTOR = 1.5
 #: Smallest skirt depth, as a fraction of a grid cell (a flat terrain still gets a skirt).
 SKIRT_MIN_CELLS = 0.05
 #: Non-heightfield meshes: aim for about this many triangles per chunk ...
-MESH_TRIANGLES_PER_CHUNK = 4096
+MESH_TRIANGLES_PER_CHUNK = 1024
 #: ... with at most this many chunks along x and along y.
 MESH_MAX_CHUNKS_PER_AXIS = 32
 #: Relative tolerance when recognising a regular grid in the vertex positions.
