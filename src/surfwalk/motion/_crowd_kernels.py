@@ -131,6 +131,10 @@ def _rot_setup(q0: Any, i: int, qt: Any, rot: Any) -> None:
 @numba.njit(cache=True, inline="always")
 def _rot_at(q0: Any, i: int, rot: Any, t: float, out: Any, m: int) -> None:
     """out[m] = slerp(q0[i], target, t) from the prepared rot[i] (see _rot_setup)."""
+    if t == 1.0:  # the segment has arrived (a held key's next event, a clamped split): b itself
+        for c in range(4):
+            out[m, c] = rot[i, c]
+        return
     a0, a1, a2, a3 = q0[i, 0], q0[i, 1], q0[i, 2], q0[i, 3]
     b0, b1, b2, b3 = rot[i, 0], rot[i, 1], rot[i, 2], rot[i, 3]
     inv_s = rot[i, 5]
