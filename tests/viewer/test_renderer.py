@@ -328,3 +328,22 @@ def test_lod_levels_meet_without_cracks(
     )
     assert all(_cracks(r, v, model) > 20 for v in views)
     r.release()
+
+
+def test_mesh_chunks_hold_every_triangle_once(hills: Surface) -> None:
+    # The hills with shuffled vertices is no longer a grid: it is chunked as a plain mesh.
+    rng = np.random.default_rng(5)
+    perm = rng.permutation(len(hills.vertices))
+    inverse = np.argsort(perm)
+    vertices, faces = hills.vertices[perm], inverse[hills.faces]
+    ch = build_chunks(vertices, faces, hills.vertex_normals[perm])
+    assert ch.grid is None and ch.levels == 1 and ch.chunks > 1
+    tris = np.concatenate(
+        [ch.indices[f : f + c] for f, c in zip(ch.first[0], ch.count[0], strict=True)]
+    )
+    assert np.array_equal(canonical(tris), canonical(faces))
+    # Every triangle lies inside its chunk's bounding box.
+    for k in range(ch.chunks):
+        f, c = ch.first[0, k], ch.count[0, k]
+        p = ch.vertices[ch.indices[f : f + c], :3]
+        assert np.all(p >= ch.lo[k] - 1e-4) and np.all(p <= ch.hi[k] + 1e-4)
