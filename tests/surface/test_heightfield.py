@@ -40,33 +40,37 @@ def test_mesh_follows_the_convention_on_a_2x3_grid():
     assert (area2 > 0).all()
 
 
-def test_one_cell_by_hand():
+@pytest.mark.parametrize("path", ["query", "query_python"])
+def test_one_cell_by_hand(path):
     # NW = 0, NE = 1, SW = 2, SE = 5 at (0,1), (1,1), (0,0), (1,0)
     hf = HeightfieldIndex(np.array([[0.0, 1.0], [2.0, 5.0]]), 1.0, 1.0, 0.0, 0.0)
+    query = getattr(hf, path)
     # above the diagonal: the plane through (0,0,2), (1,1,1), (0,1,0) is z = 2 + x - 2y
-    z, nx, ny, nz, face = hf.query(0.25, 0.5)
+    z, nx, ny, nz, face = query(0.25, 0.5)
     assert face == 1
     assert z == pytest.approx(1.25, abs=1e-15)
     assert (nx, ny, nz) == pytest.approx(np.array([-1.0, 2.0, 1.0]) / math.sqrt(6), abs=1e-15)
     # below it: the plane through (0,0,2), (1,0,5), (1,1,1) is z = 2 + 3x - 4y
-    z, nx, ny, nz, face = hf.query(0.75, 0.25)
+    z, nx, ny, nz, face = query(0.75, 0.25)
     assert face == 0
     assert z == pytest.approx(3.25, abs=1e-15)
     assert (nx, ny, nz) == pytest.approx(np.array([-3.0, 4.0, 1.0]) / math.sqrt(26), abs=1e-15)
     # on the diagonal both planes give 2 - x; the lower face index wins the tie
-    z, *_, face = hf.query(0.5, 0.5)
+    z, *_, face = query(0.5, 0.5)
     assert face == 0 and z == pytest.approx(1.5, abs=1e-15)
 
 
-def test_z_ref_and_outside():
+@pytest.mark.parametrize("path", ["query", "query_python"])
+def test_z_ref_and_outside(path):
     hf = HeightfieldIndex(np.array([[0.0, 1.0], [2.0, 5.0]]), 1.0, 1.0, 0.0, 0.0)
-    assert hf.query(0.25, 0.5, 1.25)[4] == 1  # z == z_ref is ground
-    miss = hf.query(0.25, 0.5, np.nextafter(1.25, -np.inf))
+    query = getattr(hf, path)
+    assert query(0.25, 0.5, 1.25)[4] == 1  # z == z_ref is ground
+    miss = query(0.25, 0.5, np.nextafter(1.25, -np.inf))
     assert miss[4] == -1 and math.isnan(miss[0])
     for x, y in [(-1e-12, 0.5), (0.5, 1.0 + 1e-12), (np.nextafter(1.0, 2.0), 0.5), (0.5, -1e-300)]:
-        assert hf.query(x, y)[4] == -1
+        assert query(x, y)[4] == -1
     for x, y in [(0.0, 0.0), (1.0, 1.0), (0.0, 0.5), (1.0, 0.3), (0.5, 0.0), (0.5, 1.0)]:
-        assert hf.query(x, y)[4] >= 0, (x, y)
+        assert query(x, y)[4] >= 0, (x, y)
 
 
 @pytest.mark.parametrize("offset", [(0.0, 0.0), (500_000.1, 4_000_000.3)])
@@ -100,12 +104,13 @@ def test_matches_reference_everywhere(offset):
     # points on edges and vertices: a triangle that contains the point (ties)
     for i in np.flatnonzero(hit & (bf != rf)):
         assert contains(v, f, bf[i], pts[i]), (i, pts[i], bf[i], rf[i])
-    # the scalar Python path gives the same answers, bit for bit
-    for i in range(len(pts)):
-        q = hf.query(float(pts[i, 0]), float(pts[i, 1]), float(z_ref[i]))
-        assert q[4] == bf[i]
-        if bf[i] >= 0:
-            assert q[0] == bz[i] and np.array_equal(q[1:4], bn[i])
+    # the scalar compiled and plain-Python paths give the same answers, bit for bit
+    for query in (hf.query, hf.query_python):
+        for i in range(len(pts)):
+            q = query(float(pts[i, 0]), float(pts[i, 1]), float(z_ref[i]))
+            assert q[4] == bf[i]
+            if bf[i] >= 0:
+                assert q[0] == bz[i] and np.array_equal(q[1:4], bn[i])
 
 
 def test_serial_and_parallel_kernels_agree():

@@ -51,17 +51,13 @@ def vertical_hit(ax, ay, az, bx, by, bz, cx, cy, cz, px, py):  # pragma: no cove
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _hf_one(z, dx, dy, x0, y0, x, y, z_ref, out_z, out_n, out_f, i):  # pragma: no cover
+def _hf_point(z, dx, dy, x0, y0, x, y, z_ref):  # pragma: no cover
+    """(z, nx, ny, nz, face) of the heightfield under (x, y); NaN and -1 for no ground."""
     rows, cols = z.shape
     x_max = x0 + (cols - 1) * dx
     y_max = y0 + (rows - 1) * dy
     if not (x0 <= x <= x_max and y0 <= y <= y_max):
-        out_z[i] = np.nan
-        out_n[i, 0] = np.nan
-        out_n[i, 1] = np.nan
-        out_n[i, 2] = np.nan
-        out_f[i] = -1
-        return
+        return np.nan, np.nan, np.nan, np.nan, -1
     c = int(math.ceil((x - x0) / dx)) - 1  # noqa: RUF046 (numba: make the int explicit)
     if c < 0:
         c = 0
@@ -108,21 +104,28 @@ def _hf_one(z, dx, dy, x0, y0, x, y, z_ref, out_z, out_n, out_f, i):  # pragma: 
         zz = z_sw + fv * gy + fu * gx
         face += 1
     if not zz <= z_ref:
-        out_z[i] = np.nan
-        out_n[i, 0] = np.nan
-        out_n[i, 1] = np.nan
-        out_n[i, 2] = np.nan
-        out_f[i] = -1
-        return
+        return np.nan, np.nan, np.nan, np.nan, -1
     nx = -gx * wy
     ny = -gy * wx
     nz = wx * wy
     inv = 1.0 / math.sqrt(nx * nx + ny * ny + nz * nz)
+    return zz, nx * inv, ny * inv, nz * inv, face
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _hf_one(z, dx, dy, x0, y0, x, y, z_ref, out_z, out_n, out_f, i):  # pragma: no cover
+    zz, nx, ny, nz, face = _hf_point(z, dx, dy, x0, y0, x, y, z_ref)
     out_z[i] = zz
-    out_n[i, 0] = nx * inv
-    out_n[i, 1] = ny * inv
-    out_n[i, 2] = nz * inv
+    out_n[i, 0] = nx
+    out_n[i, 1] = ny
+    out_n[i, 2] = nz
     out_f[i] = face
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def hf_query(z, grid, x, y, z_ref):  # pragma: no cover
+    """One heightfield query; grid = [dx, dy, x0, y0] (one array argument, not four floats)."""
+    return _hf_point(z, grid[0], grid[1], grid[2], grid[3], x, y, z_ref)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

@@ -21,6 +21,7 @@ triangles give the same height).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -101,7 +102,8 @@ class HeightfieldIndex:
         Cell size and south-west corner, as for :func:`heightfield_mesh`.
 
     The face index of a hit is the face index of :func:`heightfield_mesh` on the same grid.
-    ``query`` is plain Python (one call costs less than crossing into compiled code);
+    ``query`` calls a numba kernel with two array arguments (about 0.6 µs from Python);
+    ``query_python`` is the same arithmetic in plain Python (about 1.2 µs, no compiled code);
     ``query_batch`` runs a numba kernel, on all cores for large batches.
     """
 
@@ -116,14 +118,32 @@ class HeightfieldIndex:
         self.x_max = x0 + float(self.cols - 1) * dx
         self.y_max = y0 + float(self.rows - 1) * dy
         self._zflat = z.reshape(-1).data  # memoryview: fast scalar reads from Python, no copy
+        self._grid = np.array([dx, dy, x0, y0], dtype=np.float64)
+        self.query = self._make_query()
+
+    def _make_query(self) -> Callable[..., Hit]:
+        """The compiled scalar query as a closure (the kernel compiles on the first call)."""
+        z, grid = self.z, self._grid
+        kernel: Callable[..., Hit] | None = None
+
+        def query(x: float, y: float, z_ref: float = math.inf) -> Hit:
+            """Ground under (x, y) at or below z_ref: (z, nx, ny, nz, face), NaN/-1 for none."""
+            nonlocal kernel
+            if kernel is None:
+                from surfwalk.surface import _kernels
+
+                kernel = _kernels.hf_query
+            return kernel(z, grid, x, y, z_ref)
+
+        return query
 
     @property
     def n_faces(self) -> int:
         """Number of triangles of the equivalent mesh."""
         return 2 * (self.rows - 1) * (self.cols - 1)
 
-    def query(self, x: float, y: float, z_ref: float = math.inf) -> Hit:
-        """Ground under (x, y) at or below z_ref: (z, nx, ny, nz, face), NaN/-1 for none."""
+    def query_python(self, x: float, y: float, z_ref: float = math.inf) -> Hit:
+        """``query`` in plain Python: the same arithmetic, operation for operation."""
         x0 = self.x0
         y0 = self.y0
         if not (x0 <= x <= self.x_max and y0 <= y <= self.y_max):
