@@ -133,8 +133,11 @@ class SurfwalkGrid(Method):
 
 
 class SurfwalkHeightfield(Method):
-    name = "surfwalk heightfield"
     memory_kind = "index arrays"
+
+    def __init__(self, python_scalar: bool = False) -> None:
+        self.python_scalar = python_scalar
+        self.name = "surfwalk heightfield" + (" (plain-Python scalar)" if python_scalar else "")
 
     def build(self, mesh: BenchMesh) -> None:
         from surfwalk.surface.heightfield import HeightfieldIndex
@@ -147,7 +150,7 @@ class SurfwalkHeightfield(Method):
         return z
 
     def single(self) -> Callable[[float, float], Any]:
-        q = self.index.query
+        q = self.index.query_python if self.python_scalar else self.index.query
         inf = math.inf
         return lambda x, y: q(x, y, inf)
 
@@ -392,7 +395,7 @@ def methods_for(mesh: BenchMesh) -> list[Method | str]:
         SurfwalkGrid("surfwalk grid index, 2 threads, no tile sort", True, sort=False),
     ]
     if mesh.heightfield is not None:
-        out += [SurfwalkHeightfield(), NumpyHeightfield()]
+        out += [SurfwalkHeightfield(), SurfwalkHeightfield(python_scalar=True), NumpyHeightfield()]
     try:
         import embreex  # noqa: F401
 
@@ -447,6 +450,7 @@ g.query_batch(x, x, np.inf)
 t_grid = time.perf_counter() - t0
 t0 = time.perf_counter()
 h = hfm.HeightfieldIndex(z, 1.0, 1.0, 0.0, 0.0)
+h.query(3.3, 4.4)
 h.query_batch(x[:10], x[:10], np.inf)
 h.query_batch(x, x, np.inf)
 t_hf = time.perf_counter() - t0

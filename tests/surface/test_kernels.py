@@ -129,12 +129,13 @@ def test_scalar_batch_serial_parallel_and_ordered_paths_agree(monkeypatch):
     parallel = index.query_batch(pts[:, 0], pts[:, 1], z_ref, parallel=True)
     monkeypatch.setattr(grid_index, "SORT_MIN_BATCH", 1)
     ordered = index.query_batch(pts[:, 0], pts[:, 1], z_ref, parallel=True)
+    ordered_serial = index.query_batch(pts[:, 0], pts[:, 1], z_ref, parallel=False)
     # the same index with absolute int32 rows instead of uint16 offsets ("wide")
     monkeypatch.setattr(_kernels, "UINT16_SPAN", 0)
     wide_index = GridIndex(v, f)
     assert wide_index.params[_kernels.P_WIDE] == 1.0 and index.params[_kernels.P_WIDE] == 0.0
     wide = wide_index.query_batch(pts[:, 0], pts[:, 1], z_ref, parallel=False)
-    for other in (parallel, ordered, wide):
+    for other in (parallel, ordered, ordered_serial, wide):
         for a, b in zip(serial, other, strict=True):
             np.testing.assert_array_equal(a, b)
     for i in range(0, len(pts), 7):

@@ -416,6 +416,30 @@ def grid_query(tri, ints, params, x, y, z_ref):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _grid_point_to(
+    tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, k, i
+):  # pragma: no cover
+    """Answer the query in slot k of (xs, ys, zr) into slot i of (oz, on, of)."""
+    px = xs[k] - cx
+    py = ys[k] - cy
+    cell = _grid_cell(params, px, py)
+    z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, zr[k])
+    if f >= 0:
+        nx, ny, nz = _face_normal(tri, f)
+        oz[i] = z
+        on[i, 0] = nx
+        on[i, 1] = ny
+        on[i, 2] = nz
+        of[i] = face_id[f]
+    else:
+        oz[i] = np.nan
+        on[i, 0] = np.nan
+        on[i, 1] = np.nan
+        on[i, 2] = np.nan
+        of[i] = -1
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _grid_point(
     tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i
 ):  # pragma: no cover
@@ -517,6 +541,17 @@ def grid_batch_scatter(tri, ints, params, xs, ys, zr, idx, oz, on, of):  # pragm
     """Ground for contiguous (grouped) points, all cores; result k goes to slot idx[k]."""
     cell_start, (ids32, ids16, wide), face_id = _unpack(ints, params)
     _scatter_impl(tri, cell_start, ids32, ids16, wide, face_id, params, xs, ys, zr, idx, oz, on, of)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def grid_batch_scatter_serial(tri, ints, params, xs, ys, zr, idx, oz, on, of):  # pragma: no cover
+    """Ground for contiguous (grouped) points, one thread; result k goes to slot idx[k]."""
+    cell_start, tri_ids, face_id = _unpack(ints, params)
+    cx, cy = params[P_CX], params[P_CY]
+    for k in range(xs.shape[0]):
+        _grid_point_to(
+            tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, k, idx[k]
+        )
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)

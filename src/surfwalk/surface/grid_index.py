@@ -221,14 +221,16 @@ class GridIndex:
         args = (self.tri, self.ints, self.params)
         if parallel is None:
             parallel = n >= PARALLEL_MIN_BATCH
-        if not parallel:
-            k.grid_batch_serial(*args, xa, ya, za, oz, on, of)
-        elif n >= SORT_MIN_BATCH:
+        if n >= SORT_MIN_BATCH:
             # group the points by tile (copies: contiguous reads beat indirect ones 3:1)
             xs, ys, zs = np.empty(n), np.empty(n), np.empty(n)  # numpy asks for huge pages
             idx = np.empty(n, dtype=np.int64)
-            k.grid_bucket(self.params, xa, ya, za, SORT_TILE_CELLS, _threads(), xs, ys, zs, idx)
-            k.grid_batch_scatter(*args, xs, ys, zs, idx, oz, on, of)
-        else:
+            chunks = _threads() if parallel else 1
+            k.grid_bucket(self.params, xa, ya, za, SORT_TILE_CELLS, chunks, xs, ys, zs, idx)
+            scatter = k.grid_batch_scatter if parallel else k.grid_batch_scatter_serial
+            scatter(*args, xs, ys, zs, idx, oz, on, of)
+        elif parallel:
             k.grid_batch_parallel(*args, xa, ya, za, oz, on, of)
+        else:
+            k.grid_batch_serial(*args, xa, ya, za, oz, on, of)
         return oz, on, of
