@@ -11,13 +11,22 @@ lecture's set_matrix / interpolate_mat pair is the Walker's alone.
 How a tick works (``update(t)``), never a Python loop over walkers:
 
 1. Key events with time <= t come out of per-action arrays of holds (press time, release time,
-   next event index) as arithmetic sequences.
-2. They are processed in *rounds*: round r takes, for every walker that has one, its r-th event in
-   time order (ties in ACTIONS order, as the Walker sorts them), so each round is one vectorized
-   step over distinct walkers; a held key gives one round per 1/rate, a 5 s hitch as many rounds
-   as events.
+   next event index, next event time) — a compiled scan where a walker with nothing due costs one
+   comparison.
+2. They are processed in *rounds*: round r takes, for every walker that has one, its r-th event of
+   this tick in time order (ties in ACTIONS order, as the Walker sorts them), so each round is one
+   compiled step over distinct walkers. At 60 fps and 12 Hz a tick has one or two rounds; after a
+   5 s hitch, as many as the busiest walker has events.
 3. Steps query ``surface.ground_batch`` once per round; the interpolation to t is one compiled
-   kernel over all walkers; the on-ground re-projection is one more ``ground_batch``.
+   kernel over all walkers (each segment's slerp is prepared once, at its event); the on-ground
+   re-projection is one more ``ground_batch``.
+4. When no event came and every pose is final (mode "none", or every linear split arrived), the
+   tick costs nothing.
+
+Kernels are in :mod:`surfwalk.motion._crowd_kernels` (numba, cached; parallel for large batches).
+One difference from separate Walkers, in a case a window does not produce: when a key is tapped
+and pressed again between two updates, the tap's events are delivered at the next update even if
+the press was stamped after that update's time.
 """
 
 from __future__ import annotations
