@@ -443,18 +443,26 @@ v, f = hfm.heightfield_mesh(z, 1.0, 1.0, 0.0, 0.0)
 t0 = time.perf_counter()
 g = gim.GridIndex(v, f)
 g.query(3.3, 4.4, math.inf)
+t_grid_first = time.perf_counter() - t0
+t0 = time.perf_counter()
 x = np.random.default_rng(0).uniform(0, 49, 300_000)
 g.query_batch(x[:10], x[:10], np.inf)
 g.query_batch(x[:30_000], x[:30_000], np.inf)
 g.query_batch(x, x, np.inf)
-t_grid = time.perf_counter() - t0
+g.query_batch(x, x, np.inf, parallel=False)
+t_grid_batches = time.perf_counter() - t0
 t0 = time.perf_counter()
 h = hfm.HeightfieldIndex(z, 1.0, 1.0, 0.0, 0.0)
 h.query(3.3, 4.4)
+t_hf_first = time.perf_counter() - t0
+t0 = time.perf_counter()
 h.query_batch(x[:10], x[:10], np.inf)
 h.query_batch(x, x, np.inf)
-t_hf = time.perf_counter() - t0
-print(json.dumps({"import_s": t_import, "grid_first_use_s": t_grid, "heightfield_first_use_s": t_hf}))
+t_hf_batches = time.perf_counter() - t0
+print(json.dumps({"import_s": t_import, "grid_build_and_first_query_s": t_grid_first,
+                  "grid_all_batch_kernels_s": t_grid_batches,
+                  "heightfield_first_query_s": t_hf_first,
+                  "heightfield_batch_kernels_s": t_hf_batches}))
 """
 
 

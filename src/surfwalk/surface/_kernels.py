@@ -290,11 +290,11 @@ def grid_compact(cell_start, tri_ids, cells):  # pragma: no cover
     return span
 
 
-@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def grid_offsets(cells, tri_ids, out16):  # pragma: no cover
     """out16[k] = tri_ids[k] - base of the cell that lists entry k."""
     n = cells.shape[0] // 2 - 1
-    for c in prange(n):
+    for c in range(n):
         base = cells[2 * c + 1]
         for k in range(cells[2 * c], cells[2 * c + 2]):
             out16[k] = tri_ids[k] - base
@@ -328,11 +328,12 @@ def grid_spatial_order(vxyz, faces, params):  # pragma: no cover
     return order
 
 
-@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def grid_pack(vxyz, faces, tri):  # pragma: no cover
     """Fill tri (m, 9) with per-triangle rows (ax, ay, bx, by, cx, cy, az, bz, cz): one
-    contiguous read per candidate. (tri comes from numpy, which asks Linux for huge pages.)"""
-    for t in prange(faces.shape[0]):
+    contiguous read per candidate. (tri comes from numpy, which asks Linux for huge pages.)
+    One thread: a parallel loop costs a second or more of compile time at first start."""
+    for t in range(faces.shape[0]):
         for k in range(3):
             v = faces[t, k]
             tri[t, 2 * k] = vxyz[v, 0]
