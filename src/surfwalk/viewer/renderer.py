@@ -1,13 +1,13 @@
 """The scene renderer: terrain, walker sphere with heading mark, target ghost, trail, crowd.
 
-Interface (C2 codes against this):
+Interface (viewer/app.py and viewer/frames.py use it so):
 
     ctx = gl.offscreen_context()          # or gl.window_context() inside a glfw window
     r = Renderer(ctx, surface, lod=True, offscreen=False)   # offscreen=True: own framebuffer
     r.resize(width, height)               # 0 x 0 (minimised) is allowed: draw() then does nothing
     proj = r.projection(width, height)    # perspective with near/far suited to the terrain
     r.draw(view, proj, model=w.model_matrix, target=w.target_matrix, trail=xyz, sphere_radius=1.0)
-    rgb = r.read_pixels()                 # (H, W, 3) uint8, top row first
+    rgb = r.read_pixels()                 # (H, W, 3) uint8, top row first (or read_pixels(out=a))
     r.lod = False                         # settable at any time
     r.stats.triangles                     # terrain triangles drawn in the last frame
 
