@@ -36,6 +36,10 @@ MODES = ("none", "linear", "exponential")
 CSV_NAME = "trajectory.csv"
 PNG_NAME = "trajectory.png"
 FRAMES_DIR = "frames"
+CROWD_NAME = "crowd.npz"
+#: Keep every this many frames of a crowd (10 per second at 60 fps): 100,000 walkers cost 1.6 MB
+#: per kept frame.
+DEFAULT_CROWD_EVERY = 6
 
 
 def register(subparsers: Any) -> None:
@@ -159,6 +163,18 @@ def register(subparsers: Any) -> None:
         help="render every N-th frame" + d,
     )
     opt(
+        "--crowd",
+        default="0",
+        metavar="N",
+        help="also drive N walkers (random starts, the same keys) and write DIR/crowd.npz" + d,
+    )
+    opt(
+        "--crowd-every",
+        default=str(DEFAULT_CROWD_EVERY),
+        metavar="K",
+        help="keep every K-th frame of the crowd in crowd.npz" + d,
+    )
+    opt(
         "--progress",
         action="store_true",
         help="show progress on stderr even when it is not a terminal",
@@ -195,6 +211,8 @@ def run(args: argparse.Namespace) -> int:
     seed = _integer("--seed", args.seed, minimum=0)
     frame_size = _frame_size(args.frame_size) if args.frames else None
     frame_every = _integer("--frame-every", args.frame_every, minimum=1)
+    crowd_n = _integer("--crowd", args.crowd, minimum=0)
+    crowd_every = _integer("--crowd-every", args.crowd_every, minimum=1)
     script = load_script(args.script)
     start_arg = None if args.start is None else _start(args.start)
     write_frames = _frames_writer() if args.frames else None
@@ -246,6 +264,28 @@ def run(args: argparse.Namespace) -> int:
             compare_label="straight line between targets (--no-on-ground, the lecture)",
         )
         written.append(png)
+    crowd_traj = None
+    if crowd_n:
+        from surfwalk.crowd_drive import run_crowd_drive
+
+        crowd_options = {
+            k: v for k, v in drive_options.items() if k not in ("start", "jitter", "seed")
+        }
+        if crowd_options["step_height"] is None:
+            del crowd_options["step_height"]
+        with Progress("crowd", enabled=False if args.quiet else show) as progress:
+            crowd_traj = run_crowd_drive(
+                surface,
+                script,
+                crowd_n,
+                fps,
+                every=crowd_every,
+                on_ground=not args.no_on_ground,
+                progress=progress,
+                **crowd_options,
+            )
+        crowd_traj.info["terrain"] = terrain_name
+        written.append(crowd_traj.write_npz(out / CROWD_NAME))
     frames: list[Path] = []
     if write_frames is not None:
         assert frame_size is not None
@@ -283,6 +323,13 @@ def run(args: argparse.Namespace) -> int:
             f"end at x={traj.position[-1, 0]:.2f} y={traj.position[-1, 1]:.2f} "
             f"z={traj.position[-1, 2]:.2f}, max |height error| {traj.max_abs_height_error:.3g} m"
         )
+        if crowd_traj is not None:
+            from surfwalk.crowd_drive import median_tick_ms
+
+            print(
+                f"  crowd of {crowd_n:,}: {crowd_traj.t.shape[0]} kept frames, "
+                f"median tick {median_tick_ms(crowd_traj):.2f} ms"
+            )
         if traj.frames_without_ground:
             print(
                 f"  {traj.frames_without_ground} frames found no ground under the object "

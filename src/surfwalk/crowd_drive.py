@@ -1,0 +1,134 @@
+"""The headless crowd drive: N walkers driven by one key script, sampled into a compact .npz.
+
+Every walker of a :class:`surfwalk.motion.crowd.Crowd` gets the script's key events at their own
+times (the same keys for all; the walkers differ by their random start and heading). Frames run at
+t = i / fps as in :func:`surfwalk.drive.run_drive`; every ``every``-th frame (and the last) is kept.
+Positions and headings are stored as float32 (millimetres are kept up to ±16 km from the origin;
+the built-in terrains are centred on it), so 100,000 walkers cost 1.6 MB per kept frame.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from surfwalk.drive import SETTLE_S, frame_times
+from surfwalk.errors import UsageError
+from surfwalk.motion.script import Script, ScriptEvent
+
+#: Keep every this many frames by default (10 samples per second at 60 fps).
+DEFAULT_SAMPLE_EVERY = 6
+
+ProgressFn = Callable[[int, int], None]
+
+
+@dataclass
+class CrowdTrajectory:
+    """Kept frames of a crowd drive: ``t`` (S,), ``position`` (S, N, 3) float32 metres,
+    ``heading`` (S, N) float32 radians (walkers of a crowd stay upright), ``status`` (N,) at the
+    end, ``tick_ms`` (F,) wall time of each ``update`` call (every frame, kept or not)."""
+
+    t: NDArray[np.float64]
+    position: NDArray[np.float32]
+    heading: NDArray[np.float32]
+    status: NDArray[np.str_]
+    tick_ms: NDArray[np.float64]
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def write_npz(self, path: str | Path) -> Path:
+        """Write the arrays (and ``info`` as 0-d entries) to an uncompressed .npz; no pickle."""
+        p = Path(path)
+        arrays: dict[str, NDArray[Any]] = {
+            "t": self.t,
+            "position": self.position,
+            "heading": self.heading,
+            "status": self.status,
+            "tick_ms": self.tick_ms,
+        }
+        arrays.update({f"info_{k}": np.asarray(v) for k, v in self.info.items()})
+        np.savez(p, **arrays)  # type: ignore[arg-type]  # numpy stubs: **kwds could be allow_pickle
+        return p
+
+
+def _heading_of(q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Yaw (rad) of upright orientations (n, 4) w,x,y,z: the rotation about +Z."""
+    return 2.0 * np.arctan2(q[:, 3], q[:, 0])
+
+
+def run_crowd_drive(
+    surface: Any,
+    script: Script | Sequence[ScriptEvent],
+    starts: int | ArrayLike,
+    fps: float = 60.0,
+    *,
+    every: int = DEFAULT_SAMPLE_EVERY,
+    duration: float | None = None,
+    progress: ProgressFn | None = None,
+    clock: Callable[[], float] | None = None,
+    **crowd_options: Any,
+) -> CrowdTrajectory:
+    """Drive ``Crowd(surface, starts, **crowd_options)`` with ``script`` at ``fps``; keep every
+    ``every``-th frame. ``clock`` (seconds, default ``time.perf_counter``) only times the ticks."""
+    from surfwalk.motion.crowd import Crowd
+    from surfwalk.motion.timing import Clock
+
+    if isinstance(starts, int) and starts < 1:
+        raise UsageError(f"--crowd: need at least one walker, got {starts}")
+    if not (isinstance(every, int) and every >= 1):
+        raise UsageError(f"--crowd-every: must be a positive integer, got {every}")
+    events = tuple(script.events if isinstance(script, Script) else script)
+    if duration is None:
+        length = (
+            script.duration
+            if isinstance(script, Script)
+            else max((e.t for e in events), default=0.0)
+        )
+        duration = length + SETTLE_S
+    times = frame_times(duration, fps)
+    keep = np.zeros(times.shape[0], dtype=bool)
+    keep[::every] = True
+    keep[-1] = True
+    s = int(np.count_nonzero(keep))
+    crowd = Crowd(surface, starts, **crowd_options)
+    n = len(crowd)
+    position = np.empty((s, n, 3), dtype=np.float32)
+    heading = np.empty((s, n), dtype=np.float32)
+    tick_ms = np.empty(times.shape[0])
+    now = clock if clock is not None else Clock().now
+    queue = sorted(events, key=lambda e: (e.t, e.kind != "release"))
+    k = j = 0
+    for i, t in enumerate(times):
+        while k < len(queue) and queue[k].t <= t:
+            e = queue[k]
+            (crowd.press if e.kind == "press" else crowd.release)(e.action, e.t)
+            k += 1
+        t0 = now()
+        crowd.update(float(t))
+        tick_ms[i] = (now() - t0) * 1e3
+        if keep[i]:
+            position[j] = crowd.positions
+            heading[j] = _heading_of(crowd.orientations)
+            j += 1
+        if progress is not None:
+            progress(i + 1, times.shape[0])
+    info = {"n": n, "fps": fps, "every": every, "duration": float(times[-1])}
+    return CrowdTrajectory(
+        times[keep].copy(),
+        position,
+        heading,
+        np.asarray(crowd.status),
+        tick_ms,
+        info=info,
+    )
+
+
+def median_tick_ms(traj: CrowdTrajectory) -> float:
+    """Median wall time of the ticks after the first (which compiles or loads kernels), in ms."""
+    ticks = traj.tick_ms[1:] if traj.tick_ms.shape[0] > 1 else traj.tick_ms
+    return float(np.median(ticks)) if ticks.size else math.nan
