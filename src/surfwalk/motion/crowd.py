@@ -556,6 +556,11 @@ class Crowd:
                 self._cur_p, self.height, self.step_height, self._xy, self._zref
             )
         gz, _, _ = self.surface.ground_batch(self._xy, self._zref)
+        under = np.flatnonzero(np.isnan(gz))
+        if under.size:
+            # as the Walker: a straight line more than step_height under a crest takes the top
+            gz = np.array(gz, dtype=np.float64)
+            gz[under] = self.surface.ground_batch(self._xy[under], None)[0]
         kern.pick(kern.show_serial, kern.show_parallel, n)(
             self.height, self._cur_p, np.ascontiguousarray(gz, dtype=np.float64), self._shown
         )

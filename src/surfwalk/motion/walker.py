@@ -487,6 +487,10 @@ class Walker:
         self._ground_cache = None
         if self.on_ground:
             hit = self._query_ground(p[0], p[1], p[2] - self.height)
+            if hit is None:
+                # The straight line dips under the ground by more than step_height (long steps
+                # over a crest): it is inside the terrain, so the surface above it is the ground.
+                hit = self.surface.ground(float(p[0]), float(p[1]), math.inf)
             if hit is not None:
                 self._shown_position[2] = hit.z + self.height
                 self._ground_cache = (hit,)
