@@ -9,13 +9,8 @@ the thread pool costs more than a small batch (and much more when the machine is
 from __future__ import annotations
 
 import math
-import os
 
-# GNU OpenMP (numba's default threading layer here) lets idle worker threads spin after each
-# parallel kernel, on the cores the next serial step needs: on a busy 2-core machine a 100k tick
-# took 47 ms spinning and 11 ms with passive waiting. The setting is read when the OpenMP runtime
-# starts (the first parallel kernel of the process), and a value set by the user wins.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+# OMP_WAIT_POLICY=PASSIVE is set in surfwalk/__init__.py (before numba's first parallel kernel).
 from collections.abc import Callable
 from typing import Any
 
