@@ -51,6 +51,8 @@ SINGLE_CALLS = 20_000
 """Single calls per method (timed in groups of SINGLE_GROUP; the median per call is reported)."""
 SINGLE_GROUP = 100
 """Calls per timed group for the single-call figure."""
+SINGLE_ROUNDS = 3
+"""Rounds of SINGLE_CALLS calls; the lowest median is reported."""
 WALK_STEP_M = 0.05
 """Distance between consecutive points of the walk (m): an agent moving a few cm per frame."""
 SPECIAL_POINTS = 200_000
@@ -114,13 +116,13 @@ class SurfwalkGrid(Method):
     def batch(self, xs: NDArray[np.float64], ys: NDArray[np.float64]) -> NDArray[np.float64]:
         import surfwalk.surface.grid_index as gi
 
-        keep = gi.SORT_MIN_BATCH
+        keep = gi.SORT_MIN_INDEX_BYTES
         if not self.sort:
-            gi.SORT_MIN_BATCH = sys.maxsize
+            gi.SORT_MIN_INDEX_BYTES = sys.maxsize
         try:
             z, _, _ = self.index.query_batch(xs, ys, np.inf, parallel=self.parallel)
         finally:
-            gi.SORT_MIN_BATCH = keep
+            gi.SORT_MIN_INDEX_BYTES = keep
         return z
 
     def single(self) -> Callable[[float, float], Any]:
@@ -377,8 +379,11 @@ def bench_method(mesh: BenchMesh, method: Method, reference: dict[str, Any]) -> 
     misses += int(np.isnan(method.batch(special[:, 0].copy(), special[:, 1].copy())).sum())
     row.misses = misses
 
-    row.single_us = _median_single(method.single(), rng.uniform(lo, hi, size=(SINGLE_CALLS, 2)))
-    row.walk_us = _median_single(method.single(), _walk(lo, hi, SINGLE_CALLS))
+    # the best of SINGLE_ROUNDS medians: other processes on a shared machine only add time
+    random_pts = rng.uniform(lo, hi, size=(SINGLE_CALLS, 2))
+    walk_pts = _walk(lo, hi, SINGLE_CALLS)
+    row.single_us = min(_median_single(method.single(), random_pts) for _ in range(SINGLE_ROUNDS))
+    row.walk_us = min(_median_single(method.single(), walk_pts) for _ in range(SINGLE_ROUNDS))
 
     ref_xy = reference["xy"]
     z = method.batch(ref_xy[:, 0].copy(), ref_xy[:, 1].copy())
@@ -554,7 +559,7 @@ def main(argv: list[str] | None = None) -> int:
                 r = Row(mesh.name, method)
             else:
                 r = bench_method(mesh, method, reference)
-                del method
+                vars(method).clear()  # free the structure before the next method builds
             rows.append(r)
             print_row(r)
         print(

@@ -128,6 +128,7 @@ def test_scalar_batch_serial_parallel_and_ordered_paths_agree(monkeypatch):
     monkeypatch.setattr(grid_index, "SORT_MIN_BATCH", 10**9)
     parallel = index.query_batch(pts[:, 0], pts[:, 1], z_ref, parallel=True)
     monkeypatch.setattr(grid_index, "SORT_MIN_BATCH", 1)
+    monkeypatch.setattr(grid_index, "SORT_MIN_INDEX_BYTES", 0)
     ordered = index.query_batch(pts[:, 0], pts[:, 1], z_ref, parallel=True)
     ordered_serial = index.query_batch(pts[:, 0], pts[:, 1], z_ref, parallel=False)
     # the same index with absolute int32 rows instead of uint16 offsets ("wide")

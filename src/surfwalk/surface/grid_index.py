@@ -55,6 +55,10 @@ INT32_LIMIT = 2**31 - 1
 SORT_MIN_BATCH = 200_000
 """Batches of at least this many queries are visited tile by tile (better cache use)."""
 
+SORT_MIN_INDEX_BYTES = 8_000_000
+"""...and only when the index is bigger than a typical last-level cache (bytes); a smaller one
+stays in cache and grouping would only cost time."""
+
 SORT_TILE_CELLS = 8
 """Side of the square tiles of grid cells that large batches are grouped by (cells)."""
 
@@ -221,7 +225,7 @@ class GridIndex:
         args = (self.tri, self.ints, self.params)
         if parallel is None:
             parallel = n >= PARALLEL_MIN_BATCH
-        if n >= SORT_MIN_BATCH:
+        if n >= SORT_MIN_BATCH and self.nbytes >= SORT_MIN_INDEX_BYTES:
             # group the points by tile (copies: contiguous reads beat indirect ones 3:1)
             xs, ys, zs = np.empty(n), np.empty(n), np.empty(n)  # numpy asks for huge pages
             idx = np.empty(n, dtype=np.int64)
