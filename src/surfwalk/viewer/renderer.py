@@ -104,6 +104,9 @@ STRIPE_HALF_WIDTH = 0.16
 #: The ghost is drawn only when the target is this far from the current pose: metres, in units of
 #: the sphere radius, or radians of rotation (else it would z-fight with the sphere).
 GHOST_MIN_OFFSET_RADII = 0.02
+#: The ghost is drawn this much larger than the sphere (a ratio), so that when both share a centre
+#: (a turn in place) it is a shell around the sphere instead of z-fighting with it in stripes.
+GHOST_SCALE = 1.04
 GHOST_MIN_ANGLE_RAD = math.radians(0.5)
 #: The trail lies this many sphere radii above the ground (the centre is one radius above it).
 TRAIL_LIFT_RADII = 0.06
@@ -429,8 +432,11 @@ class Renderer:
         if target is not None and self._ghost_visible(
             model, np.asarray(target, np.float64), radius
         ):
+            ghost_scale = np.diag([GHOST_SCALE, GHOST_SCALE, GHOST_SCALE, 1.0]) @ scale
             self._draw_walker(
-                local_from_world @ np.asarray(target, np.float64) @ scale, GHOST_RGB, GHOST_ALPHA
+                local_from_world @ np.asarray(target, np.float64) @ ghost_scale,
+                GHOST_RGB,
+                GHOST_ALPHA,
             )
         fbo.depth_mask = True
         ctx.disable(moderngl.BLEND | moderngl.CULL_FACE)
