@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from surfwalk.errors import UsageError
-from surfwalk.surface import _kernels
 from surfwalk.surface.heightfield import HeightfieldIndex, heightfield_mesh
 from surfwalk.surface.reference import ground_reference
 from surfwalk.surface.watertight import vertical_hit_numpy
@@ -113,7 +112,7 @@ def test_matches_reference_everywhere(offset):
                 assert q[0] == bz[i] and np.array_equal(q[1:4], bn[i])
 
 
-def test_serial_and_parallel_kernels_agree():
+def test_one_thread_and_all_cores_agree():
     rng = np.random.default_rng(5)
     z = rng.normal(size=(30, 40))
     hf = HeightfieldIndex(z, 1.0, 1.0, 0.0, 0.0)
@@ -121,15 +120,11 @@ def test_serial_and_parallel_kernels_agree():
     xs = rng.uniform(-1.0, 40.0, n)
     ys = rng.uniform(-1.0, 30.0, n)
     zr = rng.uniform(-2.0, 2.0, n)
-    outs = []
-    for kernel in (_kernels.hf_batch_serial, _kernels.hf_batch_parallel):
-        o = (np.empty(n), np.empty((n, 3)), np.empty(n, np.int64))
-        kernel(hf.z, 1.0, 1.0, 0.0, 0.0, xs, ys, zr, *o)
-        outs.append(o)
-    np.testing.assert_array_equal(outs[0][2], outs[1][2])
-    np.testing.assert_array_equal(outs[0][0], outs[1][0])
-    np.testing.assert_array_equal(outs[0][1], outs[1][1])
-    assert (outs[0][2] == -1).any() and (outs[0][2] >= 0).any()
+    one = hf.query_batch(xs, ys, zr, parallel=False)
+    all_cores = hf.query_batch(xs, ys, zr, parallel=True)
+    for a, b in zip(one, all_cores, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert (one[2] == -1).any() and (one[2] >= 0).any()
 
 
 def test_bad_arguments():

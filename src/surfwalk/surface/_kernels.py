@@ -128,16 +128,9 @@ def hf_query(z, grid, x, y, z_ref):  # pragma: no cover
     return _hf_point(z, grid[0], grid[1], grid[2], grid[3], x, y, z_ref)
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def hf_batch_serial(z, dx, dy, x0, y0, xs, ys, zr, out_z, out_n, out_f):  # pragma: no cover
-    """Heightfield ground for every point, one thread."""
-    for i in range(xs.shape[0]):
-        _hf_one(z, dx, dy, x0, y0, xs[i], ys[i], zr[i], out_z, out_n, out_f, i)
-
-
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def hf_batch_parallel(z, dx, dy, x0, y0, xs, ys, zr, out_z, out_n, out_f):  # pragma: no cover
-    """Heightfield ground for every point, all cores."""
+def hf_batch(z, dx, dy, x0, y0, xs, ys, zr, out_z, out_n, out_f):  # pragma: no cover
+    """Heightfield ground for every point, on numba's current number of threads."""
     for i in prange(xs.shape[0]):
         _hf_one(z, dx, dy, x0, y0, xs[i], ys[i], zr[i], out_z, out_n, out_f, i)
 
@@ -417,30 +410,6 @@ def grid_query(tri, ints, params, x, y, z_ref):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _grid_point_to(
-    tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, k, i
-):  # pragma: no cover
-    """Answer the query in slot k of (xs, ys, zr) into slot i of (oz, on, of)."""
-    px = xs[k] - cx
-    py = ys[k] - cy
-    cell = _grid_cell(params, px, py)
-    z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, zr[k])
-    if f >= 0:
-        nx, ny, nz = _face_normal(tri, f)
-        oz[i] = z
-        on[i, 0] = nx
-        on[i, 1] = ny
-        on[i, 2] = nz
-        of[i] = face_id[f]
-    else:
-        oz[i] = np.nan
-        on[i, 0] = np.nan
-        on[i, 1] = np.nan
-        on[i, 2] = np.nan
-        of[i] = -1
-
-
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _grid_point(
     tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i
 ):  # pragma: no cover
@@ -464,17 +433,8 @@ def _grid_point(
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def grid_batch_serial(tri, ints, params, xs, ys, zr, oz, on, of):  # pragma: no cover
-    """Ground for every point (world coordinates), one thread, in input order."""
-    cell_start, tri_ids, face_id = _unpack(ints, params)
-    cx, cy = params[P_CX], params[P_CY]
-    for i in range(xs.shape[0]):
-        _grid_point(tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i)
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
 def grid_batch_parallel(tri, ints, params, xs, ys, zr, oz, on, of):  # pragma: no cover
-    """Ground for every point (world coordinates), all cores, in input order."""
+    """Ground for every point (world coordinates), in input order, on numba's threads."""
     cell_start, (ids32, ids16, wide), face_id = _unpack(ints, params)
     _parallel_impl(tri, cell_start, ids32, ids16, wide, face_id, params, xs, ys, zr, oz, on, of)
 
@@ -539,20 +499,9 @@ def grid_bucket(
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def grid_batch_scatter(tri, ints, params, xs, ys, zr, idx, oz, on, of):  # pragma: no cover
-    """Ground for contiguous (grouped) points, all cores; result k goes to slot idx[k]."""
+    """Ground for contiguous (grouped) points; result k goes to slot idx[k]."""
     cell_start, (ids32, ids16, wide), face_id = _unpack(ints, params)
     _scatter_impl(tri, cell_start, ids32, ids16, wide, face_id, params, xs, ys, zr, idx, oz, on, of)
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def grid_batch_scatter_serial(tri, ints, params, xs, ys, zr, idx, oz, on, of):  # pragma: no cover
-    """Ground for contiguous (grouped) points, one thread; result k goes to slot idx[k]."""
-    cell_start, tri_ids, face_id = _unpack(ints, params)
-    cx, cy = params[P_CX], params[P_CY]
-    for k in range(xs.shape[0]):
-        _grid_point_to(
-            tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, k, idx[k]
-        )
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)

@@ -38,7 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from surfwalk.errors import SurfaceError
-from surfwalk.surface.heightfield import PARALLEL_MIN_BATCH, Hit, _as_batch
+from surfwalk.surface.heightfield import PARALLEL_MIN_BATCH, Hit, _as_batch, one_thread_unless
 
 CELL_SIZE_PER_EXTENT = 1.0
 """Grid cell size as a multiple of the triangles' mean xy extent ((width + height) / 2)."""
@@ -63,12 +63,6 @@ SORT_TILE_CELLS = 8
 """Side of the square tiles of grid cells that large batches are grouped by (cells)."""
 
 NO_GROUND: Hit = (math.nan, math.nan, math.nan, math.nan, -1)
-
-
-def _threads() -> int:
-    import numba
-
-    return int(numba.get_num_threads())
 
 
 class GridIndex:
@@ -225,16 +219,13 @@ class GridIndex:
         args = (self.tri, self.ints, self.params)
         if parallel is None:
             parallel = n >= PARALLEL_MIN_BATCH
-        if n >= SORT_MIN_BATCH and self.nbytes >= SORT_MIN_INDEX_BYTES:
-            # group the points by tile (copies: contiguous reads beat indirect ones 3:1)
-            xs, ys, zs = np.empty(n), np.empty(n), np.empty(n)  # numpy asks for huge pages
-            idx = np.empty(n, dtype=np.int64)
-            chunks = _threads() if parallel else 1
-            k.grid_bucket(self.params, xa, ya, za, SORT_TILE_CELLS, chunks, xs, ys, zs, idx)
-            scatter = k.grid_batch_scatter if parallel else k.grid_batch_scatter_serial
-            scatter(*args, xs, ys, zs, idx, oz, on, of)
-        elif parallel:
-            k.grid_batch_parallel(*args, xa, ya, za, oz, on, of)
-        else:
-            k.grid_batch_serial(*args, xa, ya, za, oz, on, of)
+        with one_thread_unless(parallel) as threads:
+            if n >= SORT_MIN_BATCH and self.nbytes >= SORT_MIN_INDEX_BYTES:
+                # group the points by tile (copies: contiguous reads beat indirect ones 3:1)
+                xs, ys, zs = np.empty(n), np.empty(n), np.empty(n)  # numpy asks for huge pages
+                idx = np.empty(n, dtype=np.int64)
+                k.grid_bucket(self.params, xa, ya, za, SORT_TILE_CELLS, threads, xs, ys, zs, idx)
+                k.grid_batch_scatter(*args, xs, ys, zs, idx, oz, on, of)
+            else:
+                k.grid_batch_parallel(*args, xa, ya, za, oz, on, of)
         return oz, on, of

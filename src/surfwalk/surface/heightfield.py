@@ -21,7 +21,8 @@ triangles give the same height).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
@@ -36,6 +37,24 @@ NO_GROUND: Hit = (math.nan, math.nan, math.nan, math.nan, -1)
 
 PARALLEL_MIN_BATCH = 20_000
 """Batches with at least this many queries run on all cores (smaller ones: threading costs more)."""
+
+
+@contextmanager
+def one_thread_unless(parallel: bool) -> Iterator[int]:
+    """Run the numba parallel kernels inside on all cores, or on one thread; yields the count.
+
+    One-thread batches use the same prange kernels as parallel ones: numba compiles a prange
+    loop better than the equivalent plain loop (measured 2-3x faster on one thread), so there
+    is no separate serial kernel."""
+    import numba
+
+    before = numba.get_num_threads()
+    if not parallel:
+        numba.set_num_threads(1)
+    try:
+        yield numba.get_num_threads()
+    finally:
+        numba.set_num_threads(before)
 
 
 def _check_grid(z: NDArray[Any], dx: float, dy: float, x0: float, y0: float) -> None:
@@ -213,7 +232,7 @@ class HeightfieldIndex:
         return (z, nx * inv, ny * inv, nz * inv, face)
 
     def query_batch(
-        self, x: ArrayLike, y: ArrayLike, z_ref: ArrayLike
+        self, x: ArrayLike, y: ArrayLike, z_ref: ArrayLike, *, parallel: bool | None = None
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
         """Ground under many points.
 
@@ -221,6 +240,9 @@ class HeightfieldIndex:
         ----------
         x, y, z_ref : (N,) float
             Query points and reference heights (z_ref may be +inf).
+        parallel : bool, optional
+            All cores (True) or one thread (False); by default all cores from
+            PARALLEL_MIN_BATCH queries on.
 
         Returns
         -------
@@ -235,8 +257,12 @@ class HeightfieldIndex:
         z_out = np.empty(n, dtype=np.float64)
         normal = np.empty((n, 3), dtype=np.float64)
         face = np.empty(n, dtype=np.int64)
-        kernel = _kernels.hf_batch_parallel if n >= PARALLEL_MIN_BATCH else _kernels.hf_batch_serial
-        kernel(self.z, self.dx, self.dy, self.x0, self.y0, xa, ya, za, z_out, normal, face)
+        if parallel is None:
+            parallel = n >= PARALLEL_MIN_BATCH
+        with one_thread_unless(parallel):
+            _kernels.hf_batch(
+                self.z, self.dx, self.dy, self.x0, self.y0, xa, ya, za, z_out, normal, face
+            )
         return z_out, normal, face
 
 
