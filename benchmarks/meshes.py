@@ -66,7 +66,9 @@ def jittered_delaunay(n_vertices_side: int, name: str) -> BenchMesh:
     d = GRID_SPACING_M
     gx, gy = np.meshgrid(np.arange(n_vertices_side) * d, np.arange(n_vertices_side) * d)
     xy = np.column_stack([gx.ravel(), gy.ravel()])
-    inner = (xy[:, 0] > 0) & (xy[:, 0] < xy[:, 0].max()) & (xy[:, 1] > 0) & (xy[:, 1] < xy[:, 1].max())
+    inner = (
+        (xy[:, 0] > 0) & (xy[:, 0] < xy[:, 0].max()) & (xy[:, 1] > 0) & (xy[:, 1] < xy[:, 1].max())
+    )
     jitter = rng.uniform(-JITTER_FRACTION, JITTER_FRACTION, size=xy.shape) * d
     xy[inner] += jitter[inner]  # the border stays straight, so the domain is a square
     tri = Delaunay(xy)
