@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from surfwalk.drive import SETTLE_S, frame_times
+from surfwalk.drive import feed_events, frame_times, script_events
 from surfwalk.errors import UsageError
 from surfwalk.motion.script import Script, ScriptEvent
 
@@ -82,14 +82,7 @@ def run_crowd_drive(
         raise UsageError(f"--crowd: need at least one walker, got {starts}")
     if not (isinstance(every, int) and every >= 1):
         raise UsageError(f"--crowd-every: must be a positive integer, got {every}")
-    events = tuple(script.events if isinstance(script, Script) else script)
-    if duration is None:
-        length = (
-            script.duration
-            if isinstance(script, Script)
-            else max((e.t for e in events), default=0.0)
-        )
-        duration = length + SETTLE_S
+    queue, duration = script_events(script, duration)
     times = frame_times(duration, fps)
     keep = np.zeros(times.shape[0], dtype=bool)
     keep[::every] = True
@@ -101,13 +94,9 @@ def run_crowd_drive(
     heading = np.empty((s, n), dtype=np.float32)
     tick_ms = np.empty(times.shape[0])
     now = clock if clock is not None else Clock().now
-    queue = sorted(events, key=lambda e: (e.t, e.kind != "release"))
     k = j = 0
     for i, t in enumerate(times):
-        while k < len(queue) and queue[k].t <= t:
-            e = queue[k]
-            (crowd.press if e.kind == "press" else crowd.release)(e.action, e.t)
-            k += 1
+        k = feed_events(crowd, queue, k, float(t))
         t0 = now()
         crowd.update(float(t))
         tick_ms[i] = (now() - t0) * 1e3

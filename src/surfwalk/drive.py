@@ -187,6 +187,36 @@ def frame_times(
     return t
 
 
+def script_events(
+    script: Script | Sequence[ScriptEvent], duration: float | None = None
+) -> tuple[list[ScriptEvent], float]:
+    """The script's events in processing order (by time, releases before presses at equal times)
+    and the drive's duration (s): ``duration``, or the script's length plus ``SETTLE_S``."""
+    events = sorted(script.events if isinstance(script, Script) else script, key=_event_order)
+    if duration is None:
+        length = (
+            script.duration
+            if isinstance(script, Script)
+            else max((e.t for e in events), default=0.0)
+        )
+        duration = length + SETTLE_S
+    return events, duration
+
+
+def feed_events(target: Any, queue: Sequence[ScriptEvent], k: int, t: float) -> int:
+    """Hand ``queue[k:]``'s events with time <= t to ``target.press`` / ``target.release`` (a
+    Walker or a Crowd), each with its own time; return the index of the first event not handed."""
+    while k < len(queue) and queue[k].t <= t:
+        e = queue[k]
+        (target.press if e.kind == "press" else target.release)(e.action, e.t)
+        k += 1
+    return k
+
+
+def _event_order(e: ScriptEvent) -> tuple[float, bool]:
+    return (e.t, e.kind != "release")
+
+
 def drive_walker(
     walker: WalkerLike,
     events: Sequence[ScriptEvent],
@@ -199,7 +229,7 @@ def drive_walker(
     n = int(ts.shape[0])
     if n == 0 or np.any(np.diff(ts) <= 0.0) or not np.all(np.isfinite(ts)):
         raise UsageError("frame times must be a non-empty, finite, strictly increasing sequence")
-    queue = sorted(events, key=lambda e: (e.t, e.kind != "release"))
+    queue = sorted(events, key=_event_order)
     pos = np.empty((n, 3))
     quat = np.empty((n, 4))
     target = np.empty((n, 3))
@@ -213,13 +243,7 @@ def drive_walker(
     k = 0
     for i, t in enumerate(ts):
         # 1. the script's key events up to this frame, each at its own time
-        while k < len(queue) and queue[k].t <= t:
-            e = queue[k]
-            if e.kind == "press":
-                walker.press(e.action, e.t)
-            else:
-                walker.release(e.action, e.t)
-            k += 1
+        k = feed_events(walker, queue, k, float(t))
         # 2. advance the walker to the frame time
         walker.update(float(t))
         # 3. record
@@ -292,14 +316,7 @@ def run_drive(
     )
     for name, value in checks:
         _check_positive(name, value)
-    events = tuple(script.events if isinstance(script, Script) else script)
-    if duration is None:
-        length = (
-            script.duration
-            if isinstance(script, Script)
-            else max((e.t for e in events), default=0.0)
-        )
-        duration = length + SETTLE_S
+    events, duration = script_events(script, duration)
     times = frame_times(duration, fps, jitter, seed)
     extra: dict[str, float] = {} if step_height is None else {"step_height": step_height}
     walker = Walker(
