@@ -3,7 +3,7 @@
     python benchmarks/render.py [--frames 150] [--rounds 2] [--size 1280x720] [--no-panda]
                                 [--terrains hills,jacksboro] [--out PATH]
 
-For each terrain (hills, jacksboro, and Roaming Ralph's ``../shared/data/ralph_world_all.ply``
+For each terrain (hills, jacksboro, and Roaming Ralph's ``data/ralph/ralph_world_all.ply``
 when present) a walker drives a fixed key script (``PATH_SCRIPT``); the follow camera's views along
 that drive are rendered at 1280x720, each frame timed from the start of the draw to the end of the
 read back of its pixels (``Renderer.draw`` + ``Renderer.read_pixels``; the simulation is done
@@ -59,7 +59,7 @@ DEFAULT_SIZE = (1280, 720)
 PATH_SCRIPT = "w 2s, a 1.5s, w 2s, d 3s, w 2s, a 0.75s, w 1s"
 PATH_FPS = 60.0
 #: Roaming Ralph's whole scene (terrain, trees, rocks), next to the repository.
-RALPH_PLY = REPO.parent / "shared" / "data" / "ralph_world_all.ply"
+RALPH_PLY = REPO / "data" / "ralph" / "ralph_world_all.ply"
 CONFIGS = {
     "lod+cull": {"lod": True, "cull": True},
     "cull": {"lod": False, "cull": True},

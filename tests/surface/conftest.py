@@ -1,7 +1,8 @@
 """Shared helpers for the surface tests: the Roaming Ralph data, hand-made meshes, a PNG writer.
 
-The Ralph meshes live in ``<repo>/../shared/data`` (next to the clone, locally and in CI). They
-are required: a missing directory fails the tests that use them, it does not skip them.
+The Ralph meshes ship in the repository, in ``data/ralph/`` (Panda3D's Roaming Ralph terrain, BSD
+licence; see its README). They are required: a missing file fails the tests that use them, it does
+not skip them.
 """
 
 from __future__ import annotations
@@ -14,15 +15,15 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-SHARED_DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data"
-RALPH_GROUND = SHARED_DATA / "ralph_world_ground.ply"
-RALPH_ALL = SHARED_DATA / "ralph_world_all.ply"
+RALPH_DATA = Path(__file__).resolve().parents[2] / "data" / "ralph"
+RALPH_GROUND = RALPH_DATA / "ralph_world_ground.ply"
+RALPH_ALL = RALPH_DATA / "ralph_world_all.ply"
 
 
 def shared_file(path: Path) -> Path:
     """The path, or a test failure that says where the shared data was looked for."""
     if not path.is_file():
-        pytest.fail(f"shared test data missing: {path} (expected <repo>/../shared/data)")
+        pytest.fail(f"test data missing: {path} (it ships in <repo>/data/ralph)")
     return path
 
 
