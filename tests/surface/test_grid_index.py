@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial import Delaunay
 
 from surfwalk.errors import SurfaceError
 from surfwalk.surface.grid_index import GridIndex
@@ -111,3 +112,44 @@ def test_bad_input():
         GridIndex(v[:, :2], f)
     with pytest.raises(SurfaceError, match="cell_size"):
         GridIndex(v, f, cell_size=-1.0)
+
+
+def test_cells_list_exactly_the_triangles_whose_padded_box_they_touch():
+    # an independent numpy construction of the lists from the documented layout
+    rng = np.random.default_rng(5)
+    xy = rng.uniform(0.0, 30.0, size=(300, 2))
+    f = Delaunay(xy).simplices
+    v = np.column_stack([xy + np.array([500_000.0, 4_000_000.0]), rng.normal(size=300)])
+    index = GridIndex(v, f)
+    p = index.params
+    gx0, gy0, inv_s = p[0], p[1], p[2]
+    ny, nx = index.shape
+    face_id = index.face_id
+    assert sorted(face_id.tolist()) == list(range(len(f)))
+    # rows are the triangles' vertices relative to the centre, in face_id order
+    rel = v[f[face_id]] - np.array([index.cx, index.cy, 0.0])
+    np.testing.assert_array_equal(index.tri[:, 0:6], rel[:, :, :2].reshape(-1, 6))
+    np.testing.assert_array_equal(index.tri[:, 6:9], rel[:, :, 2])
+    # rows are sorted by the cell of their centroid
+    centroid = rel[:, :, :2].mean(axis=1)
+    key = np.floor((centroid[:, 1] - gy0) * inv_s) * nx + np.floor((centroid[:, 0] - gx0) * inv_s)
+    assert (np.diff(key) >= 0).all()
+    # decode every cell's list (uint16 offsets from its base row) and compare with box overlap
+    n_cells = nx * ny + 1
+    cells = index.ints[: 2 * n_cells + 2]
+    ids16 = index.ints[int(p[8]) :].view(np.uint16)
+    pad = 1e-9 * 30.0 * 2  # any pad below a cell's fraction: boxes are compared with slack
+    lo = rel[:, :, :2].min(axis=1)
+    hi = rel[:, :, :2].max(axis=1)
+    for c in range(nx * ny):
+        i, j = c % nx, c // nx
+        rows = cells[2 * c + 1] + ids16[cells[2 * c] : cells[2 * c + 2]].astype(np.int64)
+        assert (np.diff(rows) > 0).all()
+        x0, y0 = gx0 + i / inv_s, gy0 + j / inv_s
+        x1, y1 = x0 + 1 / inv_s, y0 + 1 / inv_s
+        surely = (lo[:, 0] < x1 - pad) & (hi[:, 0] > x0 + pad)
+        surely &= (lo[:, 1] < y1 - pad) & (hi[:, 1] > y0 + pad)
+        maybe = (lo[:, 0] <= x1 + pad) & (hi[:, 0] >= x0 - pad)
+        maybe &= (lo[:, 1] <= y1 + pad) & (hi[:, 1] >= y0 - pad)
+        assert set(np.flatnonzero(surely)) <= set(rows.tolist()) <= set(np.flatnonzero(maybe))
+    assert cells[2 * (n_cells - 1)] == cells[2 * n_cells]  # the 'outside' cell is empty

@@ -181,42 +181,78 @@ def _cell_coord(v, g0, inv_s, n):  # pragma: no cover
     return i
 
 
+BUILD_OK, BUILD_FACE_RANGE, BUILD_NOT_FINITE = range(3)
+"""Status codes of grid_prepare."""
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
-def grid_stats(vxyz, faces):  # pragma: no cover
-    """(sum of (width + height) / 2, count, xmin, xmax, ymin, ymax) of non-degenerate triangles."""
+def grid_prepare(v, f):  # pragma: no cover
+    """Check the mesh and measure it, in one kernel (one cache load at first use).
+
+    Returns (status, cx, cy, total, count, xmin, xmax, ymin, ymax): status BUILD_OK,
+    BUILD_NOT_FINITE (a NaN or inf vertex) or BUILD_FACE_RANGE (a face index outside the
+    vertices); (cx, cy) the centre of the vertices' xy bounds (0 without vertices); then, over
+    the non-degenerate triangles in coordinates relative to the centre, the sum of their
+    (width + height) / 2, their count and their xy bounds."""
+    n = v.shape[0]
+    lo_x = np.inf
+    hi_x = -np.inf
+    lo_y = np.inf
+    hi_y = -np.inf
+    finite = True
+    for i in range(n):
+        x, y, z = v[i, 0], v[i, 1], v[i, 2]
+        finite &= math.isfinite(x) & math.isfinite(y) & math.isfinite(z)
+        lo_x = min(lo_x, x)
+        hi_x = max(hi_x, x)
+        lo_y = min(lo_y, y)
+        hi_y = max(hi_y, y)
+    inf = np.inf
+    for t in range(f.shape[0]):
+        for k in range(3):
+            if not 0 <= f[t, k] < n:
+                return BUILD_FACE_RANGE, 0.0, 0.0, 0.0, 0, inf, -inf, inf, -inf
+    if not finite:
+        return BUILD_NOT_FINITE, 0.0, 0.0, 0.0, 0, inf, -inf, inf, -inf
+    cx = 0.5 * (lo_x + hi_x) if n else 0.0
+    cy = 0.5 * (lo_y + hi_y) if n else 0.0
     total = 0.0
     count = 0
-    xmin = np.inf
-    xmax = -np.inf
-    ymin = np.inf
-    ymax = -np.inf
-    for t in range(faces.shape[0]):
-        ia, ib, ic = faces[t, 0], faces[t, 1], faces[t, 2]
-        ax, ay = vxyz[ia, 0], vxyz[ia, 1]
-        bx, by = vxyz[ib, 0], vxyz[ib, 1]
-        cx, cy = vxyz[ic, 0], vxyz[ic, 1]
-        if (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) == 0.0:
+    xmin = inf
+    xmax = -inf
+    ymin = inf
+    ymax = -inf
+    for t in range(f.shape[0]):
+        ax, ay, bx, by, ccx, ccy = _tri_xy(v, f, t, cx, cy)
+        if (bx - ax) * (ccy - ay) - (by - ay) * (ccx - ax) == 0.0:
             continue
-        x0 = min(ax, bx, cx)
-        x1 = max(ax, bx, cx)
-        y0 = min(ay, by, cy)
-        y1 = max(ay, by, cy)
+        x0 = min(ax, bx, ccx)
+        x1 = max(ax, bx, ccx)
+        y0 = min(ay, by, ccy)
+        y1 = max(ay, by, ccy)
         total += 0.5 * ((x1 - x0) + (y1 - y0))
         count += 1
         xmin = min(xmin, x0)
         xmax = max(xmax, x1)
         ymin = min(ymin, y0)
         ymax = max(ymax, y1)
-    return total, count, xmin, xmax, ymin, ymax
+    return BUILD_OK, cx, cy, total, count, xmin, xmax, ymin, ymax
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _tri_cells(vxyz, faces, t, pad, gx0, gy0, inv_s, nx, ny):  # pragma: no cover
-    """Cell range (i0, i1, j0, j1) of triangle t's padded box; i0 = -1 for a degenerate one."""
-    ia, ib, ic = faces[t, 0], faces[t, 1], faces[t, 2]
-    ax, ay = vxyz[ia, 0], vxyz[ia, 1]
-    bx, by = vxyz[ib, 0], vxyz[ib, 1]
-    cx, cy = vxyz[ic, 0], vxyz[ic, 1]
+def _tri_xy(v, f, t, cx, cy):  # pragma: no cover
+    """xy of triangle t's vertices relative to the centre (the same subtraction everywhere)."""
+    ia, ib, ic = f[t, 0], f[t, 1], f[t, 2]
+    return (
+        v[ia, 0] - cx, v[ia, 1] - cy,
+        v[ib, 0] - cx, v[ib, 1] - cy,
+        v[ic, 0] - cx, v[ic, 1] - cy,
+    )  # fmt: skip
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _tri_cells(ax, ay, bx, by, cx, cy, pad, gx0, gy0, inv_s, nx, ny):  # pragma: no cover
+    """Cell range (i0, i1, j0, j1) of a triangle's padded box; i0 = -1 for a degenerate one."""
     if (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) == 0.0:
         return -1, -1, -1, -1
     i0 = max(_cell_coord(min(ax, bx, cx) - pad, gx0, inv_s, nx), 0)
@@ -231,107 +267,96 @@ def _tri_cells(vxyz, faces, t, pad, gx0, gy0, inv_s, nx, ny):  # pragma: no cove
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def grid_build(vxyz, faces, params, pad):  # pragma: no cover
-    """CSR lists (cell_start (nx*ny+2,) int64, tri_ids int32) by a counting sort over cells.
-
-    Cell nx*ny is an extra, empty cell that queries outside the grid are sent to."""
+def grid_count(v, f, params, pad, keys, key_count, ref_count):  # pragma: no cover
+    """One pass over the triangles: keys[t] = the cell of t's centroid (the storage order),
+    key_count[c + 1] += triangles keyed to cell c, ref_count[c + 1] += triangles listed in
+    cell c (every cell the padded box touches). Returns the number of list entries."""
     gx0, gy0, inv_s = params[P_GX0], params[P_GY0], params[P_INV_S]
     nx, ny = int(params[P_NX]), int(params[P_NY])
-    cell_start = np.zeros(nx * ny + 2, dtype=np.int64)  # + an empty cell for 'outside'
-    for t in range(faces.shape[0]):
-        i0, i1, j0, j1 = _tri_cells(vxyz, faces, t, pad, gx0, gy0, inv_s, nx, ny)
-        if i0 < 0:
-            continue
-        for j in range(j0, j1 + 1):
-            for i in range(i0, i1 + 1):
-                cell_start[j * nx + i + 1] += 1
-    for c in range(nx * ny + 1):
-        cell_start[c + 1] += cell_start[c]
-    fill = cell_start[:-1].copy()
-    tri_ids = np.empty(cell_start[-1], dtype=np.int32)
-    for t in range(faces.shape[0]):
-        i0, i1, j0, j1 = _tri_cells(vxyz, faces, t, pad, gx0, gy0, inv_s, nx, ny)
-        if i0 < 0:
-            continue
-        for j in range(j0, j1 + 1):
-            for i in range(i0, i1 + 1):
-                c = j * nx + i
-                tri_ids[fill[c]] = t
-                fill[c] += 1
-    return cell_start, tri_ids
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def grid_compact(cell_start, tri_ids, cells):  # pragma: no cover
-    """Fill cells (2 n + 2,) int32 with interleaved (start, base) per cell (base = the lowest
-    row the cell lists) and the end; return the largest row span of one cell."""
-    n = cell_start.shape[0] - 1
-    span = 0
-    for c in range(n):
-        lo = 0
-        if cell_start[c + 1] > cell_start[c]:
-            lo = tri_ids[cell_start[c]]
-            hi = lo
-            for k in range(cell_start[c], cell_start[c + 1]):
-                lo = min(lo, tri_ids[k])
-                hi = max(hi, tri_ids[k])
-            span = max(span, hi - lo)
-        cells[2 * c] = cell_start[c]
-        cells[2 * c + 1] = lo
-    cells[2 * n] = cell_start[n]
-    cells[2 * n + 1] = 0
-    return span
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def grid_offsets(cells, tri_ids, out16):  # pragma: no cover
-    """out16[k] = tri_ids[k] - base of the cell that lists entry k."""
-    n = cells.shape[0] // 2 - 1
-    for c in range(n):
-        base = cells[2 * c + 1]
-        for k in range(cells[2 * c], cells[2 * c + 2]):
-            out16[k] = tri_ids[k] - base
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def grid_spatial_order(vxyz, faces, params):  # pragma: no cover
-    """Permutation of the triangles sorted by the grid cell of their centroid (counting sort),
-    so that the triangles listed in one cell lie close together in memory."""
-    nx, ny = int(params[P_NX]), int(params[P_NY])
-    gx0, gy0, inv_s = params[P_GX0], params[P_GY0], params[P_INV_S]
-    n = faces.shape[0]
-    keys = np.empty(n, dtype=np.int64)
-    counts = np.zeros(nx * ny + 2, dtype=np.int64)
+    cx, cy = params[P_CX], params[P_CY]
     third = 1.0 / 3.0
-    for t in range(n):
-        ia, ib, ic = faces[t, 0], faces[t, 1], faces[t, 2]
-        mx = (vxyz[ia, 0] + vxyz[ib, 0] + vxyz[ic, 0]) * third
-        my = (vxyz[ia, 1] + vxyz[ib, 1] + vxyz[ic, 1]) * third
-        i = max(_cell_coord(mx, gx0, inv_s, nx), 0)
-        j = max(_cell_coord(my, gy0, inv_s, ny), 0)
+    refs = 0
+    for t in range(f.shape[0]):
+        ax, ay, bx, by, ccx, ccy = _tri_xy(v, f, t, cx, cy)
+        i = max(_cell_coord((ax + bx + ccx) * third, gx0, inv_s, nx), 0)
+        j = max(_cell_coord((ay + by + ccy) * third, gy0, inv_s, ny), 0)
         keys[t] = j * nx + i
-        counts[keys[t] + 1] += 1
-    for c in range(nx * ny + 1):
-        counts[c + 1] += counts[c]
-    order = np.empty(n, dtype=np.int64)
-    for t in range(n):
-        k = keys[t]
-        order[counts[k]] = t
-        counts[k] += 1
-    return order
+        key_count[j * nx + i + 1] += 1
+        i0, i1, j0, j1 = _tri_cells(ax, ay, bx, by, ccx, ccy, pad, gx0, gy0, inv_s, nx, ny)
+        if i0 < 0:
+            continue
+        for jj in range(j0, j1 + 1):
+            for ii in range(i0, i1 + 1):
+                ref_count[jj * nx + ii + 1] += 1
+        refs += (i1 - i0 + 1) * (j1 - j0 + 1)
+    return refs
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def grid_pack(vxyz, faces, tri):  # pragma: no cover
-    """Fill tri (m, 9) with per-triangle rows (ax, ay, bx, by, cx, cy, az, bz, cz): one
-    contiguous read per candidate. (tri comes from numpy, which asks Linux for huge pages.)
-    One thread: a parallel loop costs a second or more of compile time at first start."""
-    for t in range(faces.shape[0]):
-        for k in range(3):
-            v = faces[t, k]
-            tri[t, 2 * k] = vxyz[v, 0]
-            tri[t, 2 * k + 1] = vxyz[v, 1]
-            tri[t, 6 + k] = vxyz[v, 2]
+def grid_fill(v, f, params, pad, keys, key_count, ref_count, ints, tri, wide):  # pragma: no cover
+    """Fill the index from grid_count's counts (both consumed): the packed int32 array ``ints``
+    (layout in N_PARAMS's docstring; face_id = the triangles sorted by key, a stable counting
+    sort) and ``tri`` (m, 9), row r = triangle face_id[r] as (ax, ay, bx, by, cx, cy, az, bz,
+    cz). Rows are visited in order, so every cell lists ascending rows and its base is its
+    first one. Returns the largest row span of one cell (with wide False, offsets are only
+    right when it is at most UINT16_SPAN)."""
+    gx0, gy0, inv_s = params[P_GX0], params[P_GY0], params[P_INV_S]
+    nx, ny = int(params[P_NX]), int(params[P_NY])
+    cx, cy = params[P_CX], params[P_CY]
+    m = f.shape[0]
+    n = nx * ny + 1  # grid cells + the empty 'outside' cell
+    b = int(params[P_FACE_ID])
+    face_id = ints[b : b + m]
+    ids32 = ints[int(params[P_IDS]) :]
+    ids16 = ids32.view(np.uint16)
+    for c in range(n):  # prefix sums: key_count[c] = first row keyed to c
+        key_count[c + 1] += key_count[c]
+    for t in range(m):
+        k = keys[t]
+        face_id[key_count[k]] = t
+        key_count[k] += 1
+    total = 0
+    for c in range(n):  # interleaved (start, base) per cell; ref_count becomes the fill pointer
+        cnt = ref_count[c + 1]
+        ints[2 * c] = total
+        ints[2 * c + 1] = 0
+        ref_count[c] = total
+        total += cnt
+    ints[2 * n] = total
+    ints[2 * n + 1] = 0
+    span = 0
+    for r in range(m):
+        t = face_id[r]
+        ia, ib, ic = f[t, 0], f[t, 1], f[t, 2]
+        ax, ay, az = v[ia, 0] - cx, v[ia, 1] - cy, v[ia, 2]
+        bx, by, bz = v[ib, 0] - cx, v[ib, 1] - cy, v[ib, 2]
+        ccx, ccy, ccz = v[ic, 0] - cx, v[ic, 1] - cy, v[ic, 2]
+        tri[r, 0] = ax
+        tri[r, 1] = ay
+        tri[r, 2] = bx
+        tri[r, 3] = by
+        tri[r, 4] = ccx
+        tri[r, 5] = ccy
+        tri[r, 6] = az
+        tri[r, 7] = bz
+        tri[r, 8] = ccz
+        i0, i1, j0, j1 = _tri_cells(ax, ay, bx, by, ccx, ccy, pad, gx0, gy0, inv_s, nx, ny)
+        if i0 < 0:
+            continue
+        for jj in range(j0, j1 + 1):
+            for ii in range(i0, i1 + 1):
+                c = jj * nx + ii
+                k = ref_count[c]
+                ref_count[c] = k + 1
+                if wide:
+                    ids32[k] = r
+                    continue
+                if k == ints[2 * c]:
+                    ints[2 * c + 1] = r
+                off = r - ints[2 * c + 1]
+                span = max(span, off)
+                ids16[k] = off
+    return span
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")

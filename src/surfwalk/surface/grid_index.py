@@ -88,32 +88,26 @@ class GridIndex:
     def __init__(self, vertices: ArrayLike, faces: ArrayLike, cell_size: float | None = None):
         from surfwalk.surface import _kernels
 
-        v = np.asarray(vertices, dtype=np.float64)
-        f = np.asarray(faces)
+        v = np.ascontiguousarray(vertices, dtype=np.float64)
+        f = np.ascontiguousarray(faces, dtype=np.int64)
         if v.ndim != 2 or v.shape[1] != 3:
             raise SurfaceError(f"GridIndex: vertices must have shape (n, 3), got {v.shape}")
         if f.ndim != 2 or f.shape[1] != 3:
             raise SurfaceError(f"GridIndex: faces must have shape (m, 3), got {f.shape}")
-        if f.size and (f.min() < 0 or f.max() >= v.shape[0]):
-            raise SurfaceError("GridIndex: faces point outside the vertex array")
-        if not np.isfinite(v).all():
-            raise SurfaceError("GridIndex: vertices contain NaN or inf")
+        if cell_size is not None and not (math.isfinite(cell_size) and cell_size > 0.0):
+            raise SurfaceError(f"GridIndex: cell_size must be positive, got {cell_size}")
         self._k = _kernels
-        self.n_faces = int(f.shape[0])
-        if v.shape[0]:
-            lo = v[:, :2].min(axis=0)
-            hi = v[:, :2].max(axis=0)
-            self.centre = 0.5 * (lo + hi)
-        else:
-            self.centre = np.zeros(2)
-        self.cx = float(self.centre[0])
-        self.cy = float(self.centre[1])
-        vxyz = np.empty_like(v)
-        vxyz[:, 0] = v[:, 0] - self.cx
-        vxyz[:, 1] = v[:, 1] - self.cy
-        vxyz[:, 2] = v[:, 2]
-        faces32 = np.ascontiguousarray(f, dtype=np.int32)
-        total, count, xmin, xmax, ymin, ymax = _kernels.grid_stats(vxyz, faces32)
+        # checks, centre and triangle statistics: one pass in one kernel
+        status, cx, cy, total, count, xmin, xmax, ymin, ymax = _kernels.grid_prepare(v, f)
+        if status == _kernels.BUILD_FACE_RANGE:
+            raise SurfaceError("GridIndex: faces point outside the vertex array")
+        if status == _kernels.BUILD_NOT_FINITE:
+            raise SurfaceError("GridIndex: vertices contain NaN or inf")
+        m = int(f.shape[0])
+        self.n_faces = m
+        self.cx = float(cx)
+        self.cy = float(cy)
+        self.centre = np.array([self.cx, self.cy])
         params = np.zeros(_kernels.N_PARAMS, dtype=np.float64)
         if count == 0:  # nothing can ever be ground: one empty cell
             self.cell_size = 1.0
@@ -128,39 +122,41 @@ class GridIndex:
                 s = CELL_SIZE_PER_EXTENT * total / count
                 s = max(s, math.sqrt(w * h / (MAX_CELLS_PER_TRIANGLE * count)))
             else:
-                if not (math.isfinite(cell_size) and cell_size > 0.0):
-                    raise SurfaceError(f"GridIndex: cell_size must be positive, got {cell_size}")
                 s = float(cell_size)
-            nx = max(1, math.ceil(w / s))
-            ny = max(1, math.ceil(h / s))
             self.cell_size = s
-            params[:5] = (xmin - pad, ymin - pad, 1.0 / s, nx, ny)
+            params[:5] = (xmin - pad, ymin - pad, 1.0 / s, max(1, math.ceil(w / s)), 1)
+            params[_kernels.P_NY] = max(1, math.ceil(h / s))
         params[_kernels.P_CX] = self.cx
         params[_kernels.P_CY] = self.cy
-        self.shape = (int(params[_kernels.P_NY]), int(params[_kernels.P_NX]))
-        # triangles are stored sorted by the cell of their centroid (face_id maps back)
-        order = _kernels.grid_spatial_order(vxyz, faces32, params)
-        faces32 = faces32[order]
-        cell_start, tri_ids = _kernels.grid_build(vxyz, faces32, params, pad)
-        if cell_start[-1] + 2 * cell_start.shape[0] + faces32.shape[0] > INT32_LIMIT:
+        ny, nx = int(params[_kernels.P_NY]), int(params[_kernels.P_NX])
+        self.shape = (ny, nx)
+        # count: storage order keys and list lengths; then fill the final arrays directly
+        # (no intermediate copies: fresh memory costs page faults, about 1 ms per MB here)
+        n_cells = nx * ny + 1  # + the empty 'outside' cell
+        keys = np.empty(m, dtype=np.int32)
+        key_count = np.zeros(n_cells + 1, dtype=np.int32)
+        ref_count = np.zeros(n_cells + 1, dtype=np.int32)
+        refs = _kernels.grid_count(v, f, params, pad, keys, key_count, ref_count)
+        n_cell_ints = 2 * n_cells + 2
+        if refs + n_cell_ints + m > INT32_LIMIT:
             raise SurfaceError(f"GridIndex: {self.n_faces} triangles need too many grid entries")
-        cells = np.empty(2 * cell_start.shape[0], dtype=np.int32)
-        span = _kernels.grid_compact(cell_start, tri_ids, cells)
-        if span <= _kernels.UINT16_SPAN:  # 2-byte offsets from each cell's base row
-            ids16 = np.zeros(tri_ids.shape[0] + tri_ids.shape[0] % 2, dtype=np.uint16)
-            _kernels.grid_offsets(cells, tri_ids, ids16)
-            ids = ids16.view(np.int32)
-        else:  # absolute rows
-            ids = tri_ids
-        params[_kernels.P_WIDE] = float(span > _kernels.UINT16_SPAN)
-        # one int32 array [cells | face_id | ids]: fewer arguments per compiled call
-        self.ints = np.concatenate([cells, order.astype(np.int32), ids])
-        params[_kernels.P_FACE_ID] = cells.shape[0]
-        params[_kernels.P_IDS] = cells.shape[0] + faces32.shape[0]
-        self.n_refs = int(tri_ids.shape[0])
+        params[_kernels.P_FACE_ID] = n_cell_ints
+        params[_kernels.P_IDS] = n_cell_ints + m
+        self.tri = np.empty((m, 9), dtype=np.float64)
+        self.ints = np.empty(n_cell_ints + m + (refs + 1) // 2, dtype=np.int32)
+        self.ints[-1:] = 0  # the unused half of an odd number of 2-byte offsets
+        fill = (keys, key_count, ref_count, self.ints, self.tri)
+        span = _kernels.grid_fill(v, f, params, pad, *fill, False)
+        if span > _kernels.UINT16_SPAN:  # absolute int32 rows (a cell spans too many rows)
+            params[_kernels.P_WIDE] = 1.0
+            key_count[:] = 0
+            ref_count[:] = 0
+            _kernels.grid_count(v, f, params, pad, keys, key_count, ref_count)
+            self.ints = np.empty(n_cell_ints + m + refs, dtype=np.int32)
+            fill = (keys, key_count, ref_count, self.ints, self.tri)
+            _kernels.grid_fill(v, f, params, pad, *fill, True)
+        self.n_refs = int(refs)
         self.params = params
-        self.tri = np.empty((faces32.shape[0], 9), dtype=np.float64)
-        _kernels.grid_pack(vxyz, faces32, self.tri)
         self.query = self._make_query()
 
     @property
