@@ -421,12 +421,24 @@ def _face_normal(tri, t):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def grid_query(tri, ints, params, x, y, z_ref):  # pragma: no cover
-    """One ground query at the world point (x, y): (z, nx, ny, nz, face)."""
+def grid_query(buf, x, y, z_ref):  # pragma: no cover
+    """One ground query at the world point (x, y): (z, nx, ny, nz, face). buf is the index's
+    one float64 buffer [params | tri (m, 9) | ints] (GridIndex._allocate)."""
+    params = buf[:N_PARAMS]
+    m = int(params[P_IDS] - params[P_FACE_ID])
+    tri = buf[N_PARAMS : N_PARAMS + 9 * m].reshape((m, 9))
+    ints = buf[N_PARAMS + 9 * m :].view(np.int32)
     cell_start, tri_ids, face_id = _unpack(ints, params)
     px = x - params[P_CX]
     py = y - params[P_CY]
     cell = _grid_cell(params, px, py)
+    base = cell_start[2 * cell + 1]
+    if cell_start[2 * cell] < cell_start[2 * cell + 2] and not tri_ids[2]:
+        # a cell's first entry is its base row (offset 0): load that row and its face id now,
+        # while the list is still on its way from memory (one dependent cache miss less).
+        # The branch is never taken (rows are finite, face ids >= 0), so the loads cost nothing.
+        if tri[base, 0] != tri[base, 0] or face_id[base] < 0:
+            return np.nan, np.nan, np.nan, np.nan, -1
     z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref)
     if f < 0:
         return np.nan, np.nan, np.nan, np.nan, -1

@@ -142,22 +142,33 @@ class GridIndex:
             raise SurfaceError(f"GridIndex: {self.n_faces} triangles need too many grid entries")
         params[_kernels.P_FACE_ID] = n_cell_ints
         params[_kernels.P_IDS] = n_cell_ints + m
-        self.tri = np.empty((m, 9), dtype=np.float64)
-        self.ints = np.empty(n_cell_ints + m + (refs + 1) // 2, dtype=np.int32)
-        self.ints[-1:] = 0  # the unused half of an odd number of 2-byte offsets
+        self._allocate(params, m, n_cell_ints + m + (refs + 1) // 2)
         fill = (keys, key_count, ref_count, self.ints, self.tri)
-        span = _kernels.grid_fill(v, f, params, pad, *fill, False)
+        span = _kernels.grid_fill(v, f, self.params, pad, *fill, False)
         if span > _kernels.UINT16_SPAN:  # absolute int32 rows (a cell spans too many rows)
             params[_kernels.P_WIDE] = 1.0
             key_count[:] = 0
             ref_count[:] = 0
             _kernels.grid_count(v, f, params, pad, keys, key_count, ref_count)
-            self.ints = np.empty(n_cell_ints + m + refs, dtype=np.int32)
+            self._allocate(params, m, n_cell_ints + m + refs)
             fill = (keys, key_count, ref_count, self.ints, self.tri)
-            _kernels.grid_fill(v, f, params, pad, *fill, True)
+            _kernels.grid_fill(v, f, self.params, pad, *fill, True)
         self.n_refs = int(refs)
-        self.params = params
         self.query = self._make_query()
+
+    def _allocate(self, params: NDArray[np.float64], m: int, n_ints: int) -> None:
+        """One float64 buffer [params | tri (m, 9) | ints (n_ints int32)], and the three views.
+
+        The scalar query takes the buffer alone: numba's dispatcher spends about 50 ns on every
+        array argument of a call, a fifth of a query from Python."""
+        k = self._k
+        buf = np.empty(k.N_PARAMS + 9 * m + (n_ints + 1) // 2, dtype=np.float64)
+        buf[-1:] = 0.0  # the unused half of an odd number of int32 slots
+        self._buf = buf
+        self.params = buf[: k.N_PARAMS]
+        self.params[:] = params
+        self.tri = buf[k.N_PARAMS : k.N_PARAMS + 9 * m].reshape(m, 9)
+        self.ints = buf[k.N_PARAMS + 9 * m :].view(np.int32)[:n_ints]
 
     @property
     def nbytes(self) -> int:
@@ -177,13 +188,13 @@ class GridIndex:
         return self.ints[int(p[self._k.P_FACE_ID]) : int(p[self._k.P_IDS])]
 
     def _make_query(self) -> Callable[..., Hit]:
-        """The scalar query as a closure: no attribute lookups, three array arguments."""
+        """The scalar query as a closure: no attribute lookups, one array argument."""
         kernel = self._k.grid_query
-        tri, ints, params = self.tri, self.ints, self.params
+        buf = self._buf
 
         def query(x: float, y: float, z_ref: float = math.inf) -> Hit:
             """Ground under (x, y) at or below z_ref: (z, nx, ny, nz, face), NaN/-1 for none."""
-            return kernel(tri, ints, params, x, y, z_ref)
+            return kernel(buf, x, y, z_ref)
 
         return query
 

@@ -38,6 +38,11 @@ class SurfaceWarning(UserWarning):
     """Something in a mesh is skipped or repaired (e.g. degenerate triangles)."""
 
 
+_new_tuple = tuple.__new__
+_array = np.array
+"""Module-level names for the two calls of the per-frame ground(): one lookup each."""
+
+
 class GroundHit(NamedTuple):
     """The ground found under a point."""
 
@@ -390,8 +395,8 @@ class Surface:
         ``method`` selects the query path (see GROUND_METHODS); all give the same answer.
         """
         # the per-frame call: the default path skips the method lookup once its index exists
-        query = self._auto_query if method == "auto" else None
-        if query is None:
+        query = self._auto_query
+        if query is None or method != "auto":
             query = self._index(method).query
             if method == "auto":
                 self._auto_query = query
@@ -399,7 +404,7 @@ class Surface:
         if face < 0:
             return None
         # tuple.__new__ is GroundHit(z, normal, face) without the keyword handling (2x faster)
-        return tuple.__new__(GroundHit, (z, np.array((nx, ny, nz)), face))
+        return _new_tuple(GroundHit, (z, _array((nx, ny, nz)), face))
 
     def ground_batch(
         self, xy: ArrayLike, z_ref: ArrayLike | None = None, *, method: str = "auto"
