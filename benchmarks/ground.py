@@ -6,6 +6,9 @@ Python (median µs, random points and a walk of nearby points), memory, misses (
 surface that found no ground, including rays aimed exactly at vertices and edge midpoints) and
 the max height error against the exact brute-force reference (surface/reference.py, on a
 subsample). Embree (embreex) and Open3D are used when importable; nothing is installed here.
+Also: compile and start-up times in fresh processes (cold and warm numba cache), the 2M-grid
+build as the first build of a fresh process, and a row for Surface.ground, the per-frame call
+a user makes (a GroundHit with a normal array).
 
     PYTHONPATH=src python benchmarks/ground.py [--quick] [--json PATH]
 
@@ -132,6 +135,29 @@ class SurfwalkGrid(Method):
 
     def memory_bytes(self) -> int | None:
         return self.index.nbytes
+
+
+class SurfwalkSurface(Method):
+    """What a user calls: Surface.ground per frame (a GroundHit), Surface.ground_batch."""
+
+    memory_kind = "index arrays"
+    name = "surfwalk Surface.ground (grid index)"
+
+    def build(self, mesh: BenchMesh) -> None:
+        from surfwalk.surface.surface import Surface
+
+        self.surface = Surface.from_arrays(mesh.vertices, mesh.faces)
+        self.surface.ground(*mesh.vertices[0, :2])  # the index is built on the first query
+
+    def batch(self, xs: NDArray[np.float64], ys: NDArray[np.float64]) -> NDArray[np.float64]:
+        z, _, _ = self.surface.ground_batch(np.column_stack([xs, ys]))
+        return z
+
+    def single(self) -> Callable[[float, float], Any]:
+        return self.surface.ground
+
+    def memory_bytes(self) -> int | None:
+        return int(self.surface._index("grid").nbytes)
 
 
 class SurfwalkHeightfield(Method):
@@ -266,12 +292,12 @@ class Open3D(Method):
     def build(self, mesh: BenchMesh) -> None:
         import open3d as o3d
 
-        self.o3d = o3d
+        self.o3d: Any = o3d  # its stubs know no Tensor(ndarray) without dtype and device
         self.z_top = float(mesh.vertices[:, 2].max()) + RAY_START_ABOVE_M
         self.scene = o3d.t.geometry.RaycastingScene()
         self.scene.add_triangles(
-            o3d.core.Tensor(mesh.vertices.astype(np.float32)),
-            o3d.core.Tensor(mesh.faces.astype(np.uint32)),
+            self.o3d.core.Tensor(mesh.vertices.astype(np.float32)),
+            self.o3d.core.Tensor(mesh.faces.astype(np.uint32)),
         )
         self.batch(np.zeros(1), np.zeros(1))  # the BVH is built on the first query
 
@@ -398,6 +424,7 @@ def methods_for(mesh: BenchMesh) -> list[Method | str]:
         SurfwalkGrid("surfwalk grid index", None),
         SurfwalkGrid("surfwalk grid index, 1 thread", False),
         SurfwalkGrid("surfwalk grid index, 2 threads, no tile sort", True, sort=False),
+        SurfwalkSurface(),
     ]
     if mesh.heightfield is not None:
         out += [SurfwalkHeightfield(), SurfwalkHeightfield(python_scalar=True), NumpyHeightfield()]
@@ -469,6 +496,53 @@ print(json.dumps({"import_s": t_import, "grid_build_and_first_query_s": t_grid_f
                   "heightfield_first_query_s": t_hf_first,
                   "heightfield_batch_kernels_s": t_hf_batches}))
 """
+
+
+FRESH_BUILD = r"""
+import json, sys, time
+sys.path.insert(0, sys.argv[1])
+from meshes import regular_grid
+mesh = regular_grid(int(sys.argv[2]), "fresh")
+if sys.argv[3] == "numba-started":
+    import numba
+    numba.njit(lambda: 0)()  # numba's runtime starts here (not cached: no surfwalk kernel)
+from surfwalk.surface.grid_index import GridIndex
+t0 = time.perf_counter()
+GridIndex(mesh.vertices, mesh.faces)
+first = time.perf_counter() - t0
+t0 = time.perf_counter()
+GridIndex(mesh.vertices, mesh.faces)
+print(json.dumps({"first_s": first, "second_s": time.perf_counter() - t0}))
+"""
+FRESH_BUILD_RUNS = 3
+"""Fresh processes per variant of the fresh-process build (min and median reported)."""
+
+
+def fresh_builds(side: int) -> dict[str, Any]:
+    """The 2M-grid build as the first build of a fresh process (numba cache warm), two ways:
+    numba's runtime started by that build (its one-time start-up, ~0.3 s whatever the mesh,
+    included) and started before it by an unrelated function (the build's own first-use
+    costs only: loading its kernels from the cache, fresh memory)."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(HERE.parent / "src") + os.pathsep + env.get("PYTHONPATH", "")
+    out: dict[str, Any] = {"triangles": 2 * (side - 1) ** 2, "runs": FRESH_BUILD_RUNS}
+    cmd = [sys.executable, "-c", FRESH_BUILD, str(HERE), str(side)]
+    subprocess.run([*cmd, "numba-started"], env=env, check=True, capture_output=True)  # cache
+    for variant in ("numba-started", "numba-starts-in-build"):
+        runs = []
+        for _ in range(FRESH_BUILD_RUNS):
+            res = subprocess.run(
+                [*cmd, variant], env=env, capture_output=True, text=True, check=True
+            )
+            runs.append(json.loads(res.stdout.strip().splitlines()[-1]))
+        first = [r["first_s"] for r in runs]
+        out[variant] = {
+            "first_build_s_min": min(first),
+            "first_build_s_median": float(np.median(first)),
+            "second_build_s_median": float(np.median([r["second_s"] for r in runs])),
+            "first_build_s_all": first,
+        }
+    return out
 
 
 def compile_times() -> dict[str, Any]:
@@ -546,6 +620,17 @@ def main(argv: list[str] | None = None) -> int:
     )
     result["compile"] = compile_times()
     print("compile / start-up:", json.dumps(result["compile"]), flush=True)
+    result["fresh_build"] = fresh_builds(201 if args.quick else 1001)
+    fb = result["fresh_build"]
+    print(
+        f"first build in a fresh process ({fb['triangles']:,}-triangle grid, cache warm, "
+        f"min / median of {fb['runs']}): "
+        f"{fb['numba-started']['first_build_s_min']:.3f} / "
+        f"{fb['numba-started']['first_build_s_median']:.3f} s with numba's runtime started; "
+        f"{fb['numba-starts-in-build']['first_build_s_min']:.3f} / "
+        f"{fb['numba-starts-in-build']['first_build_s_median']:.3f} s when the build starts it",
+        flush=True,
+    )
     print(
         f"{'mesh':<16} {'method':<44} {'build s':>8} {'M/s 1k':>8} {'M/s 1M':>8} "
         f"{'call µs':>8} {'walk µs':>8} {'mem MB':>8} {'misses':>7} {'max err':>9}"

@@ -51,8 +51,8 @@ def regular_grid(n_vertices_side: int, name: str) -> BenchMesh:
     """A square heightfield of n x n vertices (2 (n-1)^2 triangles), spacing GRID_SPACING_M."""
     d = GRID_SPACING_M
     rows = cols = n_vertices_side
-    xs = np.arange(cols) * d
-    ys = np.arange(rows - 1, -1, -1) * d  # row 0 is the north edge
+    xs = np.arange(cols, dtype=np.float64) * d
+    ys = np.arange(rows - 1, -1, -1, dtype=np.float64) * d  # row 0 is the north edge
     z = smooth_height(xs[None, :], ys[:, None])
     vertices, faces = heightfield_mesh(z, d, d, 0.0, 0.0)
     return BenchMesh(name, vertices, faces, (z, d, d, 0.0, 0.0))
