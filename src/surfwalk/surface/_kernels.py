@@ -292,29 +292,39 @@ def grid_count(v, f, params, pad, keys, key_count, ref_count):  # pragma: no cov
     return refs
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def grid_fill(v, f, params, pad, keys, key_count, ref_count, ints, tri, wide):  # pragma: no cover
-    """Fill the index from grid_count's counts (both consumed): the packed int32 array ``ints``
-    (layout in N_PARAMS's docstring; face_id = the triangles sorted by key, a stable counting
-    sort) and ``tri`` (m, 9), row r = triangle face_id[r] as (ax, ay, bx, by, cx, cy, az, bz,
-    cz). Rows are visited in order, so every cell lists ascending rows and its base is its
-    first one. Returns the largest row span of one cell (with wide False, offsets are only
-    right when it is at most UINT16_SPAN)."""
-    gx0, gy0, inv_s = params[P_GX0], params[P_GY0], params[P_INV_S]
-    nx, ny = int(params[P_NX]), int(params[P_NY])
-    cx, cy = params[P_CX], params[P_CY]
-    m = f.shape[0]
-    n = nx * ny + 1  # grid cells + the empty 'outside' cell
-    b = int(params[P_FACE_ID])
-    face_id = ints[b : b + m]
-    ids32 = ints[int(params[P_IDS]) :]
-    ids16 = ids32.view(np.uint16)
-    for c in range(n):  # prefix sums: key_count[c] = first row keyed to c
-        key_count[c + 1] += key_count[c]
-    for t in range(m):
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def grid_sort_pack(v, f, cx, cy, keys, key_count, face_id, tri):  # pragma: no cover
+    """face_id = the triangles sorted by key (a stable counting sort on grid_count's counts,
+    which it consumes), then, on all threads, tri row r = triangle face_id[r] as (ax, ay, bx,
+    by, cx, cy, az, bz, cz) relative to the centre. Writing the big array from two threads
+    also takes its fresh pages from the system about twice as fast."""
+    for k in range(key_count.shape[0] - 1):  # prefix sums: key_count[k] = first row of key k
+        key_count[k + 1] += key_count[k]
+    for t in range(keys.shape[0]):
         k = keys[t]
         face_id[key_count[k]] = t
         key_count[k] += 1
+    for r in prange(face_id.shape[0]):
+        t = face_id[r]
+        for q in range(3):
+            i = f[t, q]
+            tri[r, 2 * q] = v[i, 0] - cx
+            tri[r, 2 * q + 1] = v[i, 1] - cy
+            tri[r, 6 + q] = v[i, 2]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def grid_lists(tri, params, pad, ref_count, ints, wide):  # pragma: no cover
+    """Fill the cells and lists of ``ints`` (layout in N_PARAMS's docstring) from tri and
+    grid_count's ref_count (consumed). Rows are visited in order, so every cell lists ascending
+    rows and its base is its first one. Returns the largest row span of one cell (with wide
+    False the uint16 offsets are only right when it is at most UINT16_SPAN). One thread: bands
+    of cells on two threads measured no faster (the time is in scattered writes)."""
+    gx0, gy0, inv_s = params[P_GX0], params[P_GY0], params[P_INV_S]
+    nx, ny = int(params[P_NX]), int(params[P_NY])
+    n = nx * ny + 1  # grid cells + the empty 'outside' cell
+    ids32 = ints[int(params[P_IDS]) :]
+    ids16 = ids32.view(np.uint16)
     total = 0
     for c in range(n):  # interleaved (start, base) per cell; ref_count becomes the fill pointer
         cnt = ref_count[c + 1]
@@ -325,21 +335,9 @@ def grid_fill(v, f, params, pad, keys, key_count, ref_count, ints, tri, wide):  
     ints[2 * n] = total
     ints[2 * n + 1] = 0
     span = 0
-    for r in range(m):
-        t = face_id[r]
-        ia, ib, ic = f[t, 0], f[t, 1], f[t, 2]
-        ax, ay, az = v[ia, 0] - cx, v[ia, 1] - cy, v[ia, 2]
-        bx, by, bz = v[ib, 0] - cx, v[ib, 1] - cy, v[ib, 2]
-        ccx, ccy, ccz = v[ic, 0] - cx, v[ic, 1] - cy, v[ic, 2]
-        tri[r, 0] = ax
-        tri[r, 1] = ay
-        tri[r, 2] = bx
-        tri[r, 3] = by
-        tri[r, 4] = ccx
-        tri[r, 5] = ccy
-        tri[r, 6] = az
-        tri[r, 7] = bz
-        tri[r, 8] = ccz
+    for r in range(tri.shape[0]):
+        ax, ay, bx, by = tri[r, 0], tri[r, 1], tri[r, 2], tri[r, 3]
+        ccx, ccy = tri[r, 4], tri[r, 5]
         i0, i1, j0, j1 = _tri_cells(ax, ay, bx, by, ccx, ccy, pad, gx0, gy0, inv_s, nx, ny)
         if i0 < 0:
             continue

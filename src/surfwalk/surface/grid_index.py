@@ -26,6 +26,12 @@ Large batches are grouped by tiles of ``SORT_TILE_CELLS`` x ``SORT_TILE_CELLS`` 
 contiguous copies first (a counting sort), then answered on all cores and written back to their
 places: random points then read the index almost sequentially.
 
+The build is four passes in four kernels (checks and statistics; storage keys and list lengths;
+the counting sort and the triangle rows, on all threads; the cell lists), writing straight into
+the final arrays: fresh memory is the dearest part of a first build (page faults, about 1-2 ms
+per MB on a virtual machine), so there are no intermediate copies, and the biggest array is
+written from all threads, which takes its pages about twice as fast.
+
 All work is in numba kernels (surface/_kernels.py), compiled on first use and cached on disk.
 """
 
@@ -143,16 +149,19 @@ class GridIndex:
         params[_kernels.P_FACE_ID] = n_cell_ints
         params[_kernels.P_IDS] = n_cell_ints + m
         self._allocate(params, m, n_cell_ints + m + (refs + 1) // 2)
-        fill = (keys, key_count, ref_count, self.ints, self.tri)
-        span = _kernels.grid_fill(v, f, self.params, pad, *fill, False)
+        face_id = self.ints[n_cell_ints : n_cell_ints + m]
+        _kernels.grid_sort_pack(v, f, self.cx, self.cy, keys, key_count, face_id, self.tri)
+        span = _kernels.grid_lists(self.tri, self.params, pad, ref_count, self.ints, False)
         if span > _kernels.UINT16_SPAN:  # absolute int32 rows (a cell spans too many rows)
             params[_kernels.P_WIDE] = 1.0
+            old_tri, old_face_id = self.tri, face_id  # views that keep the first buffer
             key_count[:] = 0
             ref_count[:] = 0
             _kernels.grid_count(v, f, params, pad, keys, key_count, ref_count)
             self._allocate(params, m, n_cell_ints + m + refs)
-            fill = (keys, key_count, ref_count, self.ints, self.tri)
-            _kernels.grid_fill(v, f, self.params, pad, *fill, True)
+            self.tri[:] = old_tri
+            self.ints[n_cell_ints : n_cell_ints + m] = old_face_id
+            _kernels.grid_lists(self.tri, self.params, pad, ref_count, self.ints, True)
         self.n_refs = int(refs)
         self.query = self._make_query()
 
