@@ -3,15 +3,21 @@
 Keys are held so events fire: every walker holds forward (pressed at a random phase within one
 event period, so each tick a fifth of them take a step), a third also hold left and a sixth right.
 A tick is ``Crowd.update(t)`` at 60 frames per second: key events, steps with their ground
-queries, interpolation, the on-ground re-projection. The ground queries (``surface.ground_batch``,
-surface/) are timed separately, so the table shows what is the Crowd's own share.
+queries, interpolation, the on-ground re-projection.
+
+``hills`` is a heightfield, so the Crowd runs each tick as one compiled pass with the heightfield
+query inline ("inline" rows): there is no separate ground share to time. One more row runs the
+goal case through the Crowd's general path (any surface: ``surface.ground_batch`` per round and
+for the re-projection, reached through a wrapper that is not a Surface), with the ground queries
+timed, to show the parts.
 
     PYTHONPATH=src python benchmarks/crowd.py [--quick] [--json PATH]
 
 Prints a table and writes JSON (default benchmarks/results/crowd.json): median, min and p90 wall
 ms per tick, CPU ms per tick (both threads; on a machine busy with other work the wall time waits
-for a core, the CPU time does not), the ground queries' share, events per tick. The machine is
-shared with whatever else runs: the JSON records the load average before and after.
+for a core, the CPU time does not), the ground queries' share (general path), events per tick.
+The machine is shared with whatever else runs: the JSON records the load average before and
+after.
 
 OMP_WAIT_POLICY=PASSIVE is set before numba starts (unless already set): with GNU OpenMP's default
 spin-waiting, the idle worker threads of one parallel kernel spin on the cores the next serial step
@@ -80,13 +86,19 @@ class TimedSurface:
         return out
 
 
-def run_size(surface: Any, n: int, mode: str, per_frame: bool, ticks: int) -> dict[str, Any]:
-    """Build a crowd of n, hold keys, time ``ticks`` ticks after a warm-up."""
+def run_size(
+    surface: Any, n: int, mode: str, per_frame: bool, ticks: int, general: bool = False
+) -> dict[str, Any]:
+    """Build a crowd of n, hold keys, time ``ticks`` ticks after a warm-up.
+
+    ``general``: through a TimedSurface (the Crowd's general path, ground queries timed);
+    else on the surface itself (the inline heightfield tick).
+    """
     from surfwalk.motion.crowd import Crowd
 
     timed = TimedSurface(surface)
     t0 = time.perf_counter()
-    crowd = Crowd(timed, n, mode=mode, per_frame=per_frame)
+    crowd = Crowd(timed if general else surface, n, mode=mode, per_frame=per_frame)
     build_s = time.perf_counter() - t0
     rng = np.random.default_rng(SEED)
     period = 1.0 / crowd.event_rate
@@ -108,10 +120,12 @@ def run_size(surface: Any, n: int, mode: str, per_frame: bool, ticks: int) -> di
     cpu_ms = (time.process_time() - cpu0) / ticks * 1e3
     ms = np.array(times) * 1e3
     assert np.all(np.isfinite(crowd.positions))
+    ground_ms = timed.seconds / ticks * 1e3 if general else None
     return {
         "walkers": n,
         "mode": mode,
         "per_frame": per_frame,
+        "path": "general" if general else "inline",
         "ticks": ticks,
         "build_s": build_s,
         "median_ms": float(np.median(ms)),
@@ -119,9 +133,9 @@ def run_size(surface: Any, n: int, mode: str, per_frame: bool, ticks: int) -> di
         "cpu_ms_per_tick": cpu_ms,
         "mean_ms": float(ms.mean()),
         "p90_ms": float(np.percentile(ms, 90)),
-        "ground_ms_per_tick": timed.seconds / ticks * 1e3,
-        "ground_points_per_tick": timed.points / ticks,
-        "own_ms_per_tick": float(ms.mean()) - timed.seconds / ticks * 1e3,
+        "ground_ms_per_tick": ground_ms,
+        "ground_points_per_tick": timed.points / ticks if general else None,
+        "own_ms_per_tick": float(ms.mean()) - ground_ms if ground_ms is not None else None,
         "events_per_tick": (int(crowd.events_processed.sum()) - events0) / ticks,
         "refused": int(np.count_nonzero(crowd.status_codes)),
     }
@@ -174,27 +188,35 @@ def main() -> int:
     surface = terrain("hills")
     rows = []
     print(
-        f"{'walkers':>9} {'mode':<26} {'median ms':>9} {'min ms':>7} {'p90 ms':>7} "
+        f"{'walkers':>9} {'mode':<26} {'path':<7} {'median ms':>9} {'min ms':>7} {'p90 ms':>7} "
         f"{'cpu ms':>7} {'ground ms':>9} {'own ms':>7} {'events/tick':>11} {'build s':>7}"
     )
-    plan = [(n, "linear", False) for n in SIZES]
-    plan += [(MODES_AT, m, pf) for m, pf in MODES if (m, pf) != ("linear", False)]
-    for n, mode, per_frame in plan:
+    plan = [(n, "linear", False, False) for n in SIZES]
+    plan += [(MODES_AT, m, pf, False) for m, pf in MODES if (m, pf) != ("linear", False)]
+    plan += [(MODES_AT, "linear", False, True)]
+    for n, mode, per_frame, general in plan:
         ticks = QUICK_TICKS if args.quick else TIMED_TICKS[n]
-        r = run_size(surface, n, mode, per_frame, ticks)
+        r = run_size(surface, n, mode, per_frame, ticks, general)
         rows.append(r)
         label = f"{mode}, {'frame-counted' if per_frame else 'time-based'}"
+        ground, own = r["ground_ms_per_tick"], r["own_ms_per_tick"]
         print(
-            f"{n:>9,} {label:<26} {r['median_ms']:>9.2f} {r['min_ms']:>7.2f} {r['p90_ms']:>7.2f} "
-            f"{r['cpu_ms_per_tick']:>7.2f} {r['ground_ms_per_tick']:>9.2f} "
-            f"{r['own_ms_per_tick']:>7.2f} {r['events_per_tick']:>11,.0f} {r['build_s']:>7.2f}"
+            f"{n:>9,} {label:<26} {r['path']:<7} {r['median_ms']:>9.2f} {r['min_ms']:>7.2f} "
+            f"{r['p90_ms']:>7.2f} {r['cpu_ms_per_tick']:>7.2f} "
+            f"{'-' if ground is None else f'{ground:.2f}':>9} "
+            f"{'-' if own is None else f'{own:.2f}':>7} "
+            f"{r['events_per_tick']:>11,.0f} {r['build_s']:>7.2f}"
         )
     starts = start_times()
     print(
         f"start (import + 3 ticks in each mode): first {starts['first_start_s']:.1f} s "
         f"(numba compiles), second {starts['second_start_s']:.1f} s (cache)"
     )
-    goal = next(r for r in rows if r["walkers"] == MODES_AT and r["mode"] == "linear")
+    goal = next(
+        r
+        for r in rows
+        if r["walkers"] == MODES_AT and r["mode"] == "linear" and r["path"] == "inline"
+    )
     met = goal["median_ms"] <= GOAL_MS
     print(
         f"goal: {MODES_AT:,} walkers per tick <= {GOAL_MS:g} ms: {goal['median_ms']:.2f} ms "

@@ -10,7 +10,10 @@ from motion_support import AnalyticSurface, Input, angle_between, dome, frame_ti
 
 from surfwalk.errors import UsageError
 from surfwalk.motion import MODES, STATUS_NO_GROUND, STATUS_OK, Walker
+from surfwalk.motion import _crowd_kernels as kern
 from surfwalk.motion.crowd import Crowd
+from surfwalk.surface import Surface, terrain
+from surfwalk.surface.heightfield import HeightfieldIndex
 
 #: Per-walker scripts: different keys, overlapping holds, taps, a release/press within one frame.
 SCRIPTS: list[list[Input]] = [
@@ -157,3 +160,118 @@ def test_event_buffer_overflow_after_a_hitch_loses_nothing(monkeypatch: pytest.M
     assert crowd._keys["forward"]._buf_w.size > len(STARTS)  # it grew
     for i, w in enumerate(walkers):
         assert crowd.events_processed[i] == w.events_processed
+
+
+# ------------------------------------------------------------------ heightfield surfaces
+# On a Surface made from a heightmap the Crowd runs a whole tick in one compiled pass with the
+# heightfield query inline (crowd._tick_heightfield); elsewhere it goes through ground_batch.
+
+
+def bumpy() -> Surface:
+    """A heightfield on a 0.5 m grid over [-5, 5]²: two bumps and a 45° roof along x = 1.5."""
+    x = np.linspace(-5.0, 5.0, 21)
+    gx, gy = np.meshgrid(x, x[::-1])  # row 0 is the north edge
+    z = (
+        0.8 * np.exp(-((gx + 2.0) ** 2 + (gy - 1.0) ** 2))
+        + 0.5 * np.sin(1.3 * gx) * np.cos(0.7 * gy)
+        + np.maximum(0.0, 1.0 - np.abs(gx - 1.5))
+    )
+    return Surface.from_heightmap(z, cell_size=0.5, origin=(-5.0, -5.0))
+
+
+class Delegate:
+    """The same surface behind an object that is not a Surface: the Crowd's general path."""
+
+    def __init__(self, surface: Surface) -> None:
+        self._s = surface
+        self.bounds = surface.bounds
+
+    def ground_batch(self, xy: object, z_ref: object = None) -> object:
+        return self._s.ground_batch(xy, z_ref)
+
+
+def test_inline_heightfield_query_equals_the_index_bit_for_bit() -> None:
+    s = bumpy()
+    hf = s.heightfield
+    assert hf is not None
+    index = HeightfieldIndex(hf.z, hf.dx, hf.dy, hf.x0, hf.y0)
+    rng = np.random.default_rng(5)
+    vx = hf.x0 + np.arange(hf.cols) * hf.dx  # vertices, edges and the outer boundary exactly
+    vy = hf.y0 + np.arange(hf.rows) * hf.dy
+    x = np.concatenate([rng.uniform(-5.5, 5.5, 4000), np.repeat(vx, 3), rng.choice(vx, 500)])
+    y = np.concatenate(
+        [rng.uniform(-5.5, 5.5, 4000), np.tile(vy[:3], hf.cols), vy[-1:].repeat(500)]
+    )
+    z_all, _, _ = index.query_batch(x, y, np.inf)
+    for z_ref in (
+        np.full(x.size, np.inf),
+        z_all,
+        np.nextafter(z_all, -np.inf),
+        rng.uniform(-1, 1, x.size),
+    ):
+        z_ref = np.where(np.isnan(z_ref), 0.0, z_ref)
+        expected, _, face = index.query_batch(x, y, z_ref)
+        got = np.empty(x.size)
+        kern.heights(np.ascontiguousarray(hf.z), hf.dx, hf.dy, hf.x0, hf.y0, x, y, z_ref, got)
+        np.testing.assert_array_equal(got, expected)  # NaN where face < 0, in the same places
+        assert np.array_equal(np.isnan(got), face < 0)
+    assert np.isnan(got).any() and not np.isnan(got).all()
+
+
+@pytest.mark.parametrize(("mode", "per_frame"), list(MODES))
+@pytest.mark.parametrize(("on_ground", "step_height"), [(True, 1.0), (True, 0.1), (False, 1.0)])
+def test_crowd_on_a_heightfield_equals_separate_walkers(
+    mode: str, per_frame: bool, on_ground: bool, step_height: float
+) -> None:
+    # step_height 0.1: steps up the bumps are refused, and lines between targets dip under the
+    # ground by more than the step height (the on-ground query falls back to the top)
+    rng = np.random.default_rng(12)
+    jitter = np.cumsum(rng.uniform(0.002, 0.06, size=120))
+    frames = np.concatenate([frame_times(60.0, 1.0), [1.7], 1.7 + jitter[jitter < 2.0]])
+    walkers, crowd, _ = run_both(
+        bumpy(), mode, per_frame, frames, on_ground=on_ground, step_height=step_height
+    )
+    assert crowd._hf is not None  # the compiled heightfield tick ran
+    for i, w in enumerate(walkers):
+        assert crowd.status[i] == w.status
+        assert crowd.events_processed[i] == w.events_processed
+    assert STATUS_NO_GROUND in crowd.status
+
+
+def test_heightfield_tick_equals_the_general_path_exactly_on_many_walkers() -> None:
+    # 20,000 walkers: the compiled tick runs in several chunks on all threads
+    s = terrain("hills")
+    n = 20_000
+    fast, general = Crowd(s, n), Crowd(Delegate(s), n)
+    assert fast._hf is not None and general._hf is None
+    rng = np.random.default_rng(3)
+    period = 1.0 / fast.event_rate
+    phase = rng.uniform(0.0, period, n)
+    left = rng.random(n) < 0.4
+    right = rng.random(n) < 0.2
+    back = np.flatnonzero(rng.random(n) < 0.1)
+    times = np.concatenate([frame_times(60.0, 0.6), [2.5], 2.5 + frame_times(30.0, 0.5)])
+    for c in (fast, general):
+        c.press("forward", phase)
+        c.press("left", phase[left], which=left)
+        c.press("right", 0.01, which=right)
+    for j, t in enumerate(times):
+        for c in (fast, general):
+            if j == 10:
+                c.release("forward", t - 0.001, which=back)
+                c.press("back", t - 0.001, which=back)
+            if j == 20:
+                c.release("left", t)
+            if j == 30:
+                c.mode = "exponential"
+            if j == 45:
+                c.per_frame = True
+            if j == 55:
+                c.mode = "none"
+            c.update(float(t))
+        for name in ("positions", "orientations", "target_positions", "target_orientations"):
+            np.testing.assert_array_equal(getattr(fast, name), getattr(general, name), name)
+        np.testing.assert_array_equal(fast.status_codes, general.status_codes)
+        np.testing.assert_array_equal(fast.events_processed, general.events_processed)
+    assert fast.events_processed.sum() > 5 * n
+    assert np.count_nonzero(fast.status_codes) > 0  # some walked off the terrain

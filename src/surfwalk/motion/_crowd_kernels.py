@@ -495,35 +495,49 @@ def _qmul(
 
 
 @numba.njit(cache=True, inline="always")
+def _event_begin(
+    i: int, te: float, a: int, turn: float, step: float, step_height: float, t_floor: Any,
+    events_processed: Any, heading: Any, target_p: Any, target_gz: Any,
+) -> tuple[float, float, float, float, float, float, float, float]:  # fmt: skip
+    """First half of the Walker's _process_event for walker i's event (action a, time te).
+
+    Clamps the time to the walker's floor, counts the event, turns the heading (left/right).
+    Returns (clamped time, new heading (4), candidate x, y, the ground query's z_ref (NaN for a
+    turn)).
+    """
+    t = max(te, t_floor[i])
+    t_floor[i] = t
+    events_processed[i] += 1
+    hw, hx, hy, hz = heading[i, 0], heading[i, 1], heading[i, 2], heading[i, 3]
+    if a >= 2:
+        yaw = (1.0 if a == 2 else -1.0) * turn
+        rw, rx, ry, rz = _qmul(hw, hx, hy, hz, math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0))
+        nn = math.sqrt(rw * rw + rx * rx + ry * ry + rz * rz)
+        return t, rw / nn, rx / nn, ry / nn, rz / nn, target_p[i, 0], target_p[i, 1], math.nan
+    # pose.quat_rotate(h, (1, 0, 0)): (h · (0, 1, 0, 0)) · conj(h), vector part
+    tw, tx, ty, tz = _qmul(hw, hx, hy, hz, 0.0, 1.0, 0.0, 0.0)
+    _, fx, fy, _ = _qmul(tw, tx, ty, tz, hw, -hx, -hy, -hz)
+    sign = 1.0 if a == 0 else -1.0
+    x = target_p[i, 0] + sign * step * fx
+    y = target_p[i, 1] + sign * step * fy
+    return t, hw, hx, hy, hz, x, y, target_gz[i] + step_height
+
+
+@numba.njit(cache=True, inline="always")
 def _round_begin(
     j: int, idx: Any, te: Any, act: Any, turn: float, step: float, step_height: float,
     t_floor: Any, events_processed: Any, heading: Any, target_p: Any, target_gz: Any,
     out_te: Any, out_h: Any, out_xy: Any, out_zref: Any,
 ) -> None:  # fmt: skip
-    i = idx[j]
-    t = max(te[j], t_floor[i])
-    t_floor[i] = t
+    t, hw, hx, hy, hz, x, y, zref = _event_begin(
+        idx[j], te[j], act[j], turn, step, step_height, t_floor, events_processed, heading,
+        target_p, target_gz,
+    )  # fmt: skip
     out_te[j] = t
-    events_processed[i] += 1
-    hw, hx, hy, hz = heading[i, 0], heading[i, 1], heading[i, 2], heading[i, 3]
-    a = act[j]
-    if a >= 2:
-        yaw = (1.0 if a == 2 else -1.0) * turn
-        rw, rx, ry, rz = _qmul(hw, hx, hy, hz, math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0))
-        nn = math.sqrt(rw * rw + rx * rx + ry * ry + rz * rz)
-        hw, hx, hy, hz = rw / nn, rx / nn, ry / nn, rz / nn
-        out_xy[j, 0] = target_p[i, 0]
-        out_xy[j, 1] = target_p[i, 1]
-        out_zref[j] = math.nan
-    else:
-        # pose.quat_rotate(h, (1, 0, 0)): (h · (0, 1, 0, 0)) · conj(h), vector part
-        tw, tx, ty, tz = _qmul(hw, hx, hy, hz, 0.0, 1.0, 0.0, 0.0)
-        _, fx, fy, _ = _qmul(tw, tx, ty, tz, hw, -hx, -hy, -hz)
-        sign = 1.0 if a == 0 else -1.0
-        out_xy[j, 0] = target_p[i, 0] + sign * step * fx
-        out_xy[j, 1] = target_p[i, 1] + sign * step * fy
-        out_zref[j] = target_gz[i] + step_height
     out_h[j, 0], out_h[j, 1], out_h[j, 2], out_h[j, 3] = hw, hx, hy, hz
+    out_xy[j, 0] = x
+    out_xy[j, 1] = y
+    out_zref[j] = zref
 
 
 @numba.njit(cache=True)
@@ -559,16 +573,16 @@ def round_begin_parallel(
 
 
 @numba.njit(cache=True, inline="always")
-def _round_commit(
-    j: int, idx: Any, te: Any, act: Any, new_h: Any, xy: Any, gz: Any, mode: int,
-    per_frame: bool, rate: float, height: float,
+def _event_commit(
+    i: int, te: float, move: bool, hw: float, hx: float, hy: float, hz: float, x: float,
+    y: float, g: float, mode: int, per_frame: bool, rate: float, height: float,
     status: Any, heading: Any, target_p: Any, target_q: Any, target_gz: Any, cur_p: Any,
     cur_q: Any, seg_t0: Any, seg_p0: Any, seg_q0: Any, seg_rot: Any, frames: Any, fresh: Any,
 ) -> None:  # fmt: skip
-    i = idx[j]
-    move = act[j] < 2
+    """Second half of _process_event: refuse a move where no ground (g NaN: status 1), else
+    take the new target (heading h, for a move x, y and ground z g) and start its segment."""
     if move:
-        if gz[j] != gz[j]:
+        if g != g:
             status[i] = 1
             return
         status[i] = 0
@@ -586,9 +600,8 @@ def _round_commit(
             seg_q0[i, c] = cur_q[i, c]
     else:
         _segment_pose(
-            i, te[j], mode, rate, seg_t0, seg_p0, seg_q0, target_p, seg_rot, seg_p0, seg_q0, i
+            i, te, mode, rate, seg_t0, seg_p0, seg_q0, target_p, seg_rot, seg_p0, seg_q0, i
         )
-    hw, hx, hy, hz = new_h[j, 0], new_h[j, 1], new_h[j, 2], new_h[j, 3]
     nn = math.sqrt(hw * hw + hx * hx + hy * hy + hz * hz)
     qw, qx, qy, qz = hw / nn, hx / nn, hy / nn, hz / nn
     if qw * seg_q0[i, 0] + qx * seg_q0[i, 1] + qy * seg_q0[i, 2] + qz * seg_q0[i, 3] < 0.0:
@@ -596,14 +609,28 @@ def _round_commit(
     heading[i, 0], heading[i, 1], heading[i, 2], heading[i, 3] = hw, hx, hy, hz
     target_q[i, 0], target_q[i, 1], target_q[i, 2], target_q[i, 3] = qw, qx, qy, qz
     if move:
-        target_p[i, 0] = xy[j, 0]
-        target_p[i, 1] = xy[j, 1]
-        target_p[i, 2] = gz[j] + height
-        target_gz[i] = gz[j]
-    seg_t0[i] = te[j]
+        target_p[i, 0] = x
+        target_p[i, 1] = y
+        target_p[i, 2] = g + height
+        target_gz[i] = g
+    seg_t0[i] = te
     _rot_setup(seg_q0, i, target_q, seg_rot)
     frames[i] = 0
     fresh[i] = True
+
+
+@numba.njit(cache=True, inline="always")
+def _round_commit(
+    j: int, idx: Any, te: Any, act: Any, new_h: Any, xy: Any, gz: Any, mode: int,
+    per_frame: bool, rate: float, height: float,
+    status: Any, heading: Any, target_p: Any, target_q: Any, target_gz: Any, cur_p: Any,
+    cur_q: Any, seg_t0: Any, seg_p0: Any, seg_q0: Any, seg_rot: Any, frames: Any, fresh: Any,
+) -> None:  # fmt: skip
+    _event_commit(
+        idx[j], te[j], act[j] < 2, new_h[j, 0], new_h[j, 1], new_h[j, 2], new_h[j, 3],
+        xy[j, 0], xy[j, 1], gz[j], mode, per_frame, rate, height, status, heading, target_p,
+        target_q, target_gz, cur_p, cur_q, seg_t0, seg_p0, seg_q0, seg_rot, frames, fresh,
+    )  # fmt: skip
 
 
 @numba.njit(cache=True)
@@ -638,4 +665,233 @@ def round_commit_parallel(
             j, idx, te, act, new_h, xy, gz, mode, per_frame, rate, height, status, heading,
             target_p, target_q, target_gz, cur_p, cur_q, seg_t0, seg_p0, seg_q0, seg_rot, frames,
             fresh,
+        )  # fmt: skip
+
+
+# ------------------------------------------------------------------- one tick on a heightfield
+
+
+@numba.njit(cache=True, inline="always")
+def _hf_height(z: Any, dx: float, dy: float, x0: float, y0: float, x: float, y: float,
+               z_ref: float) -> float:  # fmt: skip
+    """Ground height of a heightfield under (x, y) at or below z_ref, NaN where there is none.
+
+    The z of surface/_kernels._hf_point (HeightfieldIndex.query_batch), the same operations in
+    the same order (tests/motion/test_crowd.py checks it bit for bit), without the normal and
+    the face. A copy, not a call: numba's cache of a kernel tracks only the file it is defined
+    in, so a call into surface/_kernels.py could keep running a stale inlined copy.
+    """
+    rows, cols = z.shape
+    x_max = x0 + (cols - 1) * dx
+    y_max = y0 + (rows - 1) * dy
+    if not (x0 <= x <= x_max and y0 <= y <= y_max):
+        return math.nan
+    c = int(math.ceil((x - x0) / dx)) - 1  # noqa: RUF046 (numba: make the int explicit)
+    if c < 0:
+        c = 0
+    elif c > cols - 2:
+        c = cols - 2
+    j = int((y - y0) / dy)
+    if j > rows - 2:
+        j = rows - 2
+    xl = x0 + c * dx
+    if x <= xl and c > 0:
+        c -= 1
+        xl = x0 + c * dx
+    xr = x0 + (c + 1) * dx
+    if x > xr:
+        c += 1
+        xl = xr
+        xr = x0 + (c + 1) * dx
+    yb = y0 + j * dy
+    if y < yb:
+        j -= 1
+        yb = y0 + j * dy
+    yt = y0 + (j + 1) * dy
+    if y >= yt and j < rows - 2:
+        j += 1
+        yb = yt
+        yt = y0 + (j + 1) * dy
+    fu = (x - xl) / (xr - xl)
+    fv = (y - yb) / (yt - yb)
+    r = rows - 2 - j
+    z_sw = z[r + 1, c]
+    z_ne = z[r, c + 1]
+    if fu >= fv:
+        z_se = z[r + 1, c + 1]
+        zz = z_sw + fu * (z_se - z_sw) + fv * (z_ne - z_se)
+    else:
+        z_nw = z[r, c]
+        zz = z_sw + fv * (z_nw - z_sw) + fu * (z_ne - z_nw)
+    if not zz <= z_ref:
+        return math.nan
+    return zz
+
+
+@numba.njit(cache=True)
+def heights(z: Any, dx: float, dy: float, x0: float, y0: float, x: Any, y: Any, z_ref: Any,
+            out: Any) -> None:  # fmt: skip
+    """out[i] = _hf_height(..., x[i], y[i], z_ref[i]) (for the tests)."""
+    for i in range(x.shape[0]):
+        out[i] = _hf_height(z, dx, dy, x0, y0, x[i], y[i], z_ref[i])
+
+
+#: Layout of the float parameters of the tick kernels (one array: numba inlines no call with
+#: more than about 30 arguments).
+P_T, P_RATE, P_RATIO, P_TURN, P_STEP, P_HEIGHT, P_STEP_HEIGHT, P_DX, P_DY, P_X0, P_Y0 = range(11)
+N_TICK_PARAMS = 11
+
+
+@numba.njit(cache=True, inline="always")
+def _tick_walker(
+    i: int, prm: Any, mode: int, per_frame: bool, on_ground: bool,
+    kt_press: Any, kt_release: Any, kk: Any, kpending: Any, knext: Any,
+    t_floor: Any, events_processed: Any, status: Any, heading: Any, target_p: Any,
+    target_q: Any, target_gz: Any, cur_p: Any, cur_q: Any, shown: Any, seg_t0: Any, seg_p0: Any,
+    seg_q0: Any, seg_rot: Any, frames: Any, fresh: Any, hz: Any,
+) -> None:  # fmt: skip
+    """Walker i's whole tick to time prm[P_T] on the heightfield hz: its key events with time
+    <= t in (time, action) order, each step's ground query, the pose at t, the on-ground
+    re-projection. ``prm`` holds the float parameters (P_* layout).
+
+    The same steps as Crowd's general path (emit_events, build_rounds, the round kernels,
+    the advance kernels, show_*), one walker at a time: walkers are independent.
+    """
+    t, rate, ratio = prm[P_T], prm[P_RATE], prm[P_RATIO]
+    turn, step, height, step_height = prm[P_TURN], prm[P_STEP], prm[P_HEIGHT], prm[P_STEP_HEIGHT]
+    hdx, hdy, hx0, hy0 = prm[P_DX], prm[P_DY], prm[P_X0], prm[P_Y0]
+    first = True
+    while True:
+        # the next due event over the four actions: earliest time, ties in ACTIONS order
+        best_a = -1
+        best_te = math.inf
+        for a in range(4):
+            if knext[a, i] > t:
+                continue
+            if not kpending[a, i]:
+                knext[a, i] = math.inf
+                continue
+            te = kt_press[a, i] + kk[a, i] / rate  # timing.event_time
+            if te >= kt_release[a, i]:
+                kpending[a, i] = False
+                knext[a, i] = math.inf
+                continue
+            if te < best_te:
+                best_te = te
+                best_a = a
+        if best_a < 0:
+            break
+        kk[best_a, i] += 1
+        te = kt_press[best_a, i] + kk[best_a, i] / rate
+        if te >= kt_release[best_a, i]:
+            kpending[best_a, i] = False
+            knext[best_a, i] = math.inf
+        else:
+            knext[best_a, i] = te
+        if first and per_frame and mode == 1:
+            # as the Walker: this frame first ends its share of the running split
+            _linear_frame(i, ratio, frames, fresh, seg_p0, seg_q0, target_p, seg_rot, cur_p, cur_q)
+        first = False
+        tc, hw, hx, hy, hzz, x, y, zref = _event_begin(
+            i, best_te, best_a, turn, step, step_height, t_floor, events_processed, heading,
+            target_p, target_gz,
+        )  # fmt: skip
+        move = best_a < 2
+        g = _hf_height(hz, hdx, hdy, hx0, hy0, x, y, zref) if move else math.nan
+        _event_commit(
+            i, tc, move, hw, hx, hy, hzz, x, y, g, mode, per_frame, rate, height, status,
+            heading, target_p, target_q, target_gz, cur_p, cur_q, seg_t0, seg_p0, seg_q0,
+            seg_rot, frames, fresh,
+        )  # fmt: skip
+    # the pose at t
+    if mode == 0:
+        for c in range(3):
+            cur_p[i, c] = target_p[i, c]
+        for c in range(4):
+            cur_q[i, c] = target_q[i, c]
+    elif not per_frame:
+        _segment_pose(i, t, mode, rate, seg_t0, seg_p0, seg_q0, target_p, seg_rot, cur_p, cur_q, i)
+    elif mode == 1:
+        _linear_frame(i, ratio, frames, fresh, seg_p0, seg_q0, target_p, seg_rot, cur_p, cur_q)
+    else:
+        _lecture_step(i, target_p, target_q, cur_p, cur_q)
+    shown[i, 0] = cur_p[i, 0]
+    shown[i, 1] = cur_p[i, 1]
+    shown[i, 2] = cur_p[i, 2]
+    if on_ground:
+        x = cur_p[i, 0]
+        y = cur_p[i, 1]
+        g = _hf_height(hz, hdx, hdy, hx0, hy0, x, y, (cur_p[i, 2] - height) + step_height)
+        if g != g:  # a straight line more than step_height under a crest takes the top
+            g = _hf_height(hz, hdx, hdy, hx0, hy0, x, y, math.inf)
+        if g == g:
+            shown[i, 2] = g + height
+
+
+#: numba's private ``_nrt=False``: no reference counting of the arrays in this kernel (it
+#: allocates none). Without it, numba increfs and decrefs every array argument of every inlined
+#: helper once per walker (atomic operations), which doubled the tick (14 → 7 ms, 100k walkers,
+#: one thread).
+_NO_REFCOUNT: dict[str, Any] = {"_nrt": False}
+
+
+@numba.njit(cache=True, error_model="numpy", **_NO_REFCOUNT)
+def _tick_range(
+    lo: int, hi: int, prm: Any, mode: int, per_frame: bool, on_ground: bool,
+    kt_press: Any, kt_release: Any, kk: Any, kpending: Any, knext: Any,
+    t_floor: Any, events_processed: Any, status: Any, heading: Any, target_p: Any,
+    target_q: Any, target_gz: Any, cur_p: Any, cur_q: Any, shown: Any, seg_t0: Any, seg_p0: Any,
+    seg_q0: Any, seg_rot: Any, frames: Any, fresh: Any, hz: Any, next_min: Any, col: int,
+) -> None:  # fmt: skip
+    """_tick_walker for walkers lo..hi-1; next_min[a, col] = their earliest next event time of
+    action a. (A plain call: numba cannot inline a function this size into a prange body.)"""
+    m0 = math.inf
+    m1 = math.inf
+    m2 = math.inf
+    m3 = math.inf
+    for i in range(lo, hi):
+        _tick_walker(
+            i, prm, mode, per_frame, on_ground, kt_press, kt_release, kk, kpending, knext,
+            t_floor, events_processed, status, heading, target_p, target_q, target_gz, cur_p,
+            cur_q, shown, seg_t0, seg_p0, seg_q0, seg_rot, frames, fresh, hz,
+        )  # fmt: skip
+        m0 = min(m0, knext[0, i])
+        m1 = min(m1, knext[1, i])
+        m2 = min(m2, knext[2, i])
+        m3 = min(m3, knext[3, i])
+    next_min[0, col] = m0
+    next_min[1, col] = m1
+    next_min[2, col] = m2
+    next_min[3, col] = m3
+
+
+#: Walkers per work item of tick_heightfield.
+TICK_CHUNK = 4096
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def tick_heightfield(
+    prm: Any, mode: int, per_frame: bool, on_ground: bool,
+    kt_press: Any, kt_release: Any, kk: Any, kpending: Any, knext: Any,
+    t_floor: Any, events_processed: Any, status: Any, heading: Any, target_p: Any,
+    target_q: Any, target_gz: Any, cur_p: Any, cur_q: Any, shown: Any, seg_t0: Any, seg_p0: Any,
+    seg_q0: Any, seg_rot: Any, frames: Any, fresh: Any, hz: Any, next_min: Any,
+) -> None:  # fmt: skip
+    """_tick_walker for every walker, in next_min.shape[1] chunks of TICK_CHUNK walkers (the last
+    one takes the rest) spread over numba's threads; next_min[a, k] is chunk k's earliest next
+    event time of action a.
+
+    Always a prange loop, on one thread for small crowds (Crowd sets numba's thread count):
+    the same per-walker code runs 2.7x faster called from a prange body than from a plain
+    call (measured on this kernel, 100k walkers; surface/heightfield.py saw the same).
+    """
+    n = cur_p.shape[0]
+    chunks = next_min.shape[1]
+    for k in numba.prange(chunks):
+        hi = n if k == chunks - 1 else (k + 1) * TICK_CHUNK
+        _tick_range(
+            k * TICK_CHUNK, hi, prm, mode, per_frame, on_ground, kt_press, kt_release, kk,
+            kpending, knext, t_floor, events_processed, status, heading, target_p, target_q,
+            target_gz, cur_p, cur_q, shown, seg_t0, seg_p0, seg_q0, seg_rot, frames, fresh, hz,
+            next_min, k,
         )  # fmt: skip

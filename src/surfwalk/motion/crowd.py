@@ -50,6 +50,7 @@ from surfwalk.motion.walker import (
     check_mode,
     default_start_of,
 )
+from surfwalk.surface.heightfield import one_thread_unless
 
 Vec = NDArray[np.float64]
 
@@ -84,6 +85,18 @@ def _as_index(which: ArrayLike | None, n: int) -> NDArray[np.int64]:
     return idx % n
 
 
+class _KeyStore:
+    """The hold arrays of all four actions, (4, n) each, row a for ACTIONS[a] (see _Keys)."""
+
+    def __init__(self, n: int) -> None:
+        m = len(ACTIONS)
+        self.t_press = np.zeros((m, n))
+        self.t_release = np.full((m, n), -math.inf)
+        self.k = np.zeros((m, n), dtype=np.int64)
+        self.pending = np.zeros((m, n), dtype=bool)
+        self.next_te = np.full((m, n), math.inf)
+
+
 class _Keys:
     """The holds of one action for every walker: press time, release time, next event index.
 
@@ -92,15 +105,17 @@ class _Keys:
     are t_press + k/rate, the formula of timing.KeyRepeat, bit for bit.
     """
 
-    def __init__(self, n: int, rate: float) -> None:
+    def __init__(self, store: _KeyStore, a: int, rate: float) -> None:
+        n = store.k.shape[1]
         self.rate = rate
         self.all = np.arange(n, dtype=np.int64)
-        self.t_press = np.zeros(n)
-        self.t_release = np.full(n, -math.inf)  # +inf while held; -inf: no hold
-        self.k = np.zeros(n, dtype=np.int64)
+        # rows of the store's (4, n) arrays: the heightfield tick kernel reads all four at once
+        self.t_press = store.t_press[a]
+        self.t_release = store.t_release[a]  # +inf while held; -inf: no hold
+        self.k = store.k[a]
         self.held = np.zeros(n, dtype=bool)
-        self.pending = np.zeros(n, dtype=bool)  # the hold may still have events to emit
-        self.next_te = np.full(n, math.inf)  # next event time of a pending hold, else inf
+        self.pending = store.pending[a]  # the hold may still have events to emit
+        self.next_te = store.next_te[a]  # next event time of a pending hold, else inf
         self.stash: list[tuple[NDArray[np.int64], Vec]] = []  # (walker, time) events
         self.next_time = math.inf  # no pending event before this (a lower bound)
         # reused output of emit_events (grows after a long hitch)
@@ -230,7 +245,13 @@ class Crowd:
         self._counts = np.zeros(n, dtype=np.int64)  # scratch of build_rounds, kept all zero
         self._xy = np.empty((n, 2))
         self._zref = np.empty(n)
-        self._keys = {a: _Keys(n, self.event_rate) for a in ACTIONS}
+        self._key_store = _KeyStore(n)
+        self._keys = {a: _Keys(self._key_store, i, self.event_rate) for i, a in enumerate(ACTIONS)}
+        self._hf = _heightfield_of(surface)
+        # one chunk: the kernel runs on this thread (starting the pool costs more)
+        chunks = max(1, n // kern.TICK_CHUNK) if n >= kern.PARALLEL_MIN_WALKERS else 1
+        self._next_min = np.empty((len(ACTIONS), chunks))
+        self._tick_params = np.empty(kern.N_TICK_PARAMS)
         self.reset()
 
     @staticmethod
@@ -414,6 +435,9 @@ class Crowd:
             self._seg_t0[:] = t
             np.maximum(self._t_floor, t, out=self._t_floor)
             self._segment_starts_at_update = False
+        if self._hf is not None and not any(k.stash for k in self._keys.values()):
+            self._tick_heightfield(t)
+            return
         rounds, has_event = self._event_rounds(t)
         if not rounds and self._at_rest:
             self._t = t  # every pose is final until the next event: nothing to compute
@@ -427,6 +451,37 @@ class Crowd:
         self._t = t
         self._advance_all(t)
         self._at_rest = self._poses_final(t)
+
+    def _tick_heightfield(self, t: float) -> None:
+        """The whole tick in one compiled pass over the walkers (a heightfield surface)."""
+        keys = list(self._keys.values())
+        if self._at_rest and all(t < k.next_time for k in keys):
+            self._t = t  # every pose is final until the next event: nothing to compute
+            return
+        assert self._hf is not None
+        ks, (hz, dx, dy, x0, y0) = self._key_store, self._hf
+        prm = self._tick_params
+        prm[kern.P_T] = t
+        prm[kern.P_RATE] = self.event_rate
+        prm[kern.P_RATIO] = self.event_rate / self.assumed_fps
+        prm[kern.P_TURN], prm[kern.P_STEP] = self.turn, self.step
+        prm[kern.P_HEIGHT], prm[kern.P_STEP_HEIGHT] = self.height, self.step_height
+        prm[kern.P_DX], prm[kern.P_DY], prm[kern.P_X0], prm[kern.P_Y0] = dx, dy, x0, y0
+        with one_thread_unless(self._next_min.shape[1] > 1):
+            self._tick_kernel(prm, ks, hz)
+        for k, row in zip(keys, self._next_min, strict=True):
+            k.next_time = float(row.min())
+        self._t = t
+        self._at_rest = self._poses_final(t)
+
+    def _tick_kernel(self, prm: Vec, ks: _KeyStore, hz: Vec) -> None:
+        kern.tick_heightfield(
+            prm, _MODE_CODE[self.effective_mode], self._per_frame, self.on_ground, ks.t_press,
+            ks.t_release, ks.k, ks.pending, ks.next_te, self._t_floor, self.events_processed,
+            self._status, self._heading, self._target_p, self._target_q, self._target_ground_z,
+            self._cur_p, self._cur_q, self._shown, self._seg_t0, self._seg_p0, self._seg_q0,
+            self._seg_rot, self._frames, self._fresh, hz, self._next_min,
+        )  # fmt: skip
 
     def _poses_final(self, t: float) -> bool:
         """Whether no pose can change before the next event (then ticks are skipped).
@@ -580,6 +635,18 @@ class Crowd:
         np.maximum(self._t_floor, self._t, out=self._t_floor)
         self._segment_starts_at_update = self._t == -math.inf
         self._at_rest = False
+
+
+def _heightfield_of(surface: Any) -> tuple[Vec, float, float, float, float] | None:
+    """(z, dx, dy, x0, y0) of a Surface made from a heightmap, whose ground_batch is then the
+    heightfield query the tick kernel repeats inline; None for any other surface."""
+    from surfwalk.surface import Surface
+
+    hf = surface.heightfield if isinstance(surface, Surface) else None
+    if hf is None:
+        return None
+    z = np.ascontiguousarray(hf.z, dtype=np.float64)  # as HeightfieldIndex stores it
+    return z, float(hf.dx), float(hf.dy), float(hf.x0), float(hf.y0)
 
 
 def _random_starts(surface: Any, n: int) -> Vec:
