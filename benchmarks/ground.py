@@ -89,6 +89,7 @@ class Method:
 
     name = ""
     memory_kind = "RSS delta"
+    note = ""
 
     def build(self, mesh: BenchMesh) -> None:
         raise NotImplementedError
@@ -142,6 +143,7 @@ class SurfwalkSurface(Method):
 
     memory_kind = "index arrays"
     name = "surfwalk Surface.ground (grid index)"
+    note = "build s: Surface.from_arrays (its mesh checks) + the index"
 
     def build(self, mesh: BenchMesh) -> None:
         from surfwalk.surface.surface import Surface
@@ -366,7 +368,7 @@ def _walk(lo: NDArray[np.float64], hi: NDArray[np.float64], n: int) -> NDArray[n
 
 
 def bench_method(mesh: BenchMesh, method: Method, reference: dict[str, Any]) -> Row:
-    row = Row(mesh.name, method.name, memory_kind=method.memory_kind)
+    row = Row(mesh.name, method.name, memory_kind=method.memory_kind, note=method.note)
     rng = np.random.default_rng(SEED)
     lo = mesh.vertices[:, :2].min(axis=0)
     hi = mesh.vertices[:, :2].max(axis=0)
@@ -415,7 +417,7 @@ def bench_method(mesh: BenchMesh, method: Method, reference: dict[str, Any]) -> 
     z = method.batch(ref_xy[:, 0].copy(), ref_xy[:, 1].copy())
     row.max_err_m = float(np.nanmax(np.abs(z - reference["z"])))
     if np.isnan(z).any():
-        row.note = f"{int(np.isnan(z).sum())} reference points missed"
+        row.note = f"{int(np.isnan(z).sum())} reference points missed {row.note}".strip()
     return row
 
 
