@@ -4,6 +4,9 @@ Each mirrors the Walker's numpy / pose code operation for operation (same formul
 crowd and separate Walkers agree to ~1e-15. Every kernel comes twice: ``*_serial`` and
 ``*_parallel`` (prange over walkers, both cores); :func:`pick` chooses by batch size, since starting
 the thread pool costs more than a small batch (and much more when the machine is busy).
+
+On a heightfield, :func:`tick_heightfield` does a whole tick instead (events, steps with their
+ground queries, pose, on-ground re-projection), walker by walker, from the same helpers.
 """
 
 from __future__ import annotations
@@ -16,6 +19,13 @@ from typing import Any
 
 import numba
 import numpy as np
+
+#: Options of the per-walker helpers and the tick: numba's private ``_nrt=False`` (no reference
+#: counting of arrays in functions that allocate none; without it, numba increfs and decrefs every
+#: array argument of every helper once per walker, atomic operations that doubled the tick: 14
+#: -> 7 ms, 100k walkers, one thread). The helpers are ``forceinline`` (LLVM inlines them), not
+#: numba's ``inline="always"``, which gave the same speed but a 60 s first compile (now 5 s).
+_NO_REFCOUNT: dict[str, Any] = {"_nrt": False}
 
 #: Batches at least this large (walkers) use the parallel kernels.
 PARALLEL_MIN_WALKERS = 8192
@@ -39,7 +49,7 @@ def pick(serial: Callable[..., Any], parallel: Callable[..., Any], n: int) -> Ca
     return parallel if n >= PARALLEL_MIN_WALKERS else serial
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _slerp4(
     a0: float, a1: float, a2: float, a3: float, b0: float, b1: float, b2: float, b3: float,
     t: float,
@@ -82,7 +92,7 @@ def _slerp4(
     return r0 * inv, r1 * inv, r2 * inv, r3 * inv
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _slerp_rows(qa: Any, i: int, qb: Any, k: int, t: float, out: Any, m: int) -> None:
     """out[m] = slerp(qa[i], qb[k], t) for (n, 4) arrays (out may be qa with m = i)."""
     r0, r1, r2, r3 = _slerp4(
@@ -94,7 +104,7 @@ def _slerp_rows(qa: Any, i: int, qb: Any, k: int, t: float, out: Any, m: int) ->
     out[m, 3] = r3
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _rot_setup(q0: Any, i: int, qt: Any, rot: Any) -> None:
     """Prepare slerp(q0[i], qt[i], ·) of a segment once (the part of pose.slerp without t).
 
@@ -123,7 +133,7 @@ def _rot_setup(q0: Any, i: int, qt: Any, rot: Any) -> None:
     rot[i, 5] = 1.0 / s if s >= _LERP_BELOW_SIN else 0.0
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _rot_at(q0: Any, i: int, rot: Any, t: float, out: Any, m: int) -> None:
     """out[m] = slerp(q0[i], target, t) from the prepared rot[i] (see _rot_setup)."""
     if t == 1.0:  # the segment has arrived (a held key's next event, a clamped split): b itself
@@ -160,7 +170,7 @@ def rot_setup_all(q0: Any, qt: Any, rot: Any) -> None:
         _rot_setup(q0, i, qt, rot)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _fractions(mode: int, dt: float, rate: float) -> tuple[float, float]:
     """interpolation.segment_fractions: mode 0 none, 1 linear, 2 exponential."""
     if mode == 0:
@@ -173,7 +183,7 @@ def _fractions(mode: int, dt: float, rate: float) -> tuple[float, float]:
     return 1.0 - math.exp(e * _LN_KEEP_POS), 1.0 - math.exp(e * _LN_KEEP_ROT)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _segment_pose(
     i: int, t: float, mode: int, rate: float, t0: Any, p0: Any, q0: Any, pt: Any, rot: Any,
     out_p: Any, out_q: Any, m: int,
@@ -208,7 +218,7 @@ def segment_pose_at_parallel(
         _segment_pose(idx[j], t[j], mode, rate, t0, p0, q0, pt, qt, out_p, out_q, j)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _advance_time_based(
     i: int, t: float, mode: int, rate: float, t0: Any, p0: Any, q0: Any, pt: Any, qt: Any,
     cur_p: Any, cur_q: Any, height: float, step_height: float, xy: Any, z_ref: Any,
@@ -244,7 +254,7 @@ def advance_time_based_parallel(
         )
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _linear_frame(
     i: int, ratio: float, frames: Any, fresh: Any, p0: Any, q0: Any, pt: Any, qt: Any,
     cur_p: Any, cur_q: Any,
@@ -279,7 +289,7 @@ def linear_frame_parallel(
         _linear_frame(idx[j], ratio, frames, fresh, p0, q0, pt, qt, cur_p, cur_q)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _lecture_step(i: int, pt: Any, qt: Any, cur_p: Any, cur_q: Any) -> None:
     d0 = pt[i, 0] - cur_p[i, 0]
     d1 = pt[i, 1] - cur_p[i, 1]
@@ -481,7 +491,7 @@ def build_rounds(ws: Any, ts: Any, acts: Any, counts: Any) -> tuple[Any, Any, An
 # action codes, in ACTIONS order: 0 forward, 1 back, 2 left, 3 right
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _qmul(
     aw: float, ax: float, ay: float, az: float, bw: float, bx: float, by: float, bz: float
 ) -> tuple[float, float, float, float]:
@@ -494,7 +504,7 @@ def _qmul(
     )
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _event_begin(
     i: int, te: float, a: int, turn: float, step: float, step_height: float, t_floor: Any,
     events_processed: Any, heading: Any, target_p: Any, target_gz: Any,
@@ -523,7 +533,7 @@ def _event_begin(
     return t, hw, hx, hy, hz, x, y, target_gz[i] + step_height
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _round_begin(
     j: int, idx: Any, te: Any, act: Any, turn: float, step: float, step_height: float,
     t_floor: Any, events_processed: Any, heading: Any, target_p: Any, target_gz: Any,
@@ -572,7 +582,7 @@ def round_begin_parallel(
         )  # fmt: skip
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _event_commit(
     i: int, te: float, move: bool, hw: float, hx: float, hy: float, hz: float, x: float,
     y: float, g: float, mode: int, per_frame: bool, rate: float, height: float,
@@ -619,7 +629,7 @@ def _event_commit(
     fresh[i] = True
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _round_commit(
     j: int, idx: Any, te: Any, act: Any, new_h: Any, xy: Any, gz: Any, mode: int,
     per_frame: bool, rate: float, height: float,
@@ -671,7 +681,7 @@ def round_commit_parallel(
 # ------------------------------------------------------------------- one tick on a heightfield
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _hf_height(z: Any, dx: float, dy: float, x0: float, y0: float, x: float, y: float,
                z_ref: float) -> float:  # fmt: skip
     """Ground height of a heightfield under (x, y) at or below z_ref, NaN where there is none.
@@ -736,13 +746,12 @@ def heights(z: Any, dx: float, dy: float, x0: float, y0: float, x: Any, y: Any, 
         out[i] = _hf_height(z, dx, dy, x0, y0, x[i], y[i], z_ref[i])
 
 
-#: Layout of the float parameters of the tick kernels (one array: numba inlines no call with
-#: more than about 30 arguments).
+#: Layout of the float parameters of the tick kernel (one array argument instead of eleven).
 P_T, P_RATE, P_RATIO, P_TURN, P_STEP, P_HEIGHT, P_STEP_HEIGHT, P_DX, P_DY, P_X0, P_Y0 = range(11)
 N_TICK_PARAMS = 11
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _tick_walker(
     i: int, prm: Any, mode: int, per_frame: bool, on_ground: bool,
     kt_press: Any, kt_release: Any, kk: Any, kpending: Any, knext: Any,
@@ -828,14 +837,7 @@ def _tick_walker(
             shown[i, 2] = g + height
 
 
-#: numba's private ``_nrt=False``: no reference counting of the arrays in this kernel (it
-#: allocates none). Without it, numba increfs and decrefs every array argument of every inlined
-#: helper once per walker (atomic operations), which doubled the tick (14 → 7 ms, 100k walkers,
-#: one thread).
-_NO_REFCOUNT: dict[str, Any] = {"_nrt": False}
-
-
-@numba.njit(cache=True, error_model="numpy", **_NO_REFCOUNT)
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _tick_range(
     lo: int, hi: int, prm: Any, mode: int, per_frame: bool, on_ground: bool,
     kt_press: Any, kt_release: Any, kk: Any, kpending: Any, knext: Any,
@@ -844,7 +846,7 @@ def _tick_range(
     seg_q0: Any, seg_rot: Any, frames: Any, fresh: Any, hz: Any, next_min: Any, col: int,
 ) -> None:  # fmt: skip
     """_tick_walker for walkers lo..hi-1; next_min[a, col] = their earliest next event time of
-    action a. (A plain call: numba cannot inline a function this size into a prange body.)"""
+    action a."""
     m0 = math.inf
     m1 = math.inf
     m2 = math.inf
