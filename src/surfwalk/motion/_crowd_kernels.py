@@ -505,13 +505,23 @@ def _qmul(
 
 
 @numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
+def _yaw_halves(turn: float) -> tuple[float, float, float, float]:
+    """cos and sin of yaw/2 for a left (yaw = turn) and a right (yaw = -turn) event, computed as
+    _event_begin did per event: once per kernel call instead."""
+    yl = 1.0 * turn
+    yr = -1.0 * turn
+    return math.cos(yl / 2.0), math.sin(yl / 2.0), math.cos(yr / 2.0), math.sin(yr / 2.0)
+
+
+@numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _event_begin(
-    i: int, te: float, a: int, turn: float, step: float, step_height: float, t_floor: Any,
+    i: int, te: float, a: int, yaw: Any, step: float, step_height: float, t_floor: Any,
     events_processed: Any, heading: Any, target_p: Any, target_gz: Any,
 ) -> tuple[float, float, float, float, float, float, float, float]:  # fmt: skip
     """First half of the Walker's _process_event for walker i's event (action a, time te).
 
-    Clamps the time to the walker's floor, counts the event, turns the heading (left/right).
+    Clamps the time to the walker's floor, counts the event, turns the heading (left/right;
+    ``yaw`` is _yaw_halves(turn)).
     Returns (clamped time, new heading (4), candidate x, y, the ground query's z_ref (NaN for a
     turn)).
     """
@@ -520,8 +530,8 @@ def _event_begin(
     events_processed[i] += 1
     hw, hx, hy, hz = heading[i, 0], heading[i, 1], heading[i, 2], heading[i, 3]
     if a >= 2:
-        yaw = (1.0 if a == 2 else -1.0) * turn
-        rw, rx, ry, rz = _qmul(hw, hx, hy, hz, math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0))
+        c, sn = (yaw[0], yaw[1]) if a == 2 else (yaw[2], yaw[3])
+        rw, rx, ry, rz = _qmul(hw, hx, hy, hz, c, 0.0, 0.0, sn)
         nn = math.sqrt(rw * rw + rx * rx + ry * ry + rz * rz)
         return t, rw / nn, rx / nn, ry / nn, rz / nn, target_p[i, 0], target_p[i, 1], math.nan
     # pose.quat_rotate(h, (1, 0, 0)): (h · (0, 1, 0, 0)) · conj(h), vector part
@@ -535,12 +545,12 @@ def _event_begin(
 
 @numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _round_begin(
-    j: int, idx: Any, te: Any, act: Any, turn: float, step: float, step_height: float,
+    j: int, idx: Any, te: Any, act: Any, yaw: Any, step: float, step_height: float,
     t_floor: Any, events_processed: Any, heading: Any, target_p: Any, target_gz: Any,
     out_te: Any, out_h: Any, out_xy: Any, out_zref: Any,
 ) -> None:  # fmt: skip
     t, hw, hx, hy, hz, x, y, zref = _event_begin(
-        idx[j], te[j], act[j], turn, step, step_height, t_floor, events_processed, heading,
+        idx[j], te[j], act[j], yaw, step, step_height, t_floor, events_processed, heading,
         target_p, target_gz,
     )  # fmt: skip
     out_te[j] = t
@@ -561,9 +571,10 @@ def round_begin_serial(
     Clamps the time to the walker's floor, counts the event, turns the heading (left/right), and
     for forward/back writes the candidate xy and the ground query's z_ref.
     """
+    yaw = _yaw_halves(turn)
     for j in range(idx.shape[0]):
         _round_begin(
-            j, idx, te, act, turn, step, step_height, t_floor, events_processed, heading,
+            j, idx, te, act, yaw, step, step_height, t_floor, events_processed, heading,
             target_p, target_gz, out_te, out_h, out_xy, out_zref,
         )  # fmt: skip
 
@@ -575,9 +586,10 @@ def round_begin_parallel(
     out_te: Any, out_h: Any, out_xy: Any, out_zref: Any,
 ) -> None:  # fmt: skip
     """round_begin_serial over both cores (the walkers of a round are distinct)."""
+    yaw = _yaw_halves(turn)
     for j in numba.prange(idx.shape[0]):
         _round_begin(
-            j, idx, te, act, turn, step, step_height, t_floor, events_processed, heading,
+            j, idx, te, act, yaw, step, step_height, t_floor, events_processed, heading,
             target_p, target_gz, out_te, out_h, out_xy, out_zref,
         )  # fmt: skip
 
@@ -753,7 +765,7 @@ N_TICK_PARAMS = 11
 
 @numba.njit(cache=True, error_model="numpy", forceinline=True, **_NO_REFCOUNT)
 def _tick_walker(
-    i: int, prm: Any, mode: int, per_frame: bool, on_ground: bool,
+    i: int, prm: Any, yaw: Any, mode: int, per_frame: bool, on_ground: bool,
     kt_press: Any, kt_release: Any, kk: Any, kpending: Any, knext: Any,
     t_floor: Any, events_processed: Any, status: Any, heading: Any, target_p: Any,
     target_q: Any, target_gz: Any, cur_p: Any, cur_q: Any, shown: Any, seg_t0: Any, seg_p0: Any,
@@ -761,13 +773,14 @@ def _tick_walker(
 ) -> None:  # fmt: skip
     """Walker i's whole tick to time prm[P_T] on the heightfield hz: its key events with time
     <= t in (time, action) order, each step's ground query, the pose at t, the on-ground
-    re-projection. ``prm`` holds the float parameters (P_* layout).
+    re-projection. ``prm`` holds the float parameters (P_* layout), ``yaw`` is
+    _yaw_halves(prm[P_TURN]).
 
     The same steps as Crowd's general path (emit_events, build_rounds, the round kernels,
     the advance kernels, show_*), one walker at a time: walkers are independent.
     """
     t, rate, ratio = prm[P_T], prm[P_RATE], prm[P_RATIO]
-    turn, step, height, step_height = prm[P_TURN], prm[P_STEP], prm[P_HEIGHT], prm[P_STEP_HEIGHT]
+    step, height, step_height = prm[P_STEP], prm[P_HEIGHT], prm[P_STEP_HEIGHT]
     hdx, hdy, hx0, hy0 = prm[P_DX], prm[P_DY], prm[P_X0], prm[P_Y0]
     first = True
     while True:
@@ -802,7 +815,7 @@ def _tick_walker(
             _linear_frame(i, ratio, frames, fresh, seg_p0, seg_q0, target_p, seg_rot, cur_p, cur_q)
         first = False
         tc, hw, hx, hy, hzz, x, y, zref = _event_begin(
-            i, best_te, best_a, turn, step, step_height, t_floor, events_processed, heading,
+            i, best_te, best_a, yaw, step, step_height, t_floor, events_processed, heading,
             target_p, target_gz,
         )  # fmt: skip
         move = best_a < 2
@@ -851,9 +864,10 @@ def _tick_range(
     m1 = math.inf
     m2 = math.inf
     m3 = math.inf
+    yaw = _yaw_halves(prm[P_TURN])
     for i in range(lo, hi):
         _tick_walker(
-            i, prm, mode, per_frame, on_ground, kt_press, kt_release, kk, kpending, knext,
+            i, prm, yaw, mode, per_frame, on_ground, kt_press, kt_release, kk, kpending, knext,
             t_floor, events_processed, status, heading, target_p, target_q, target_gz, cur_p,
             cur_q, shown, seg_t0, seg_p0, seg_q0, seg_rot, frames, fresh, hz,
         )  # fmt: skip
@@ -890,9 +904,9 @@ def tick_heightfield(
     n = cur_p.shape[0]
     chunks = next_min.shape[1]
     for k in numba.prange(chunks):
-        hi = n if k == chunks - 1 else (k + 1) * TICK_CHUNK
+        hi = n if k == chunks - 1 else min(n, (k + 1) * TICK_CHUNK)
         _tick_range(
-            k * TICK_CHUNK, hi, prm, mode, per_frame, on_ground, kt_press, kt_release, kk,
+            min(n, k * TICK_CHUNK), hi, prm, mode, per_frame, on_ground, kt_press, kt_release, kk,
             kpending, knext, t_floor, events_processed, status, heading, target_p, target_q,
             target_gz, cur_p, cur_q, shown, seg_t0, seg_p0, seg_q0, seg_rot, frames, fresh, hz,
             next_min, k,

@@ -23,6 +23,15 @@ How a tick works (``update(t)``), never a Python loop over walkers:
 4. When no event came and every pose is final (mode "none", or every linear split arrived), the
    tick costs nothing.
 
+On a Surface made from a heightmap (``surface.heightfield``, e.g. the built-in terrains), whose
+ground query is the O(1) heightfield one, a tick is instead one compiled pass over the walkers
+(``_crowd_kernels.tick_heightfield``, on all cores from PARALLEL_MIN_WALKERS walkers): for each
+walker its due events in (time, action) order, each step's ground query inline, its pose at t and
+the on-ground re-projection, with the same arithmetic as the steps above (the same helpers; the
+heightfield query is HeightfieldIndex's, heights only). Walkers are independent, so walker by
+walker equals round by round. A tick with a stashed tap (below) takes the general path.
+100,000 walkers on ``hills``: ~4 ms per tick on 2 cores, ~7 ms on one (benchmarks/crowd.py).
+
 Kernels are in :mod:`surfwalk.motion._crowd_kernels` (numba, cached; parallel for large batches).
 One difference from separate Walkers, in a case a window does not produce: when a key is tapped
 and pressed again between two updates, the tap's events are delivered at the next update even if
@@ -247,7 +256,8 @@ class Crowd:
         self._zref = np.empty(n)
         self._key_store = _KeyStore(n)
         self._keys = {a: _Keys(self._key_store, i, self.event_rate) for i, a in enumerate(ACTIONS)}
-        self._hf = _heightfield_of(surface)
+        self._hf = _heightfield_of(surface)  # the grid of the inline heightfield tick, or None
+        self._hf_source = surface
         # one chunk: the kernel runs on this thread (starting the pool costs more)
         chunks = max(1, n // kern.TICK_CHUNK) if n >= kern.PARALLEL_MIN_WALKERS else 1
         self._next_min = np.empty((len(ACTIONS), chunks))
@@ -435,6 +445,8 @@ class Crowd:
             self._seg_t0[:] = t
             np.maximum(self._t_floor, t, out=self._t_floor)
             self._segment_starts_at_update = False
+        if self.surface is not self._hf_source:  # the surface was replaced
+            self._hf, self._hf_source = _heightfield_of(self.surface), self.surface
         if self._hf is not None and not any(k.stash for k in self._keys.values()):
             self._tick_heightfield(t)
             return
