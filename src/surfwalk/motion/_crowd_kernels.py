@@ -881,7 +881,7 @@ def _tick_range(
     next_min[3, col] = m3
 
 
-#: Walkers per work item of tick_heightfield.
+#: Walkers per work item of tick_heightfield, about (the walkers are split into equal chunks).
 TICK_CHUNK = 4096
 
 
@@ -893,9 +893,8 @@ def tick_heightfield(
     target_q: Any, target_gz: Any, cur_p: Any, cur_q: Any, shown: Any, seg_t0: Any, seg_p0: Any,
     seg_q0: Any, seg_rot: Any, frames: Any, fresh: Any, hz: Any, next_min: Any,
 ) -> None:  # fmt: skip
-    """_tick_walker for every walker, in next_min.shape[1] chunks of TICK_CHUNK walkers (the last
-    one takes the rest) spread over numba's threads; next_min[a, k] is chunk k's earliest next
-    event time of action a.
+    """_tick_walker for every walker, in next_min.shape[1] equal chunks spread over numba's
+    threads; next_min[a, k] is chunk k's earliest next event time of action a.
 
     Always a prange loop, on one thread for small crowds (Crowd sets numba's thread count):
     the same per-walker code runs 2.7x faster called from a prange body than from a plain
@@ -904,9 +903,8 @@ def tick_heightfield(
     n = cur_p.shape[0]
     chunks = next_min.shape[1]
     for k in numba.prange(chunks):
-        hi = n if k == chunks - 1 else min(n, (k + 1) * TICK_CHUNK)
         _tick_range(
-            min(n, k * TICK_CHUNK), hi, prm, mode, per_frame, on_ground, kt_press, kt_release, kk,
+            k * n // chunks, (k + 1) * n // chunks, prm, mode, per_frame, on_ground, kt_press, kt_release, kk,
             kpending, knext, t_floor, events_processed, status, heading, target_p, target_q,
             target_gz, cur_p, cur_q, shown, seg_t0, seg_p0, seg_q0, seg_rot, frames, fresh, hz,
             next_min, k,
