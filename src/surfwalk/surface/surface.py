@@ -294,8 +294,19 @@ class Surface:
     @cached_property
     def _face_cross(self) -> NDArray[np.float64]:
         """(m, 3) cross products (v1 - v0) x (v2 - v0): twice the area times the unit normal."""
-        c = self._vertices[self._faces]
-        return np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0])
+        v, f = self._vertices, self._faces
+        a = v[f[:, 0]]
+        e1 = v[f[:, 1]] - a
+        e2 = v[f[:, 2]] - a
+        # written out: np.cross copies its inputs (astype) and costs twice as much on 2M faces
+        out = np.empty_like(e1)
+        np.multiply(e1[:, 1], e2[:, 2], out=out[:, 0])
+        out[:, 0] -= e1[:, 2] * e2[:, 1]
+        np.multiply(e1[:, 2], e2[:, 0], out=out[:, 1])
+        out[:, 1] -= e1[:, 0] * e2[:, 2]
+        np.multiply(e1[:, 0], e2[:, 1], out=out[:, 2])
+        out[:, 2] -= e1[:, 1] * e2[:, 0]
+        return out
 
     @cached_property
     def _face_area_nonzero(self) -> NDArray[np.bool_]:
