@@ -49,6 +49,7 @@ from numpy.typing import ArrayLike, NDArray
 from surfwalk.errors import UsageError
 from surfwalk.motion import _crowd_kernels as kern
 from surfwalk.motion import interpolation as interp
+from surfwalk.motion.switches import InterpolationSwitches
 from surfwalk.motion.walker import (
     ACTIONS,
     DEFAULT_HEIGHT_M,
@@ -199,7 +200,7 @@ class _Keys:
         self.next_time = math.inf
 
 
-class Crowd:
+class Crowd(InterpolationSwitches):
     """N walkers moved at once; the Walker's options, one mode for all.
 
     ``starts`` is an int n (placed at random where there is ground, seeded, random headings) or an
@@ -317,44 +318,8 @@ class Crowd:
         for k in self._keys.values():
             k.reset()
 
-    @property
-    def mode(self) -> str:
-        """Interpolation mode of every walker; settable at any time."""
-        return self._mode
-
-    @mode.setter
-    def mode(self, value: str) -> None:
-        self._mode = check_mode(value)
+    def _switched(self) -> None:
         self._restart_segments()
-
-    @property
-    def per_frame(self) -> bool:
-        """The lecture's frame-counted form (True) or time-based (False); settable at any time."""
-        return self._per_frame
-
-    @per_frame.setter
-    def per_frame(self, value: bool) -> None:
-        self._per_frame = bool(value)
-        self._restart_segments()
-
-    @property
-    def interpolating(self) -> bool:
-        """The lecture's key 1: False behaves like mode "none"."""
-        return self._with_interpolation
-
-    @interpolating.setter
-    def interpolating(self, value: bool) -> None:
-        self._with_interpolation = bool(value)
-        self._restart_segments()
-
-    @property
-    def effective_mode(self) -> str:
-        return self._mode if self._with_interpolation else interp.MODE_NONE
-
-    @property
-    def time(self) -> float:
-        """Time (s) of the last update (-inf before the first)."""
-        return self._t
 
     @staticmethod
     def _ro(a: NDArray[Any]) -> NDArray[Any]:

@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from surfwalk import pose
+from surfwalk.errors import UsageError
 
 Vec = NDArray[np.float64]
 Num = TypeVar("Num", float, NDArray[np.float64])
@@ -155,3 +156,10 @@ def lecture_exponential_step(
         return p_.copy(), q_.copy(), False
     temp = np.asarray(p_t, dtype=np.float64) - p_
     return p_ + temp * LECTURE_POSITION_FACTOR, pose.slerp(q_, q_t, LECTURE_SLERP_FACTOR), True
+
+
+def check_mode(mode: str) -> str:
+    """``mode`` if it is an interpolation mode name, else UsageError."""
+    if mode not in MODE_NAMES:
+        raise UsageError(f"mode: unknown mode {mode!r} (expected one of {', '.join(MODE_NAMES)})")
+    return mode

@@ -66,6 +66,8 @@ from numpy.typing import ArrayLike, NDArray
 from surfwalk import pose
 from surfwalk.errors import UsageError
 from surfwalk.motion import interpolation as interp
+from surfwalk.motion.interpolation import check_mode
+from surfwalk.motion.switches import InterpolationSwitches
 from surfwalk.motion.timing import KeyRepeat
 
 Vec = NDArray[np.float64]
@@ -135,15 +137,6 @@ def _positive(name: str, value: float) -> float:
     return v
 
 
-def check_mode(mode: str) -> str:
-    """``mode`` if it is an interpolation mode name, else UsageError."""
-    if mode not in interp.MODE_NAMES:
-        raise UsageError(
-            f"mode: unknown mode {mode!r} (expected one of {', '.join(interp.MODE_NAMES)})"
-        )
-    return mode
-
-
 def check_action(action: str) -> str:
     """``action`` if it is one of ACTIONS, else UsageError."""
     if action not in ACTIONS:
@@ -164,7 +157,7 @@ def default_start_of(surface: object) -> tuple[float, float, float]:
     return x, y, h
 
 
-class Walker:
+class Walker(InterpolationSwitches):
     """An object walking on a surface, driven by key actions, as in the lecture (see module doc).
 
     Parameters (units): ``start`` (x m, y m, heading rad; None = ``surface.default_start``),
@@ -245,45 +238,8 @@ class Walker:
         for k in self._keys.values():
             k.reset()
 
-    @property
-    def mode(self) -> str:
-        """Interpolation mode: "none", "linear" or "exponential"; settable at any time."""
-        return self._mode
-
-    @mode.setter
-    def mode(self, value: str) -> None:
-        self._mode = check_mode(value)
+    def _switched(self) -> None:
         self._restart_segment()
-
-    @property
-    def per_frame(self) -> bool:
-        """True: the lecture's frame-counted form; False: time-based. Settable at any time."""
-        return self._per_frame
-
-    @per_frame.setter
-    def per_frame(self, value: bool) -> None:
-        self._per_frame = bool(value)
-        self._restart_segment()
-
-    @property
-    def interpolating(self) -> bool:
-        """The lecture's ``_with_interpolation`` (key 1): False behaves like mode "none"."""
-        return self._with_interpolation
-
-    @interpolating.setter
-    def interpolating(self, value: bool) -> None:
-        self._with_interpolation = bool(value)
-        self._restart_segment()
-
-    @property
-    def effective_mode(self) -> str:
-        """The mode in force: ``mode``, or "none" while interpolation is off."""
-        return self._mode if self._with_interpolation else interp.MODE_NONE
-
-    @property
-    def time(self) -> float:
-        """Time (s) of the last update (-inf before the first)."""
-        return self._t
 
     @property
     def actions_down(self) -> frozenset[str]:
