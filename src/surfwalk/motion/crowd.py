@@ -57,7 +57,6 @@ from surfwalk.motion.walker import (
     STATUS_NO_GROUND,
     STATUS_OK,
     check_action,
-    check_mode,
     default_start_of,
 )
 from surfwalk.surface.heightfield import one_thread_unless
@@ -223,22 +222,18 @@ class Crowd(InterpolationSwitches):
         on_ground: bool = True,
         step_height: float = DEFAULT_STEP_HEIGHT_M,
     ) -> None:
-        for name, v in (("height", height), ("step", step), ("turn", turn)):
-            if not math.isfinite(float(v)):
-                raise UsageError(f"{name}: must be a finite number, got {v!r}")
-        for name, v in (("event_rate", event_rate), ("assumed_fps", assumed_fps)):
-            if not (math.isfinite(float(v)) and float(v) > 0.0):
-                raise UsageError(f"{name}: must be positive, got {v!r}")
-        if math.isnan(float(step_height)) or float(step_height) < 0.0:
-            raise UsageError(f"step_height: must be >= 0 (math.inf allowed), got {step_height!r}")
         self.surface = surface
-        self.height, self.step, self.turn = float(height), float(step), float(turn)
-        self.event_rate, self.assumed_fps = float(event_rate), float(assumed_fps)
-        self.step_height = float(step_height)
-        self.on_ground = bool(on_ground)
-        self._mode = check_mode(mode)
-        self._per_frame = bool(per_frame)
-        self._with_interpolation = True
+        self._set_options(
+            height=height,
+            step=step,
+            turn=turn,
+            event_rate=event_rate,
+            assumed_fps=assumed_fps,
+            on_ground=on_ground,
+            step_height=step_height,
+            mode=mode,
+            per_frame=per_frame,
+        )
         self._starts = self._resolve_starts(surface, starts)
         n = self._n = self._starts.shape[0]
         z, _, face = surface.ground_batch(self._starts[:, :2], None)

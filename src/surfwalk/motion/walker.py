@@ -66,8 +66,7 @@ from numpy.typing import ArrayLike, NDArray
 from surfwalk import pose
 from surfwalk.errors import UsageError
 from surfwalk.motion import interpolation as interp
-from surfwalk.motion.interpolation import check_mode
-from surfwalk.motion.switches import InterpolationSwitches
+from surfwalk.motion.switches import InterpolationSwitches, check_finite
 from surfwalk.motion.timing import KeyRepeat
 
 Vec = NDArray[np.float64]
@@ -123,20 +122,6 @@ class _Segment:
     fresh: bool = True  # no update() has run since the segment started
 
 
-def _finite(name: str, value: float) -> float:
-    v = float(value)
-    if not math.isfinite(v):
-        raise UsageError(f"{name}: must be a finite number, got {value!r}")
-    return v
-
-
-def _positive(name: str, value: float) -> float:
-    v = _finite(name, value)
-    if v <= 0.0:
-        raise UsageError(f"{name}: must be positive, got {value!r}")
-    return v
-
-
 def check_action(action: str) -> str:
     """``action`` if it is one of ACTIONS, else UsageError."""
     if action not in ACTIONS:
@@ -184,19 +169,17 @@ class Walker(InterpolationSwitches):
         step_height: float = DEFAULT_STEP_HEIGHT_M,
     ) -> None:
         self.surface = surface
-        self.height = _finite("height", height)
-        self.step = _finite("step", step)
-        self.turn = _finite("turn", turn)
-        self.event_rate = _positive("event_rate", event_rate)
-        self.assumed_fps = _positive("assumed_fps", assumed_fps)
-        sh = float(step_height)
-        if math.isnan(sh) or sh < 0.0:
-            raise UsageError(f"step_height: must be >= 0 (math.inf allowed), got {step_height!r}")
-        self.step_height = sh
-        self.on_ground = bool(on_ground)
-        self._mode = check_mode(mode)
-        self._per_frame = bool(per_frame)
-        self._with_interpolation = True
+        self._set_options(
+            height=height,
+            step=step,
+            turn=turn,
+            event_rate=event_rate,
+            assumed_fps=assumed_fps,
+            on_ground=on_ground,
+            step_height=step_height,
+            mode=mode,
+            per_frame=per_frame,
+        )
         if start is None:
             start = default_start_of(surface)
         s = np.asarray(start, dtype=np.float64).reshape(-1)
@@ -306,16 +289,16 @@ class Walker(InterpolationSwitches):
 
     def press(self, action: str, t: float) -> None:
         """Key for ``action`` went down at time t (s): its first event is at t."""
-        self._keys[check_action(action)].press(_finite("t", t))
+        self._keys[check_action(action)].press(check_finite("t", t))
 
     def release(self, action: str, t: float) -> None:
         """Key for ``action`` went up at time t (s): no events at or after t."""
-        self._keys[check_action(action)].release(_finite("t", t))
+        self._keys[check_action(action)].release(check_finite("t", t))
 
     def release_all(self, t: float) -> None:
         """Every held key went up at time t (s) (e.g. the window lost focus)."""
         for k in self._keys.values():
-            k.release(_finite("t", t))
+            k.release(check_finite("t", t))
 
     # ------------------------------------------------------------------ time
 
@@ -324,7 +307,7 @@ class Walker(InterpolationSwitches):
 
         A t before the previous update's is ignored (nothing changes).
         """
-        t = _finite("t", t)
+        t = check_finite("t", t)
         if t < self._t:
             return
         if self._segment_starts_at_update:
