@@ -448,10 +448,20 @@ def grid_query(buf, x, y, z_ref):  # pragma: no cover
 def _grid_point(
     tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i
 ):  # pragma: no cover
-    px = xs[i] - cx
-    py = ys[i] - cy
+    _grid_point_to(
+        tri, face_id, cell_start, tri_ids, params, cx, cy, xs[i], ys[i], zr[i], oz, on, of, i
+    )
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _grid_point_to(
+    tri, face_id, cell_start, tri_ids, params, cx, cy, x, y, z_ref, oz, on, of, i
+):  # pragma: no cover
+    """Ground under (x, y) at or below z_ref, written to slot i of oz, on, of."""
+    px = x - cx
+    py = y - cy
     cell = _grid_cell(params, px, py)
-    z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, zr[i])
+    z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref)
     if f >= 0:
         nx, ny, nz = _face_normal(tri, f)
         oz[i] = z
@@ -546,21 +556,19 @@ def _scatter_impl(
     tri_ids = (ids32, ids16, wide)
     cx, cy = params[P_CX], params[P_CY]
     for k in prange(xs.shape[0]):
-        px = xs[k] - cx
-        py = ys[k] - cy
-        cell = _grid_cell(params, px, py)
-        z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, zr[k])
-        i = idx[k]
-        if f >= 0:
-            nx, ny, nz = _face_normal(tri, f)
-            oz[i] = z
-            on[i, 0] = nx
-            on[i, 1] = ny
-            on[i, 2] = nz
-            of[i] = face_id[f]
-        else:
-            oz[i] = np.nan
-            on[i, 0] = np.nan
-            on[i, 1] = np.nan
-            on[i, 2] = np.nan
-            of[i] = -1
+        _grid_point_to(
+            tri,
+            face_id,
+            cell_start,
+            tri_ids,
+            params,
+            cx,
+            cy,
+            xs[k],
+            ys[k],
+            zr[k],
+            oz,
+            on,
+            of,
+            idx[k],
+        )
