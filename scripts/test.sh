@@ -26,7 +26,21 @@ fi
 echo "== installing surfwalk with its test extras"
 "$PYTHON" -m pip install -q --disable-pip-version-check -e '.[test]'
 
-echo "== ruff check";  "$PYTHON" -m ruff check src tests benchmarks
-echo "== ruff format"; "$PYTHON" -m ruff format --check src tests benchmarks
+echo "== installing the Khronos glTF validator (npm, into tools/gltf-validator/node_modules)"
+if [ ! -d tools/gltf-validator/node_modules/gltf-validator ]; then
+  if ! command -v npm >/dev/null; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+      apt-get update -qq
+      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null
+    else
+      echo "npm is needed for the glTF validator (Debian: apt-get install nodejs npm)" >&2
+      exit 1
+    fi
+  fi
+  npm ci --prefix tools/gltf-validator --no-audit --no-fund --loglevel=error
+fi
+
+echo "== ruff check";  "$PYTHON" -m ruff check src tests benchmarks examples
+echo "== ruff format"; "$PYTHON" -m ruff format --check src tests benchmarks examples
 echo "== mypy";        "$PYTHON" -m mypy
 echo "== pytest";      "$PYTHON" -m pytest "$@"

@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from surfwalk.pose import perspective
 from surfwalk.viewer import meshes
+from surfwalk.viewer.colors import terrain_albedo
 from surfwalk.viewer.gl import matrix_bytes, program
 from surfwalk.viewer.terrain_mesh import (
     LOD_MAX_ERROR_PX,
@@ -71,21 +72,6 @@ SHADOW_EXTENT_RADII = 1.2
 #: ... drawn again with this polygon offset (factor, units) towards the eye, so they win the
 #: depth test against themselves.
 SHADOW_POLYGON_OFFSET = (-1.0, -2.0)
-#: The terrain's height colour ramp: (fraction of the terrain's height range, RGB 0..1).
-HEIGHT_RAMP = (
-    (0.00, (0.22, 0.42, 0.17)),  # deep green
-    (0.30, (0.40, 0.58, 0.24)),  # meadow
-    (0.55, (0.58, 0.52, 0.32)),  # dry grass
-    (0.72, (0.50, 0.42, 0.33)),  # earth
-    (0.88, (0.62, 0.61, 0.60)),  # rock grey
-    (1.00, (0.96, 0.96, 0.98)),  # snow
-)
-#: Steep ground shows rock: none where the normal's z is above ROCK_START_NZ (23 degrees of
-#: slope), ROCK_MAX_MIX of it from ROCK_FULL_NZ (46 degrees) on.
-ROCK_RGB = (0.47, 0.43, 0.39)
-ROCK_START_NZ = 0.92
-ROCK_FULL_NZ = 0.70
-ROCK_MAX_MIX = 0.8
 #: Hemisphere light (sky above, bounced light from the ground below) and the sun, RGB 0..1.
 SKY_LIGHT_RGB = (0.60, 0.70, 0.85)
 GROUND_LIGHT_RGB = (0.35, 0.30, 0.25)
@@ -150,14 +136,7 @@ def terrain_colors(
     zz = np.asarray(z, dtype=np.float64)
     n = np.asarray(normals, dtype=np.float64).copy()
     n[n[:, 2] < 0.0] *= -1.0
-    lo, hi = z_range
-    h = np.clip((zz - lo) / max(hi - lo, 1e-12), 0.0, 1.0)
-    stops = np.array([s for s, _ in HEIGHT_RAMP])
-    ramp = np.array([c for _, c in HEIGHT_RAMP])
-    albedo = np.stack([np.interp(h, stops, ramp[:, i]) for i in range(3)], axis=1)
-    t = np.clip((n[:, 2] - ROCK_START_NZ) / (ROCK_FULL_NZ - ROCK_START_NZ), 0.0, 1.0)
-    steep = t * t * (3.0 - 2.0 * t)  # GLSL smoothstep
-    albedo += (np.array(ROCK_RGB) - albedo) * (ROCK_MAX_MIX * steep)[:, None]
+    albedo = terrain_albedo(zz, n, z_range)
     up = (0.5 + 0.5 * n[:, 2])[:, None]
     ambient = AMBIENT_GAIN * (
         np.array(GROUND_LIGHT_RGB) * (1.0 - up) + np.array(SKY_LIGHT_RGB) * up
