@@ -205,6 +205,9 @@ class Surface:
     ) -> Surface:
         """A Surface from a heightmap ``z[row, col]`` (row 0 is the north edge, as in an image).
 
+        The triangulation follows docs/ARCHITECTURE.md (heightfield convention), and
+        :attr:`heightfield` keeps the grid, so ground queries are O(1).
+
         Parameters
         ----------
         z : (R, C) float, R, C >= 2
@@ -217,9 +220,6 @@ class Surface:
             Vertical scale: vertex z = z_scale * z[row, col].
         label : str, optional
             What error messages start with (default: name).
-
-        The triangulation follows docs/ARCHITECTURE.md (heightfield convention), and
-        :attr:`heightfield` keeps the grid, so ground queries are O(1).
         """
         name = "heightmap" if name is None else str(name)
         label = name if label is None else str(label)
@@ -274,6 +274,7 @@ class Surface:
 
     @property
     def name(self) -> str:
+        """The surface's name, as shown in titles and messages."""
         return self._name
 
     @property
