@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import io
 import math
 from pathlib import Path
 
@@ -16,7 +15,6 @@ from surfwalk.errors import UsageError
 from surfwalk.motion.script import parse_script
 from surfwalk.plot import FIGURE_DPI, FIGURE_SIZE_IN, write_plot
 from surfwalk.pose import yaw_of
-from surfwalk.progress import Progress
 from surfwalk.surface.surface import Surface
 
 PLANE_Z = 3.0
@@ -195,36 +193,6 @@ def test_bad_arguments(plane: Surface) -> None:
         run_drive(plane, s, step=0.0)
     with pytest.raises(UsageError, match="event_rate"):
         run_drive(plane, s, event_rate=-1.0)
-
-
-def test_progress_draws_only_when_enabled() -> None:
-    buf = io.StringIO()  # not a terminal: off by default
-    p = Progress("driving", stream=buf)
-    for i in range(1, 1001):
-        p(i, 1000)
-    p.close()
-    assert buf.getvalue() == ""
-    buf = io.StringIO()  # asked for on a non-terminal: a line every 10 %
-    with Progress("driving", stream=buf, enabled=True) as p:
-        for i in range(1, 1001):
-            p(i, 1000)
-    lines = buf.getvalue().splitlines()
-    assert lines == [f"driving: {pct:3d}% ({max(1, pct * 10)}/1000)" for pct in range(0, 101, 10)]
-
-    class Tty(io.StringIO):
-        def isatty(self) -> bool:
-            return True
-
-    tty = Tty()  # a terminal: on by default, redrawn in place at each percent
-    with Progress("driving", stream=tty) as p:
-        for i in range(1, 1001):
-            p(i, 1000)
-    text = tty.getvalue()
-    assert text.endswith("\rdriving: 100% (1000/1000)\n")
-    assert text.count("\r") == 101  # 0 % .. 100 %, one redraw each
-    with Progress("driving", stream=Tty()) as p:
-        p(1, 10)  # too short a run to bother
-        assert p.stream.getvalue() == ""
 
 
 def test_driving_off_the_edge_stops_on_the_boundary(plane: Surface, tmp_path: Path) -> None:

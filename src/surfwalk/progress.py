@@ -1,64 +1,130 @@
-"""A one-line progress display on stderr, redrawn in place; only on a terminal unless asked.
+"""Progress bars on stderr for long runs, drawn by tqdm (rate, elapsed time, ETA).
 
-It never reads the clock: it redraws when the shown percentage changes, so a run of any length
-writes at most ``100 / PERCENT_STEP`` updates.
+Only on a terminal unless asked; never with ``--quiet`` (the commands pass ``enabled=False``).
+On anything that is not a terminal (a log file, a pipe with ``--progress``), each update is its
+own line, at most one every ``LOG_PERCENT_STEP`` percent. tqdm reads the wall clock for its
+rates: that is display only, nothing of the motion or the drive depends on it.
 """
 
 from __future__ import annotations
 
 import sys
-from typing import TextIO
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any, TextIO
 
-#: On a terminal, redraw in place when the percentage done has advanced by at least this much ...
-PERCENT_STEP = 1
-#: ... elsewhere (a log file, a pipe with --progress), write a new line every this many percent.
+#: Elsewhere than a terminal (a log, a pipe with --progress), write a line every this many percent.
 LOG_PERCENT_STEP = 10
 #: Runs with fewer items than this show no progress at all (they finish at once).
 MIN_ITEMS = 200
+#: On a terminal, redraw at most this often (s): tqdm's own default.
+TTY_MIN_INTERVAL_S = 0.1
+
+
+class _Lines:
+    """A stream wrapper that turns tqdm's in-place redraws into one line per redraw (a redraw
+    at the same count as the line before, as tqdm's close makes, is dropped)."""
+
+    def __init__(self, stream: TextIO) -> None:
+        self.stream = stream
+        self._last = ""
+
+    def write(self, text: str) -> None:
+        line = text.replace("\r", "").replace("\x1b[A", "").strip()
+        count = line.split(" [")[0]  # label, percentage, bar and n/total, without the timings
+        if line and count != self._last:
+            self.stream.write(line + "\n")
+            self._last = count
+
+    def flush(self) -> None:
+        self.stream.flush()
 
 
 class Progress:
-    """``Progress("driving", stream=sys.stderr)(done, total)`` draws ``driving:  42% (420/1000)``.
+    """``Progress("driving", stream=sys.stderr)(done, total)`` draws a tqdm bar for ``total`` items.
 
-    ``enabled=None`` shows it only when ``stream`` is a terminal, redrawn in place; enabled on
-    anything else it writes a line every ``LOG_PERCENT_STEP`` percent. Call ``close()`` (or use it
-    as a context manager) to end the line.
+    ``enabled=None`` shows it only when ``stream`` is a terminal; ``unit`` names the items
+    (tqdm shows the rate as ``unit/s``). Call ``close()`` (or use it as a context manager) to end
+    the bar. Runs of fewer than ``MIN_ITEMS`` items show nothing.
     """
 
-    def __init__(self, label: str, stream: TextIO | None = None, enabled: bool | None = None):
+    def __init__(
+        self,
+        label: str,
+        stream: TextIO | None = None,
+        enabled: bool | None = None,
+        unit: str = "frame",
+    ):
         self.label = label
+        self.unit = unit
         self.stream = sys.stderr if stream is None else stream
         self.tty = _isatty(self.stream)
         self.enabled = self.tty if enabled is None else enabled
-        self.step = PERCENT_STEP if self.tty else LOG_PERCENT_STEP
-        self._shown = -self.step
-        self._drawn = False
+        self._bar: Any = None
 
     def __call__(self, done: int, total: int) -> None:
         if not self.enabled or total < MIN_ITEMS:
             return
-        pct = (100 * done) // total
-        if pct == self._shown or (pct - self._shown < self.step and done < total):
-            return
-        self._shown = pct
-        line = f"{self.label}: {pct:3d}% ({done}/{total})"
-        self.stream.write(f"\r{line}" if self.tty else f"{line}\n")
-        self.stream.flush()
-        self._drawn = self.tty
+        if self._bar is None or self._bar.total != total:
+            self.close()
+            self._bar = _bar(self.label, total, self.unit, self.stream, self.tty)
+        if done > self._bar.n:
+            self._bar.update(done - self._bar.n)
 
     def close(self) -> None:
-        """End the progress line (a newline), if anything was drawn."""
-        if self._drawn:
-            self.stream.write("\n")
-            self.stream.flush()
-            self._drawn = False
-        self._shown = -self.step
+        """End the bar (its last state stays on screen), if one was drawn."""
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
 
     def __enter__(self) -> Progress:
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+@contextmanager
+def stage(label: str, stream: TextIO | None = None, enabled: bool | None = None) -> Iterator[None]:
+    """A one-step bar around a long call that reports no progress of its own (a big mesh load,
+    an index build): shows ``label`` while it runs and the time it took when it is done."""
+    out = sys.stderr if stream is None else stream
+    tty = _isatty(out)
+    if not (tty if enabled is None else enabled):
+        yield
+        return
+    bar = _bar(label, 1, "step", out, tty, bar_format="{desc}: {elapsed}{postfix}")
+    try:
+        yield
+        bar.set_postfix_str("done", refresh=False)
+        bar.update(1)
+    finally:
+        bar.close()
+
+
+def _bar(label: str, total: int, unit: str, stream: TextIO, tty: bool, **options: Any) -> Any:
+    from tqdm import tqdm
+
+    if tty:
+        return tqdm(
+            total=total,
+            desc=label,
+            unit=unit,
+            file=stream,
+            mininterval=TTY_MIN_INTERVAL_S,
+            dynamic_ncols=True,
+            **options,
+        )
+    return tqdm(
+        total=total,
+        desc=label,
+        unit=unit,
+        file=_Lines(stream),
+        ncols=80,
+        mininterval=0.0,
+        miniters=max(1, total * LOG_PERCENT_STEP // 100),
+        **options,
+    )
 
 
 def _isatty(stream: TextIO) -> bool:
