@@ -21,3 +21,7 @@ class UsageError(SurfwalkError):
 
 class DisplayError(SurfwalkError):
     """No display or no OpenGL 3.3 context could be had."""
+
+
+class OutputError(SurfwalkError):
+    """An output file cannot be written (a directory or symbolic link at its name, no space, ...)."""

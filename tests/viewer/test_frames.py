@@ -8,9 +8,11 @@ from types import SimpleNamespace
 
 import moderngl
 import numpy as np
+import pytest
 from PIL import Image
 
 from surfwalk.drive import run_drive
+from surfwalk.errors import OutputError
 from surfwalk.motion.script import parse_script
 from surfwalk.pose import quat_from_yaw
 from surfwalk.surface import terrain
@@ -58,3 +60,25 @@ def test_every_second_row_of_a_real_drive(tmp_path: Path, gl_ctx: moderngl.Conte
             im.seek(k)
             total += im.info["duration"]
     assert abs(total - 1000.0 * 2 * (1.0 / 20.0) * expect) <= 10 * im.n_frames
+
+
+def test_a_link_at_a_frame_name_is_refused_and_its_target_untouched(
+    tmp_path: Path, gl_ctx: moderngl.Context
+) -> None:
+    surface = terrain("hills")
+    pos = np.array([[0.0, 0.0, surface.ground(0.0, 0.0).z + 1.0]])
+    traj = SimpleNamespace(
+        t=np.zeros(1),
+        position=pos,
+        orientation=np.array([[1.0, 0, 0, 0]]),
+        target_position=pos,
+        height=1.0,
+    )
+    outside = tmp_path / "outside.png"
+    outside.write_bytes(b"precious")
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    (frames / "frame_00000.png").symlink_to(outside)
+    with pytest.raises(OutputError, match=r"--frames .*frame_00000\.png: is a symbolic link"):
+        write_frames(surface, traj, frames, size=(32, 18))
+    assert outside.read_bytes() == b"precious"

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from PIL import ImageFont
 
-from surfwalk.errors import UsageError
+from surfwalk.errors import OutputError, UsageError
 from surfwalk.motion import MODES, Clock
 from surfwalk.surface.surface import Surface
 from surfwalk.viewer import hud
@@ -199,8 +199,8 @@ def test_record_lines_are_json_flushed_per_frame_with_non_finite_as_null(tmp_pat
     assert json.loads(lines[1]) == {"frame": 1, "keys": ["forward", "left"], "ok": True}
 
 
-def test_record_to_an_unwritable_place_is_a_usage_error(tmp_path: Path) -> None:
-    with pytest.raises(UsageError, match="--record"):
+def test_record_to_an_unwritable_place_is_an_output_error(tmp_path: Path) -> None:
+    with pytest.raises(OutputError, match="--record"):
         Recorder(tmp_path / "no such dir" / "r.jsonl")
 
 

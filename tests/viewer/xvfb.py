@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
-import json
 import os
 import shutil
 import signal
@@ -24,6 +23,8 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
+
+from surfwalk.viewer.record import read_records
 
 #: The virtual screen (width x height x depth); bigger than any test window.
 SCREEN = "1280x1024x24"
@@ -170,17 +171,6 @@ def wait_for(
         if time.monotonic() > deadline:
             raise TimeoutError(f"timed out after {timeout:g} s waiting for {what}")
         time.sleep(interval)
-
-
-def read_records(path: Path) -> list[dict[str, Any]]:
-    """The complete JSON lines of a --record file written by a running viewer."""
-    if not path.exists():
-        return []
-    out = []
-    for line in path.read_text(encoding="utf-8").splitlines(keepends=True):
-        if line.endswith("\n"):
-            out.append(json.loads(line))
-    return out
 
 
 def records_after(path: Path, frame: int, count: int, timeout: float) -> list[dict[str, Any]]:

@@ -20,6 +20,7 @@ from __future__ import annotations
 import datetime as dt
 import math
 import time
+import warnings
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -33,12 +34,13 @@ from PIL import Image
 
 from surfwalk import pose
 from surfwalk.camera import CameraRig, OrbitCamera
-from surfwalk.errors import UsageError
+from surfwalk.errors import OutputError, UsageError
 from surfwalk.motion import MODES, Clock, FpsMeter, Walker
 from surfwalk.motion import interpolation as interp
 from surfwalk.motion.crowd import Crowd
 from surfwalk.motion.script import Script, ScriptEvent
 from surfwalk.motion.walker import DEFAULT_HEIGHT_M
+from surfwalk.outputs import atomic_write
 from surfwalk.surface.terrains import DEFAULT_TERRAIN, resolve_terrain
 from surfwalk.viewer import gl
 from surfwalk.viewer import input as keys
@@ -426,8 +428,11 @@ class App:
             self._hud_t = t
         self.hud.set_help(keys.help_lines() if self.show_help else None)
 
-    def save_screenshot(self) -> Path:
-        """Write the frame just drawn (scene and HUD) as a PNG; print and return its path."""
+    def save_screenshot(self) -> Path | None:
+        """Write the frame just drawn (scene and HUD) as a PNG; print and return its path.
+
+        A screenshot that cannot be written is a one-line warning (None), not the session's end.
+        """
         fw, fh = self._fb_size
         data = self.ctx.screen.read(viewport=(0, 0, fw, fh), components=3, alignment=1)
         image = Image.frombytes("RGB", (fw, fh), data).transpose(Image.Transpose.FLIP_TOP_BOTTOM)
@@ -437,7 +442,11 @@ class App:
         while path.exists():
             path = directory / f"{path.stem.rsplit('~', 1)[0]}~{n}.png"
             n += 1
-        image.save(path)
+        try:
+            atomic_write(path, image.save, label="screenshot")
+        except OutputError as exc:
+            warnings.warn(str(exc), stacklevel=1)
+            return None
         print(f"screenshot: {path}", flush=True)
         return path
 

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from PIL import Image
 
 from surfwalk.errors import UsageError
+from surfwalk.outputs import atomic_write, check_output
 from surfwalk.pose import pose_to_matrix
 
 #: Frame file names (index = trajectory row) and the GIF's name.
@@ -75,6 +76,7 @@ def write_frames(
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    gif = check_output(out / GIF_NAME, label="--frames")
     ctx = offscreen_context()
     paths: list[Path] = []
     images: list[Image.Image] = []
@@ -96,7 +98,7 @@ def write_frames(
             )
             image = Image.fromarray(renderer.read_pixels())
             path = out / FRAME_PATTERN.format(i)
-            image.save(path)
+            atomic_write(path, image.save, label="--frames")
             paths.append(path)
             images.append(image)
             if progress is not None:
@@ -113,8 +115,11 @@ def write_frames(
     else:
         gaps = np.array([0.0])
     durations = [max(GIF_MIN_FRAME_MS, round(1000.0 * g)) for g in gaps.tolist()]
-    gif = out / GIF_NAME
-    images[0].save(
-        gif, save_all=True, append_images=images[1:], duration=durations, loop=0, optimize=False
+    atomic_write(
+        gif,
+        lambda p: images[0].save(
+            p, save_all=True, append_images=images[1:], duration=durations, loop=0, optimize=False
+        ),
+        label="--frames",
     )
     return [*paths, gif]

@@ -1,6 +1,9 @@
 """``--record FILE``: one JSON object per frame, one line each, flushed as it is written.
 
-A test (or a plot) can read the file while the window is still running. Fields of each line:
+While the window runs the lines go to ``FILE.partial`` (a test or a plot can read it as it grows:
+:func:`read_records` does); when the viewer ends (closed, Esc, an error or Ctrl-C: every line is
+complete) it replaces ``FILE``. If the process is killed, ``FILE`` keeps the previous session's
+record (see :mod:`surfwalk.outputs`). Fields of each line:
 
 ``frame`` (int, from 0), ``t`` (s, the app's clock, when the frame's update ran),
 ``position`` / ``orientation`` (current pose: (3,) m and (4,) w, x, y, z),
@@ -22,11 +25,11 @@ import math
 from collections.abc import Mapping
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Any
+from typing import Any
 
 import numpy as np
 
-from surfwalk.errors import UsageError
+from surfwalk.outputs import AtomicStream, partial_path
 
 
 def _jsonable(value: Any) -> Any:
@@ -52,29 +55,21 @@ def _jsonable(value: Any) -> Any:
 
 
 class Recorder:
-    """Writes frame records to ``path`` (JSON lines, flushed per line)."""
+    """Writes frame records to ``path`` (JSON lines, flushed per line; see the module)."""
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
-        try:
-            self._file: IO[str] | None = self.path.open("w", encoding="utf-8")
-        except OSError as exc:
-            raise UsageError(f"--record {self.path}: cannot write: {exc.strerror}") from None
+        self._stream = AtomicStream(self.path, label="--record")
         self.frames = 0
 
     def write(self, record: Mapping[str, Any]) -> None:
         """Append one frame's record as a line and flush it."""
-        if self._file is None:
-            raise ValueError("recorder is closed")
-        self._file.write(json.dumps(_jsonable(record), allow_nan=False) + "\n")
-        self._file.flush()
+        self._stream.write_line(json.dumps(_jsonable(record), allow_nan=False))
         self.frames += 1
 
     def close(self) -> None:
-        """Close the file (safe to call twice)."""
-        if self._file is not None:
-            self._file.close()
-            self._file = None
+        """Close the file and put it in place of ``path`` (safe to call twice)."""
+        self._stream.close()
 
     def __enter__(self) -> Recorder:
         return self
@@ -89,9 +84,20 @@ class Recorder:
 
 
 def read_records(path: str | Path) -> list[dict[str, Any]]:
-    """The complete lines of a record file (a line still being written is left out)."""
+    """The complete lines of a record (a line still being written is left out).
+
+    Reads ``path.partial`` while a viewer is writing it, ``path`` once it has closed; ``[]`` if
+    there is neither yet.
+    """
     out: list[dict[str, Any]] = []
-    text = Path(path).read_text(encoding="utf-8")
+    for candidate in (partial_path(path), Path(path)):
+        try:
+            text = candidate.read_text(encoding="utf-8")
+            break
+        except FileNotFoundError:
+            continue
+    else:
+        return out
     for line in text.splitlines(keepends=True):
         if line.endswith("\n"):
             out.append(json.loads(line))
