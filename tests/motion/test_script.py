@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+import math
+import os
+import signal
+from collections.abc import Iterable
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from surfwalk.errors import ScriptError
-from surfwalk.motion.script import ScriptEvent, load_script, parse_script
+from surfwalk.motion.script import MAX_SCRIPT_BYTES, ScriptEvent, load_script, parse_script
 
 
 def test_sequence_of_keys_gives_events_at_cumulative_times() -> None:
@@ -111,3 +117,87 @@ def test_unreadable_file(tmp_path: Path) -> None:
         load_script(f"@{binary}")
     with pytest.raises(ScriptError, match="file name"):
         load_script("@")
+
+
+# -- bounded work for every script (issue 9, item 6) ---------------------------------------------
+
+
+def test_parsing_sums_each_duration_a_bounded_number_of_times(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Linear, not quadratic: math.fsum of every prefix summed n^2 / 2 floats for n items."""
+    real_fsum = math.fsum
+    summed = [0]
+
+    def counting_fsum(values: Iterable[float]) -> float:
+        values = list(values)
+        summed[0] += len(values)
+        return real_fsum(values)
+
+    monkeypatch.setattr(math, "fsum", counting_fsum)
+    n = 4000
+    s = parse_script(", ".join(["w 0.1s", "d 0.3s", "wait 7ms"] * (n // 3)))
+    assert len(s.items) == n - n % 3
+    assert summed[0] <= 4 * n  # the old parser: about n^2 / 2 = 8,000,000
+
+
+@given(st.lists(st.floats(1e-3, 1e3), min_size=1, max_size=60))
+@settings(max_examples=200, deadline=None)
+def test_event_times_are_the_exactly_rounded_sums_of_the_durations(durations: list[float]) -> None:
+    s = parse_script(", ".join(f"{'wd'[k % 2]} {d!r}s" for k, d in enumerate(durations)))
+    presses = [e.t for e in s.events if e.kind == "press"]
+    assert presses == [math.fsum(durations[:k]) for k in range(len(durations))]
+    assert s.duration == s.events[-1].t == math.fsum(durations)
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("w 1e12s", ["item 1", "at most 86400 s"]),
+        ("w 86400.5", ["at most 86400 s"]),
+        ("w 90000000ms", ["at most 86400 s"]),
+        ("w 50000s, a 50000s", ["lasts 100000 s", "maximum 86400 s"]),
+    ],
+)
+def test_durations_past_one_day_are_refused(text: str, words: list[str]) -> None:
+    with pytest.raises(ScriptError) as info:
+        parse_script(text)
+    for w in words:
+        assert w in str(info.value)
+
+
+def test_a_day_long_script_is_fine() -> None:
+    assert parse_script("w 43200s, wait 43200s").duration == 86400.0
+
+
+def _give_up_after(seconds: int) -> None:
+    def interrupt(signum: int, frame: object) -> None:
+        raise TimeoutError("blocked")
+
+    signal.signal(signal.SIGALRM, interrupt)
+    signal.alarm(seconds)
+
+
+def test_a_fifo_is_refused_without_waiting_for_a_writer(tmp_path: Path) -> None:
+    fifo = tmp_path / "keys"
+    os.mkfifo(fifo)
+    _give_up_after(5)  # the old reader blocked here forever
+    try:
+        with pytest.raises(ScriptError, match="not a regular file"):
+            load_script(f"@{fifo}")
+    finally:
+        signal.alarm(0)
+
+
+@pytest.mark.parametrize("device", ["/dev/zero", "/dev/null"])
+def test_devices_are_refused(device: str) -> None:
+    with pytest.raises(ScriptError, match=f"--script {device}: .*not a regular file"):
+        load_script(f"@{device}")
+
+
+def test_a_file_past_the_size_limit_is_refused_before_reading(tmp_path: Path) -> None:
+    big = tmp_path / "big.txt"
+    with big.open("wb") as f:
+        f.truncate(MAX_SCRIPT_BYTES + 1)  # sparse: nothing to read, and it is not read
+    with pytest.raises(ScriptError, match=f"{MAX_SCRIPT_BYTES + 1:,} bytes, more than"):
+        load_script(f"@{big}")

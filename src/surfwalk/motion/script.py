@@ -6,17 +6,24 @@ Each item is ``KEYS DURATION``:
 - KEYS: ``w`` (forward), ``s`` (back), ``a`` (left), ``d`` (right), or the action names; several
   held together joined by ``+`` (``w+a``); ``wait`` or ``-`` for a pause with no key held.
 - DURATION: a number with ``s`` or ``ms`` (``3s``, ``500ms``, ``0.5 s``), or a bare number of
-  seconds. It must be finite and > 0.
+  seconds. It must be > 0 and at most ``MAX_DURATION_S`` (one day), as must the whole script.
 
 Items run one after another from t = 0. A key held in two consecutive items stays held across the
 boundary (no release / press in between): ``w 2s, w+a 1s`` is forward for 3 s with left for the
-last second. Events at the same time are ordered releases first, then presses.
+last second. Events at the same time are ordered releases first, then presses. Event times are
+the exactly rounded sums of the durations before them (``w 0.1s`` ten times ends at 1.0), and
+parsing takes time linear in the script's length.
+
+``--script @FILE`` reads a regular file of at most ``MAX_SCRIPT_BYTES``; a FIFO, device or
+directory is refused (reading one could block forever or never end).
 """
 
 from __future__ import annotations
 
 import math
+import os
 import re
+import stat
 from pathlib import Path
 from typing import Literal, NamedTuple
 
@@ -28,6 +35,10 @@ KEY_ACTIONS: dict[str, str] = {"w": "forward", "s": "back", "a": "left", "d": "r
 PAUSE_WORDS = frozenset({"wait", "-", "pause"})
 #: Milliseconds per second, for the ``ms`` suffix.
 MS_PER_S = 1000.0
+#: Longest item and longest whole script (s): one day. A longer run is a loop around surfwalk.
+MAX_DURATION_S = 86_400.0
+#: Largest script file read by ``@FILE`` (bytes): 16 MiB, some two million items.
+MAX_SCRIPT_BYTES = 16 * 1024 * 1024
 
 EventKind = Literal["press", "release"]
 
@@ -62,6 +73,7 @@ def parse_script(text: str, source: str = "--script") -> Script:
     """Parse script text; ``source`` names it in error messages (an argument or a file name)."""
     items: list[ScriptItem] = []
     number = 0
+    several_lines = "\n" in text.strip()
     for line_no, line in enumerate(text.splitlines(), start=1):
         body = line.split("#", 1)[0]
         for raw in body.split(","):
@@ -70,27 +82,58 @@ def parse_script(text: str, source: str = "--script") -> Script:
                 continue
             number += 1
             where = f"{source}: item {number}"
-            if "\n" in text.strip():
+            if several_lines:
                 where += f" (line {line_no})"
             items.append(_parse_item(chunk, where))
     if not items:
         raise ScriptError(f"{source}: empty script (expected items like 'w 3s, a 0.5s')")
-    return Script(tuple(items), tuple(_events(items)), math.fsum(i.duration for i in items))
+    duration = math.fsum(i.duration for i in items)
+    if duration > MAX_DURATION_S:
+        raise ScriptError(
+            f"{source}: lasts {duration:g} s, longer than the maximum {MAX_DURATION_S:g} s (one day)"
+        )
+    return Script(tuple(items), tuple(_events(items)), duration)
 
 
 def load_script(arg: str) -> Script:
     """The ``--script`` argument: ``@FILE`` reads the script from FILE, anything else is the text."""
     if arg.startswith("@"):
-        path = Path(arg[1:])
         if not arg[1:]:
             raise ScriptError("--script: '@' must be followed by a file name")
-        try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-            raise ScriptError(f"--script {path}: cannot read the script file: {reason}") from None
-        return parse_script(text, source=str(path))
+        path = Path(arg[1:])
+        return parse_script(_read_script_file(path), source=str(path))
     return parse_script(arg)
+
+
+def _read_script_file(path: Path) -> str:
+    """The text of a regular script file, checked before reading (never blocks on a FIFO)."""
+    what = f"--script {path}: cannot read the script file"
+    try:
+        # O_NONBLOCK: opening a FIFO returns at once instead of waiting for a writer.
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    except OSError as exc:
+        raise ScriptError(f"{what}: {exc.strerror}") from None
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode):
+        os.close(fd)
+        raise ScriptError(
+            f"{what}: not a regular file (FIFOs, devices and directories are refused)"
+        )
+    if info.st_size > MAX_SCRIPT_BYTES:
+        os.close(fd)
+        raise ScriptError(
+            f"{what}: {info.st_size:,} bytes, more than the maximum {MAX_SCRIPT_BYTES:,} "
+            "(MAX_SCRIPT_BYTES in surfwalk.motion.script)"
+        )
+    with os.fdopen(fd, "rb") as f:
+        try:
+            return f.read(MAX_SCRIPT_BYTES + 1).decode("utf-8")
+        except OSError as exc:
+            raise ScriptError(f"{what}: {exc.strerror}") from None
+        except UnicodeDecodeError as exc:
+            raise ScriptError(
+                f"{what}: not UTF-8 text ({exc.reason} at byte {exc.start})"
+            ) from None
 
 
 def _parse_item(chunk: str, where: str) -> ScriptItem:
@@ -124,6 +167,10 @@ def _parse_item(chunk: str, where: str) -> ScriptItem:
         raise ScriptError(f"{where} {chunk!r}: duration must be > 0, got {m['num']!r}")
     unit = (m["unit"] or "s").lower()
     duration = value / MS_PER_S if unit == "ms" else value
+    if duration > MAX_DURATION_S:
+        raise ScriptError(
+            f"{where} {chunk!r}: duration must be at most {MAX_DURATION_S:g} s (one day)"
+        )
     return ScriptItem(frozenset(actions), duration, chunk)
 
 
@@ -131,15 +178,40 @@ def _events(items: list[ScriptItem]) -> list[ScriptEvent]:
     events: list[ScriptEvent] = []
     held: frozenset[str] = frozenset()
     t = 0.0
-    elapsed: list[float] = []
+    elapsed = _RunningSum()
     for item in items:
         for action in sorted(held - item.actions):
             events.append(ScriptEvent(t, "release", action))
         for action in sorted(item.actions - held):
             events.append(ScriptEvent(t, "press", action))
         held = item.actions
-        elapsed.append(item.duration)
-        t = math.fsum(elapsed)  # exact sums: "w 0.1s" x 10 ends at 1.0, not 0.9999999999999999
+        t = elapsed.add(item.duration)  # exact: "w 0.1s" x 10 ends at 1.0, not 0.9999999999999999
     for action in sorted(held):
         events.append(ScriptEvent(t, "release", action))
     return events
+
+
+class _RunningSum:
+    """``math.fsum`` of the values added so far, in O(1) per value (not O(n): fsum of a prefix).
+
+    Keeps the sum as a short list of non-overlapping partials (Shewchuk's algorithm, the recipe
+    ``math.fsum`` implements; the list holds one or two floats for durations like these).
+    """
+
+    def __init__(self) -> None:
+        self._partials: list[float] = []
+
+    def add(self, x: float) -> float:
+        """Add ``x``; the correctly rounded sum of everything added."""
+        i = 0
+        for y in self._partials:
+            if abs(x) < abs(y):
+                x, y = y, x
+            hi = x + y
+            lo = y - (hi - x)
+            if lo:
+                self._partials[i] = lo
+                i += 1
+            x = hi
+        self._partials[i:] = [x]
+        return math.fsum(self._partials)
