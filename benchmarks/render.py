@@ -101,7 +101,7 @@ def load(terrain: str) -> Any:
 def camera_path(surface: Any, frames: int) -> tuple[np.ndarray, np.ndarray, float]:
     """(views (frames, 4, 4), models (frames, 4, 4), sphere radius) along the scripted drive."""
     from surfwalk.camera import FollowCamera
-    from surfwalk.drive import run_drive
+    from surfwalk.headless import run_drive
     from surfwalk.motion.script import parse_script
     from surfwalk.pose import pose_to_matrix
 

@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 from surfwalk.cli import main
-from surfwalk.crowd_drive import run_crowd_drive
-from surfwalk.drive import run_drive
+from surfwalk.headless import run_crowd_drive, run_drive
 from surfwalk.motion.script import parse_script
 from surfwalk.surface import terrain
 

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from surfwalk.drive import CSV_COLUMNS, SETTLE_S, frame_times, run_drive
 from surfwalk.errors import UsageError
+from surfwalk.headless import CSV_COLUMNS, SETTLE_S, frame_times, run_drive
+from surfwalk.headless.plot import FIGURE_DPI, FIGURE_SIZE_IN, write_plot
 from surfwalk.motion.script import parse_script
-from surfwalk.plot import FIGURE_DPI, FIGURE_SIZE_IN, write_plot
 from surfwalk.pose import yaw_of
 from surfwalk.progress import Progress
 from surfwalk.surface.surface import Surface

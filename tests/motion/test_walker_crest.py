@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from surfwalk.drive import run_drive
+from surfwalk.headless import run_drive
 from surfwalk.motion.crowd import Crowd
 from surfwalk.motion.script import parse_script
 from surfwalk.surface import Surface

@@ -10,7 +10,7 @@ import moderngl
 import numpy as np
 from PIL import Image
 
-from surfwalk.drive import run_drive
+from surfwalk.headless import run_drive
 from surfwalk.motion.script import parse_script
 from surfwalk.pose import quat_from_yaw
 from surfwalk.surface import terrain

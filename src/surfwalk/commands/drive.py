@@ -1,7 +1,8 @@
 """``surfwalk drive``: drive a walker headless with a key script; write trajectory.csv and .png.
 
-Every argument is checked, and the output directory prepared, before any driving starts; a bad
-value raises ``UsageError`` / ``ScriptError`` (the CLI prints one line and exits 2).
+This module parses the arguments and prints; the drive and its outputs are
+``surfwalk.headless.session``. Every argument is checked before anything is written; a bad value
+raises ``UsageError`` / ``ScriptError`` (the CLI prints one line and exits 2).
 """
 
 from __future__ import annotations
@@ -9,13 +10,14 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from surfwalk.commands._terrain import add_file_options, file_options
-from surfwalk.drive import SETTLE_S
-from surfwalk.errors import SurfwalkError, UsageError
+from surfwalk.errors import UsageError
+from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY
+from surfwalk.headless.feed import SETTLE_S
+from surfwalk.headless.out_dir import check_out_dir
 from surfwalk.motion.walker import DEFAULT_STEP_HEIGHT_M
 
 #: The default tour of ``hills`` (19 s of keys, 20 s with the settle time), from the terrain's start
@@ -33,13 +35,6 @@ DEFAULT_TURN_DEG = 10.0
 DEFAULT_FRAME_SIZE = "640x360"
 DEFAULT_FRAME_EVERY = 2
 MODES = ("none", "linear", "exponential")
-CSV_NAME = "trajectory.csv"
-PNG_NAME = "trajectory.png"
-FRAMES_DIR = "frames"
-CROWD_NAME = "crowd.npz"
-#: Keep every this many frames of a crowd (10 per second at 60 fps): 100,000 walkers cost 1.6 MB
-#: per kept frame.
-DEFAULT_CROWD_EVERY = 6
 
 
 def register(subparsers: Any) -> None:
@@ -170,7 +165,7 @@ def register(subparsers: Any) -> None:
     )
     opt(
         "--crowd-every",
-        default=str(DEFAULT_CROWD_EVERY),
+        default=str(DEFAULT_SAMPLE_EVERY),
         metavar="K",
         help="keep every K-th frame of the crowd in crowd.npz" + d,
     )
@@ -185,23 +180,28 @@ def register(subparsers: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Validate everything, drive, write the outputs, print what was written."""
-    from surfwalk.drive import run_drive
+    """Parse every argument, run the session (``surfwalk.headless.session``), print the summary."""
+    from surfwalk.headless.session import DriveSession, FrameSpec, run_session
+    from surfwalk.headless.start import resolve_start
+    from surfwalk.headless.summary import drive_summary
     from surfwalk.motion.script import load_script
-    from surfwalk.motion.walker import STATUS_OK
     from surfwalk.progress import Progress
 
-    # --- validate every argument before any work ---
     fps = _number("--fps", args.fps, positive=True)
-    event_rate = _number("--event-rate", args.event_rate, positive=True)
-    step = _number("--step", args.step, positive=True)
-    assumed_fps = _number("--assumed-fps", args.assumed_fps, positive=True)
-    height = _number("--height", args.height)
-    turn_deg = _number("--turn-deg", args.turn_deg)
-    step_height = None if args.step_height is None else _step_height(args.step_height)
     mode = args.mode.strip().lower()
     if mode not in MODES:
         raise UsageError(f"--mode {args.mode!r}: expected one of {', '.join(MODES)}")
+    motion: dict[str, Any] = dict(
+        height=_number("--height", args.height),
+        step=_number("--step", args.step, positive=True),
+        turn=math.radians(_number("--turn-deg", args.turn_deg)),
+        event_rate=_number("--event-rate", args.event_rate, positive=True),
+        mode=mode,
+        per_frame=args.per_frame,
+        assumed_fps=_number("--assumed-fps", args.assumed_fps, positive=True),
+        on_ground=not args.no_on_ground,
+        step_height=None if args.step_height is None else _step_height(args.step_height),
+    )
     duration = (
         None if args.duration is None else _number("--duration", args.duration, positive=True)
     )
@@ -215,129 +215,32 @@ def run(args: argparse.Namespace) -> int:
     crowd_every = _integer("--crowd-every", args.crowd_every, minimum=1)
     script = load_script(args.script)
     start_arg = None if args.start is None else _start(args.start)
-    write_frames = _frames_writer() if args.frames else None
-    _check_out(args.out)
+    check_out_dir(args.out)
     surface, terrain_name = _terrain(args.terrain, file_options(args))
-    start = _resolve_start(surface, start_arg)
-    out = _prepare_out(args.out)  # the first change on disk: everything above is checked
-
-    # --- drive ---
-    show = args.progress or None
-    drive_options: dict[str, Any] = dict(
+    start = None if start_arg is None else resolve_start(surface, *start_arg, what="--start")
+    session = DriveSession(
+        surface,
+        terrain_name,
+        script,
+        Path(args.out),
+        fps,
+        motion=motion,
         duration=duration,
         start=start,
-        height=height,
-        step=step,
-        turn=math.radians(turn_deg),
-        event_rate=event_rate,
-        mode=mode,
-        per_frame=args.per_frame,
-        assumed_fps=assumed_fps,
-        step_height=step_height,
         jitter=jitter,
         seed=seed,
+        plot=not args.no_plot,
+        crowd=crowd_n,
+        crowd_every=crowd_every,
+        frames=None if frame_size is None else FrameSpec(frame_size, frame_every),
     )
-    with Progress("driving", enabled=False if args.quiet else show) as progress:
-        traj = run_drive(
-            surface,
-            script,
-            fps,
-            on_ground=not args.no_on_ground,
-            progress=progress,
-            **drive_options,
-        )
-    traj.info["terrain"] = terrain_name
-    written = [traj.write_csv(out / CSV_NAME)]
-    if not args.no_plot:
-        from surfwalk.plot import write_plot
-
-        compare = None
-        if not args.no_on_ground:
-            # the same drive on the lecture's straight lines, to show what on-ground changes
-            compare = run_drive(surface, script, fps, on_ground=False, **drive_options)
-        png = write_plot(
-            traj,
-            surface,
-            out / PNG_NAME,
-            title_terrain=terrain_name,
-            compare=compare,
-            compare_label="straight line between targets (--no-on-ground, the lecture)",
-        )
-        written.append(png)
-    crowd_traj = None
-    if crowd_n:
-        from surfwalk.crowd_drive import run_crowd_drive
-
-        crowd_options = {
-            k: v for k, v in drive_options.items() if k not in ("start", "jitter", "seed")
-        }
-        if crowd_options["step_height"] is None:
-            del crowd_options["step_height"]
-        with Progress("crowd", enabled=False if args.quiet else show) as progress:
-            crowd_traj = run_crowd_drive(
-                surface,
-                script,
-                crowd_n,
-                fps,
-                every=crowd_every,
-                on_ground=not args.no_on_ground,
-                progress=progress,
-                **crowd_options,
-            )
-        crowd_traj.info["terrain"] = terrain_name
-        written.append(crowd_traj.write_npz(out / CROWD_NAME))
-    frames: list[Path] = []
-    if write_frames is not None:
-        assert frame_size is not None
-        with Progress("rendering", enabled=False if args.quiet else show) as progress:
-            frames = list(
-                write_frames(
-                    surface,
-                    traj,
-                    out / FRAMES_DIR,
-                    size=frame_size,
-                    every=frame_every,
-                    progress=progress,
-                )
-            )
-
-    # --- report ---
+    enabled = False if args.quiet else (args.progress or None)
+    result = run_session(session, lambda label: Progress(label, enabled=enabled))
     if not args.quiet:
-        timing = "per frame" if args.per_frame else "time-based"
-        not_ok = sorted({st for st in traj.status if st != STATUS_OK})
-        print(
-            f"surfwalk drive: {terrain_name}, mode {mode} ({timing}), "
-            f"{traj.t[-1]:.2f} s at {fps:g} fps, {len(traj)} frames"
+        lines = drive_summary(
+            result.trajectory, terrain_name, result.written, result.frames, result.crowd
         )
-        print(f"  wrote {written[0]} ({len(traj)} rows)")
-        for p in written[1:]:
-            print(f"  wrote {p}")
-        if frames:
-            gifs = [f for f in frames if f.suffix.lower() == ".gif"]
-            print(
-                f"  wrote {len(frames) - len(gifs)} frames in {out / FRAMES_DIR}"
-                + "".join(f", {g}" for g in gifs)
-            )
-        print(
-            f"  distance travelled {traj.distance_travelled:.2f} m, "
-            f"end at x={traj.position[-1, 0]:.2f} y={traj.position[-1, 1]:.2f} "
-            f"z={traj.position[-1, 2]:.2f}, max |height error| {traj.max_abs_height_error:.3g} m"
-        )
-        if crowd_traj is not None:
-            from surfwalk.crowd_drive import median_tick_ms
-
-            print(
-                f"  crowd of {crowd_n:,}: {crowd_traj.t.shape[0]} kept frames, "
-                f"median tick {median_tick_ms(crowd_traj):.2f} ms"
-            )
-        if traj.frames_without_ground:
-            print(
-                f"  {traj.frames_without_ground} frames found no ground under the object "
-                "(height error NaN there)"
-            )
-        if not_ok:
-            n = sum(1 for st in traj.status if st != STATUS_OK)
-            print(f"  {n} frames with a refused step: {'; '.join(not_ok)}")
+        print("\n".join(lines))
     return 0
 
 
@@ -398,65 +301,9 @@ def _start(text: str) -> tuple[float, float, float | None]:
     return vals[0], vals[1], heading
 
 
-def _resolve_start(
-    surface: Any, start: tuple[float, float, float | None] | None
-) -> tuple[float, float, float] | None:
-    if start is None:
-        return None
-    x, y, heading = start
-    if surface.ground(x, y) is None:
-        raise UsageError(f"--start {x:g},{y:g}: no ground there (bounds {_bounds_text(surface)})")
-    if heading is None:
-        from surfwalk.motion.walker import default_start_of
-
-        try:
-            heading = default_start_of(surface)[2]
-        except SurfwalkError:
-            heading = 0.0
-    return x, y, heading
-
-
-def _bounds_text(surface: Any) -> str:
-    (x0, y0, _), (x1, y1, _) = surface.bounds
-    return f"x {x0:g}..{x1:g}, y {y0:g}..{y1:g}"
-
-
 def _terrain(arg: str, load_options: dict[str, Any]) -> tuple[Any, str]:
     from surfwalk.surface.terrains import resolve_terrain
 
     surface = resolve_terrain(arg, **load_options)
     name = arg if not (os.sep in arg or Path(arg).suffix) else Path(arg).name
     return surface, name
-
-
-def _check_out(arg: str) -> None:
-    """--out must be a directory or creatable as one (checked without creating anything)."""
-    out = Path(arg)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {arg}: exists and is not a directory")
-    parent = out
-    while not parent.exists() and parent != parent.parent:
-        parent = parent.parent
-    if parent.exists() and not parent.is_dir():
-        raise UsageError(f"--out {arg}: cannot create it, {parent} is not a directory")
-
-
-def _prepare_out(arg: str) -> Path:
-    """Create --out (with parents) and check a file can be written in it."""
-    out = Path(arg)
-    _check_out(arg)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=out):
-            pass
-    except OSError as exc:
-        raise UsageError(f"--out {arg}: cannot write there: {exc.strerror or exc}") from None
-    return out
-
-
-def _frames_writer() -> Any:
-    try:
-        from surfwalk.viewer.frames import write_frames
-    except ImportError as exc:
-        raise UsageError(f"--frames: the offscreen frame writer is not available ({exc})") from None
-    return write_frames

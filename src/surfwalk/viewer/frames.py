@@ -1,7 +1,7 @@
 """Offscreen frames of a drive: PNGs and an animated GIF through the viewer's renderer (EGL).
 
 ``write_frames(surface, trajectory, out_dir)`` renders every ``every``-th row of a trajectory
-(``surfwalk.drive.Trajectory`` or any object with ``t (N,)``, ``position (N, 3)``,
+(``surfwalk.headless.Trajectory`` or any object with ``t (N,)``, ``position (N, 3)``,
 ``orientation (N, 4)`` w,x,y,z, ``target_position (N, 3)`` and optionally
 ``target_orientation (N, 4)`` and ``height``) from the follow camera, into
 ``out_dir/frame_00000.png``, ... and ``out_dir/drive.gif``. No display is needed.

@@ -1,10 +1,9 @@
 """trajectory.png: the path over a shaded height map, and height over ground against time.
 
-Left: the path over a hillshade (``matplotlib.colors.LightSource``) of the ground around it, with
-contours, the targets, start, end and time marks. Right: elevation, the keys held, and height over
-ground against time (optionally with a second drive to compare). A surface made from a heightmap
-shows its own grid; any other mesh is sampled with ``ground_batch`` (NaN, white, where there is no
-ground). matplotlib's object API with the Agg canvas: no pyplot, no global backend, no display.
+Left: the path over the shaded height map (``surfwalk.headless.relief``) with the targets, start,
+end and time marks. Right: elevation, the keys held, and height over ground against time
+(optionally with a second drive to compare). matplotlib's object API with the Agg canvas: no
+pyplot, no global backend, no display.
 """
 
 from __future__ import annotations
@@ -16,74 +15,20 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from surfwalk.drive import Trajectory
+from surfwalk.headless.relief import draw_relief, map_window
+from surfwalk.headless.trajectory import Trajectory
 
 #: Figure size (inches) and resolution (dots per inch): 1500 x 750 pixels.
 FIGURE_SIZE_IN = (15.0, 7.5)
 FIGURE_DPI = 100
-#: The height map has at most this many samples along its longer side.
-MAP_MAX_SAMPLES = 500
-#: Hillshade light: from the north-west (azimuth, degrees clockwise from north), 45 degrees up.
-LIGHT_AZIMUTH_DEG = 315.0
-LIGHT_ALTITUDE_DEG = 45.0
-#: Vertical exaggeration of the hillshade (1 = true relief).
-HILLSHADE_VERT_EXAG = 2.0
-#: The map zooms to the path's bounding box grown by this fraction of its size on each side (and
-#: at least ``MAP_MIN_MARGIN_M``), clipped to the surface; the whole surface if the path covers it.
-MAP_MARGIN_FRACTION = 0.6
-MAP_MIN_MARGIN_M = 20.0
 #: The map marks the path's position every this many seconds, labelled with the time.
 TIME_MARK_EVERY_S = 5.0
-#: Contour lines on the map, about this many between the lowest and highest ground shown.
-MAP_CONTOURS = 12
 #: The height-over-ground axis spans at least this much (m) around the wanted height, so float
 #: noise around an exact height does not fill the plot.
 HEIGHT_AXIS_MIN_SPAN_M = 0.01
 #: Colours of the held keys along the time axis.
 KEY_COLOURS = {"forward": "tab:green", "back": "tab:red", "left": "tab:blue", "right": "tab:orange"}
 KEY_LABELS = {"forward": "w", "back": "s", "left": "a", "right": "d"}
-
-
-def height_grid(
-    surface: Any, bounds_xy: tuple[float, float, float, float], max_samples: int = MAP_MAX_SAMPLES
-) -> tuple[NDArray[np.float64], tuple[float, float, float, float], float, float]:
-    """Ground heights on a grid covering (xmin, xmax, ymin, ymax): (z (R, C), extent, dx, dy).
-
-    Row 0 is the north (max y) edge, as in an image; NaN where there is no ground. ``extent`` is
-    the (xmin, xmax, ymin, ymax) the grid's corner samples actually sit at. A surface made from a
-    heightmap (``surface.heightfield``) shows its own grid samples (every k-th to stay within
-    ``max_samples``); any other mesh is sampled with ``ground_batch`` (the highest ground).
-    """
-    xmin, xmax, ymin, ymax = bounds_xy
-    grid = getattr(surface, "heightfield", None)
-    if grid is not None:
-        c0 = max(0, math.floor((xmin - grid.x0) / grid.dx))
-        c1 = min(grid.cols - 1, math.ceil((xmax - grid.x0) / grid.dx))
-        # rows count down from the north edge: y = y0 + (rows - 1 - row) * dy
-        r0 = max(0, math.floor(grid.rows - 1 - (ymax - grid.y0) / grid.dy))
-        r1 = min(grid.rows - 1, math.ceil(grid.rows - 1 - (ymin - grid.y0) / grid.dy))
-        if c1 - c0 >= 1 and r1 - r0 >= 1:
-            k = max(1, math.ceil(max(c1 - c0 + 1, r1 - r0 + 1) / max_samples))
-            z = np.asarray(grid.z[r0 : r1 + 1 : k, c0 : c1 + 1 : k], dtype=np.float64)
-            cols = c0 + k * (z.shape[1] - 1)
-            rows = r0 + k * (z.shape[0] - 1)
-            extent = (
-                grid.x0 + c0 * grid.dx,
-                grid.x0 + cols * grid.dx,
-                grid.y0 + (grid.rows - 1 - rows) * grid.dy,
-                grid.y0 + (grid.rows - 1 - r0) * grid.dy,
-            )
-            return z, extent, k * grid.dx, k * grid.dy
-    w, h = max(xmax - xmin, 1e-9), max(ymax - ymin, 1e-9)
-    scale = max_samples / max(w, h)
-    cols = max(2, round(w * scale))
-    rows = max(2, round(h * scale))
-    xs = np.linspace(xmin, xmax, cols)
-    ys = np.linspace(ymax, ymin, rows)
-    gx, gy = np.meshgrid(xs, ys)
-    z, _, _ = surface.ground_batch(np.column_stack((gx.ravel(), gy.ravel())))
-    zz = np.asarray(z, dtype=np.float64).reshape(rows, cols)
-    return zz, (xmin, xmax, ymin, ymax), w / (cols - 1), h / (rows - 1)
 
 
 def write_plot(
@@ -99,10 +44,7 @@ def write_plot(
     ``compare``: another drive (e.g. the same script without on-ground interpolation) whose height
     over ground is drawn in grey for comparison, labelled ``compare_label``.
     """
-    from matplotlib import colormaps
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.cm import ScalarMappable
-    from matplotlib.colors import LightSource, Normalize
     from matplotlib.figure import Figure
 
     traj = trajectory
@@ -123,51 +65,8 @@ def write_plot(
     ax_k = fig.add_subplot(grid[1, 1], sharex=ax_z)
     ax_h = fig.add_subplot(grid[2, 1], sharex=ax_z)
 
-    # --- map: shaded relief around the path ---
-    view = _map_window(traj, surface)
-    z, extent, dx, dy = height_grid(surface, view)
-    finite = np.isfinite(z)
-    cmap = colormaps["gist_earth"]
-    if finite.any():
-        zmin, zmax = float(np.nanmin(z)), float(np.nanmax(z))
-        if zmax - zmin < 1e-9:
-            zmax = zmin + 1.0
-        norm = Normalize(zmin, zmax)
-        filled = np.where(finite, z, zmin)
-        ls = LightSource(azdeg=LIGHT_AZIMUTH_DEG, altdeg=LIGHT_ALTITUDE_DEG)
-        rgb = ls.shade(
-            filled,
-            cmap=cmap,
-            norm=norm,
-            blend_mode="soft",
-            vert_exag=HILLSHADE_VERT_EXAG,
-            dx=dx,
-            dy=dy,
-        )
-        rgb[~finite, :3] = 1.0  # no ground: white
-        # imshow's extent is the pixel edges; the samples are pixel centres
-        half_x, half_y = dx / 2.0, dy / 2.0
-        edges = (
-            extent[0] - half_x,
-            extent[1] + half_x,
-            extent[2] - half_y,
-            extent[3] + half_y,
-        )
-        ax_map.imshow(rgb, extent=edges, origin="upper", interpolation="bilinear")
-        if z.shape[0] >= 2 and z.shape[1] >= 2:
-            cs = ax_map.contour(
-                np.ma.masked_invalid(z),
-                levels=MAP_CONTOURS,
-                extent=extent,
-                origin="upper",
-                colors="black",
-                linewidths=0.4,
-                alpha=0.45,
-            )
-            ax_map.clabel(cs, fontsize=7, fmt="%g m", inline=True)
-        sm = ScalarMappable(norm=norm, cmap=cmap)
-        cbar = fig.colorbar(sm, ax=ax_map, fraction=0.04, pad=0.02)
-        cbar.set_label("ground height (m)")
+    view = map_window(surface, np.vstack((traj.position, traj.target_position)))
+    draw_relief(fig, ax_map, surface, view)
     xy = traj.position[:, :2]
     ax_map.plot(xy[:, 0], xy[:, 1], color="crimson", lw=2.5, label="path", zorder=3)
     targets = _distinct_rows(traj.target_position[:, :2])
@@ -183,11 +82,6 @@ def write_plot(
     _time_marks(ax_map, traj)
     ax_map.plot(*xy[0], "o", ms=12, mfc="lime", mec="black", label="start", zorder=5)
     ax_map.plot(*xy[-1], "s", ms=7, mfc="red", mec="black", label="end", zorder=6)
-    ax_map.set_xlim(view[0], view[1])
-    ax_map.set_ylim(view[2], view[3])
-    ax_map.set_aspect("equal")
-    ax_map.set_xlabel("x east (m)")
-    ax_map.set_ylabel("y north (m)")
     ax_map.legend(loc="upper left", fontsize=8, framealpha=0.85)
     ax_map.set_title("path over the shaded height map", fontsize=11)
 
@@ -249,21 +143,6 @@ def write_plot(
     out = Path(path)
     fig.savefig(out, dpi=FIGURE_DPI)
     return out
-
-
-def _map_window(traj: Trajectory, surface: Any) -> tuple[float, float, float, float]:
-    (sx0, sy0, _), (sx1, sy1, _) = (np.asarray(b, dtype=np.float64) for b in surface.bounds)
-    pts = np.vstack((traj.position[:, :2], traj.target_position[:, :2]))
-    pts = pts[np.all(np.isfinite(pts), axis=1)]
-    x0, y0 = pts.min(axis=0)
-    x1, y1 = pts.max(axis=0)
-    margin = max(MAP_MARGIN_FRACTION * max(x1 - x0, y1 - y0), MAP_MIN_MARGIN_M)
-    return (
-        float(max(sx0, x0 - margin)),
-        float(min(sx1, x1 + margin)),
-        float(max(sy0, y0 - margin)),
-        float(min(sy1, y1 + margin)),
-    )
 
 
 def _distinct_rows(a: NDArray[np.float64]) -> NDArray[np.float64]:

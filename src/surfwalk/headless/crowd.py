@@ -2,7 +2,7 @@
 
 Every walker of a :class:`surfwalk.motion.crowd.Crowd` gets the script's key events at their own
 times (the same keys for all; the walkers differ by their random start and heading). Frames run at
-t = i / fps as in :func:`surfwalk.drive.run_drive`; every ``every``-th frame (and the last) is kept.
+t = i / fps as in :func:`surfwalk.headless.drive.run_drive`; every ``every``-th frame (and the last) is kept.
 Positions and headings are stored as float32 (millimetres are kept up to ±16 km from the origin;
 the built-in terrains are centred on it), so 100,000 walkers cost 1.6 MB per kept frame.
 """
@@ -18,8 +18,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from surfwalk.drive import feed_events, frame_times, script_events
-from surfwalk.errors import UsageError
+from surfwalk.headless.checks import check_count
+from surfwalk.headless.feed import feed_events, script_events
+from surfwalk.headless.frame_times import frame_times
 from surfwalk.motion.script import Script, ScriptEvent
 
 #: Keep every this many frames by default (10 samples per second at 60 fps).
@@ -78,10 +79,9 @@ def run_crowd_drive(
     from surfwalk.motion.crowd import Crowd
     from surfwalk.motion.timing import Clock
 
-    if isinstance(starts, int) and starts < 1:
-        raise UsageError(f"--crowd: need at least one walker, got {starts}")
-    if not (isinstance(every, int) and every >= 1):
-        raise UsageError(f"--crowd-every: must be a positive integer, got {every}")
+    if isinstance(starts, int):
+        check_count("crowd size", starts, 1)
+    check_count("every", every, 1)
     queue, duration = script_events(script, duration)
     times = frame_times(duration, fps)
     keep = np.zeros(times.shape[0], dtype=bool)

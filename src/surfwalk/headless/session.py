@@ -1,0 +1,140 @@
+"""One ``surfwalk drive`` run as data: what to drive and what to write, then ``run_session``.
+
+Everything is checked before the first change on disk (the output directory is created last,
+just before the drive); the files written are trajectory.csv, trajectory.png, crowd.npz, frames/.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from contextlib import AbstractContextManager, nullcontext
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from surfwalk.errors import UsageError
+from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY, CrowdTrajectory, run_crowd_drive
+from surfwalk.headless.drive import ProgressFn, run_drive
+from surfwalk.headless.out_dir import check_out_dir, prepare_out_dir
+from surfwalk.headless.trajectory import Trajectory
+from surfwalk.motion.script import Script
+
+CSV_NAME = "trajectory.csv"
+PNG_NAME = "trajectory.png"
+FRAMES_DIR = "frames"
+CROWD_NAME = "crowd.npz"
+
+ProgressFactory = Callable[[str], AbstractContextManager[ProgressFn | None]]
+"""progress(label) → a context manager giving a ``ProgressFn`` (or None) for that stage."""
+
+
+@dataclass(frozen=True)
+class FrameSpec:
+    """Offscreen frames: ``size`` (width, height) pixels, every ``every``-th trajectory row."""
+
+    size: tuple[int, int]
+    every: int
+
+
+@dataclass(frozen=True)
+class DriveSession:
+    """A drive and its outputs. ``motion`` are the walker's options (``Walker`` keywords)."""
+
+    surface: Any
+    terrain: str
+    script: Script
+    out: Path
+    fps: float = 60.0
+    motion: Mapping[str, Any] = field(default_factory=dict)
+    duration: float | None = None
+    start: tuple[float, float, float] | None = None
+    jitter: float = 0.0
+    seed: int = 0
+    plot: bool = True
+    crowd: int = 0
+    crowd_every: int = DEFAULT_SAMPLE_EVERY
+    frames: FrameSpec | None = None
+
+
+@dataclass
+class SessionResult:
+    """The drive, the crowd drive (or None), the files written (CSV first) and the frames."""
+
+    trajectory: Trajectory
+    crowd: CrowdTrajectory | None
+    written: list[Path]
+    frames: list[Path]
+
+
+def _no_progress(label: str) -> AbstractContextManager[ProgressFn | None]:
+    return nullcontext(None)
+
+
+def _frames_writer() -> Any:
+    try:
+        from surfwalk.viewer.frames import write_frames
+    except ImportError as exc:
+        raise UsageError(f"--frames: the offscreen frame writer is not available ({exc})") from None
+    return write_frames
+
+
+def run_session(session: DriveSession, progress: ProgressFactory = _no_progress) -> SessionResult:
+    """Drive, then write the CSV, the plot, crowd.npz and the frames that ``session`` asks for."""
+    s = session
+    write_frames = _frames_writer() if s.frames is not None else None
+    check_out_dir(s.out)
+    out = prepare_out_dir(s.out)  # the first change on disk: everything above is checked
+    drive_options: dict[str, Any] = dict(
+        s.motion, duration=s.duration, start=s.start, jitter=s.jitter, seed=s.seed
+    )
+    with progress("driving") as p:
+        traj = run_drive(s.surface, s.script, s.fps, progress=p, **drive_options)
+    traj.info["terrain"] = s.terrain
+    written = [traj.write_csv(out / CSV_NAME)]
+    if s.plot:
+        from surfwalk.headless.plot import write_plot
+
+        compare = None
+        if drive_options.get("on_ground", True):
+            # the same drive on the lecture's straight lines, to show what on-ground changes
+            compare = run_drive(s.surface, s.script, s.fps, **{**drive_options, "on_ground": False})
+        written.append(
+            write_plot(
+                traj,
+                s.surface,
+                out / PNG_NAME,
+                title_terrain=s.terrain,
+                compare=compare,
+                compare_label="straight line between targets (--no-on-ground, the lecture)",
+            )
+        )
+    crowd = None
+    if s.crowd:
+        crowd_options = {k: v for k, v in s.motion.items() if v is not None}
+        with progress("crowd") as p:
+            crowd = run_crowd_drive(
+                s.surface,
+                s.script,
+                s.crowd,
+                s.fps,
+                every=s.crowd_every,
+                duration=s.duration,
+                progress=p,
+                **crowd_options,
+            )
+        crowd.info["terrain"] = s.terrain
+        written.append(crowd.write_npz(out / CROWD_NAME))
+    frames: list[Path] = []
+    if write_frames is not None and s.frames is not None:
+        with progress("rendering") as p:
+            frames = list(
+                write_frames(
+                    s.surface,
+                    traj,
+                    out / FRAMES_DIR,
+                    size=s.frames.size,
+                    every=s.frames.every,
+                    progress=p,
+                )
+            )
+    return SessionResult(traj, crowd, written, frames)

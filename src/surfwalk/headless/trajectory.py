@@ -1,0 +1,117 @@
+"""``Trajectory``: one row per frame of a headless drive, and its CSV (trajectory.csv)."""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+Vec = NDArray[np.float64]
+
+#: Columns of trajectory.csv, in order.
+CSV_COLUMNS = (
+    "t",
+    "x",
+    "y",
+    "z",
+    "qw",
+    "qx",
+    "qy",
+    "qz",
+    "target_x",
+    "target_y",
+    "target_z",
+    "ground_z",
+    "height_error",
+    "mode",
+    "per_frame",
+    "keys",
+    "status",
+)
+
+
+@dataclass
+class Trajectory:
+    """One row per frame: times (N,), positions (N, 3), orientations (N, 4) w,x,y,z, targets
+    (N, 3), ground height under the object (N,) (NaN where none), and per-row mode, keys, status.
+
+    ``height`` is the wanted height over ground (m); ``height_error = z - ground_z - height``.
+    """
+
+    t: Vec
+    position: Vec
+    orientation: Vec
+    target_position: Vec
+    ground_z: Vec
+    height: float
+    mode: list[str]
+    per_frame: list[bool]
+    keys: list[str]
+    status: list[str]
+    target_orientation: Vec | None = None
+    """(N, 4) target orientations w,x,y,z (None if not recorded)."""
+    start_position: Vec | None = None
+    """(3,) where the walker was before the first frame's events (None: the first row)."""
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    @property
+    def height_error(self) -> Vec:
+        """z − ground_z − height (m), NaN where there is no ground."""
+        err: Vec = self.position[:, 2] - self.ground_z - self.height
+        return err
+
+    @property
+    def distance_travelled(self) -> float:
+        """Length of the path (m): 3-D segments from the start position through every frame."""
+        pts = self.position
+        if self.start_position is not None:
+            pts = np.vstack((self.start_position, pts))
+        if len(pts) < 2:
+            return 0.0
+        return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+
+    @property
+    def frames_without_ground(self) -> int:
+        """How many frames found no ground under the object (ground_z NaN)."""
+        return int(np.count_nonzero(np.isnan(self.ground_z)))
+
+    @property
+    def max_abs_height_error(self) -> float:
+        """max |height_error| over the frames that have ground (m); NaN if none has."""
+        err = np.abs(self.height_error)
+        return float(np.nanmax(err)) if np.any(np.isfinite(err)) else math.nan
+
+    def write_csv(self, path: str | Path) -> Path:
+        """Write trajectory.csv (columns ``CSV_COLUMNS``, floats round-trip exactly)."""
+        p = Path(path)
+        err = self.height_error
+        with p.open("w", newline="", encoding="utf-8") as f:
+            w = csv.writer(f)
+            w.writerow(CSV_COLUMNS)
+            for i in range(len(self)):
+                nums = (
+                    self.t[i],
+                    *self.position[i],
+                    *self.orientation[i],
+                    *self.target_position[i],
+                    self.ground_z[i],
+                    err[i],
+                )
+                w.writerow(
+                    [
+                        *(repr(float(v)) for v in nums),
+                        self.mode[i],
+                        int(self.per_frame[i]),
+                        self.keys[i],
+                        self.status[i],
+                    ]
+                )
+        return p
