@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from surfwalk.drive import run_drive
+from surfwalk.headless import run_drive
 from surfwalk.motion import MODES
 from surfwalk.motion.script import parse_script
 from surfwalk.surface import terrain
