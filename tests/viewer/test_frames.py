@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from surfwalk.drive import run_drive
 from surfwalk.errors import OutputError
+from surfwalk.headless import run_drive
 from surfwalk.motion.script import parse_script
 from surfwalk.pose import quat_from_yaw
 from surfwalk.surface import terrain
