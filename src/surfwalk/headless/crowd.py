@@ -22,6 +22,7 @@ from surfwalk.headless.checks import check_count
 from surfwalk.headless.feed import feed_events, script_events
 from surfwalk.headless.frame_times import frame_times
 from surfwalk.motion.script import Script, ScriptEvent
+from surfwalk.outputs import atomic_path
 
 #: Keep every this many frames by default (10 samples per second at 60 fps).
 DEFAULT_SAMPLE_EVERY = 6
@@ -53,7 +54,8 @@ class CrowdTrajectory:
             "tick_ms": self.tick_ms,
         }
         arrays.update({f"info_{k}": np.asarray(v) for k, v in self.info.items()})
-        np.savez(p, **arrays)  # type: ignore[arg-type]  # numpy stubs: **kwds could be allow_pickle
+        with atomic_path(p) as tmp:
+            np.savez(tmp, **arrays)  # type: ignore[arg-type]  # numpy stubs: **kwds could be allow_pickle
         return p
 
 

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from surfwalk.headless.relief import draw_relief, map_window
 from surfwalk.headless.trajectory import Trajectory
+from surfwalk.outputs import atomic_write
 
 #: Figure size (inches) and resolution (dots per inch): 1500 x 750 pixels.
 FIGURE_SIZE_IN = (15.0, 7.5)
@@ -140,9 +141,7 @@ def write_plot(
         f"{traj.distance_travelled:.1f} m travelled",
         fontsize=13,
     )
-    out = Path(path)
-    fig.savefig(out, dpi=FIGURE_DPI)
-    return out
+    return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=FIGURE_DPI))
 
 
 def _distinct_rows(a: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -18,6 +18,7 @@ from surfwalk.headless.drive import ProgressFn, run_drive
 from surfwalk.headless.out_dir import check_out_dir, prepare_out_dir
 from surfwalk.headless.trajectory import Trajectory
 from surfwalk.motion.script import Script
+from surfwalk.outputs import check_output
 
 CSV_NAME = "trajectory.csv"
 PNG_NAME = "trajectory.png"
@@ -78,11 +79,22 @@ def _frames_writer() -> Any:
     return write_frames
 
 
+def _check_outputs(s: DriveSession) -> None:
+    """Refuse a directory or link at an output's name before the drive (see surfwalk.outputs)."""
+    check_out_dir(s.out)
+    if s.frames is not None:
+        check_out_dir(s.out / FRAMES_DIR, "--frames")
+    if s.out.is_dir():
+        names = [CSV_NAME, *([PNG_NAME] if s.plot else []), *([CROWD_NAME] if s.crowd else [])]
+        for name in names:
+            check_output(s.out / name)
+
+
 def run_session(session: DriveSession, progress: ProgressFactory = _no_progress) -> SessionResult:
     """Drive, then write the CSV, the plot, crowd.npz and the frames that ``session`` asks for."""
     s = session
     write_frames = _frames_writer() if s.frames is not None else None
-    check_out_dir(s.out)
+    _check_outputs(s)
     out = prepare_out_dir(s.out)  # the first change on disk: everything above is checked
     drive_options: dict[str, Any] = dict(
         s.motion, duration=s.duration, start=s.start, jitter=s.jitter, seed=s.seed

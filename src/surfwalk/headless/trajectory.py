@@ -11,6 +11,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from surfwalk.outputs import atomic_open
+
 Vec = NDArray[np.float64]
 
 #: Columns of trajectory.csv, in order.
@@ -90,10 +92,10 @@ class Trajectory:
         return float(np.nanmax(err)) if np.any(np.isfinite(err)) else math.nan
 
     def write_csv(self, path: str | Path) -> Path:
-        """Write trajectory.csv (columns ``CSV_COLUMNS``, floats round-trip exactly)."""
+        """Write trajectory.csv (columns ``CSV_COLUMNS``, floats round-trip exactly; atomically)."""
         p = Path(path)
         err = self.height_error
-        with p.open("w", newline="", encoding="utf-8") as f:
+        with atomic_open(p, newline="") as f:
             w = csv.writer(f)
             w.writerow(CSV_COLUMNS)
             for i in range(len(self)):
