@@ -12,7 +12,16 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 from surfwalk.camera import CameraRig, FollowCamera, OrbitCamera
 from surfwalk.errors import DisplayError, ScriptError, SurfaceError, SurfwalkError, UsageError
-from surfwalk.motion import ACTIONS, MODES, Clock, FpsMeter, KeyRepeat, Walker
+from surfwalk.motion import (
+    ACTIONS,
+    MODES,
+    STATUSES,
+    Clock,
+    FpsMeter,
+    KeyRepeat,
+    MotionParams,
+    Walker,
+)
 from surfwalk.motion.script import Script, load_script, parse_script
 from surfwalk.pose import (
     lerp,
@@ -43,6 +52,7 @@ def __getattr__(name: str) -> object:
 __all__ = [
     "ACTIONS",
     "MODES",
+    "STATUSES",
     "TERRAINS",
     "CameraRig",
     "Clock",
@@ -52,6 +62,7 @@ __all__ = [
     "FpsMeter",
     "GroundHit",
     "KeyRepeat",
+    "MotionParams",
     "OrbitCamera",
     "Script",
     "ScriptError",

@@ -153,7 +153,7 @@ def test_refused_at_the_edge_without_nan_and_says_why() -> None:
     w = Walker(s, start=(1.0, 0.0, 0.0), mode="linear")
     # forward held: x 1.5, 2.0 (on the closed boundary: ground), then 2.5: no ground -> refused
     run_session(w, hold("forward", 0.0, 0.5), frame_times(60.0, 1.5))
-    assert w.status == STATUS_NO_GROUND == "no ground ahead"
+    assert w.status == STATUS_NO_GROUND == "no ground"
     np.testing.assert_allclose(w.target_position, [2.0, 0.0, 1.0], atol=1e-12)
     np.testing.assert_allclose(w.position, [2.0, 0.0, 1.0], atol=1e-9)
     assert np.all(np.isfinite(w.model_matrix)) and np.all(np.isfinite(w.target_matrix))

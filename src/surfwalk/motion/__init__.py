@@ -14,6 +14,7 @@ from surfwalk.motion.interpolation import (
     MODE_NAMES,
     MODES,
 )
+from surfwalk.motion.params import STATUSES, MotionParams
 from surfwalk.motion.timing import Clock, FpsMeter, KeyRepeat, events_between
 from surfwalk.motion.walker import (
     ACTIONS,
@@ -45,12 +46,14 @@ __all__ = [
     "LECTURE_STOP_QUAT_DISTANCE",
     "MODES",
     "MODE_NAMES",
+    "STATUSES",
     "STATUS_NO_GROUND",
     "STATUS_OK",
     "Clock",
     "Crowd",
     "FpsMeter",
     "KeyRepeat",
+    "MotionParams",
     "StepCandidate",
     "Walker",
     "events_between",

@@ -49,11 +49,10 @@ from numpy.typing import ArrayLike, NDArray
 from surfwalk.errors import UsageError
 from surfwalk.motion import _crowd_kernels as kern
 from surfwalk.motion import interpolation as interp
+from surfwalk.motion.params import STATUSES, MotionParams, params_from
 from surfwalk.motion.switches import InterpolationSwitches
 from surfwalk.motion.walker import (
     ACTIONS,
-    DEFAULT_HEIGHT_M,
-    DEFAULT_STEP_HEIGHT_M,
     STATUS_NO_GROUND,
     STATUS_OK,
     check_action,
@@ -63,8 +62,9 @@ from surfwalk.surface.heightfield import one_thread_unless
 
 Vec = NDArray[np.float64]
 
-#: Status strings by code (``Crowd.status_codes`` indexes this).
-STATUS_NAMES: tuple[str, ...] = (STATUS_OK, STATUS_NO_GROUND)
+#: Status strings by code (``Crowd.status_codes`` indexes this): the one enumeration.
+STATUS_NAMES: tuple[str, ...] = STATUSES
+assert STATUS_NAMES[:2] == (STATUS_OK, STATUS_NO_GROUND)
 _OK, _NO_GROUND = 0, 1
 
 #: Seed of the random placement of ``Crowd(surface, n)``.
@@ -212,28 +212,11 @@ class Crowd(InterpolationSwitches):
         self,
         surface: Any,
         starts: int | ArrayLike | None = None,
-        height: float = DEFAULT_HEIGHT_M,
-        step: float = interp.DEFAULT_STEP_M,
-        turn: float = interp.DEFAULT_TURN_RAD,
-        event_rate: float = interp.LECTURE_EVENT_RATE_HZ,
-        mode: str = interp.MODE_LINEAR,
-        per_frame: bool = False,
-        assumed_fps: float = interp.LECTURE_FPS,
-        on_ground: bool = True,
-        step_height: float = DEFAULT_STEP_HEIGHT_M,
+        params: MotionParams | None = None,
+        **options: Any,
     ) -> None:
         self.surface = surface
-        self._set_options(
-            height=height,
-            step=step,
-            turn=turn,
-            event_rate=event_rate,
-            assumed_fps=assumed_fps,
-            on_ground=on_ground,
-            step_height=step_height,
-            mode=mode,
-            per_frame=per_frame,
-        )
+        self._set_params(params_from(params, options, "Crowd"))
         self._starts = self._resolve_starts(surface, starts)
         n = self._n = self._starts.shape[0]
         z, _, face = surface.ground_batch(self._starts[:, :2], None)
@@ -269,9 +252,14 @@ class Crowd(InterpolationSwitches):
             if n < 1:
                 raise UsageError(f"starts: need at least one walker, got {n}")
             return _random_starts(surface, n)
-        s = np.array(starts, dtype=np.float64)
+        what = "a number of walkers (int >= 1) or an (n, 3) array of (x m, y m, heading rad)"
+        try:
+            s = np.array(starts, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise UsageError(f"starts: expected {what}, got {starts!r}") from None
         if s.ndim != 2 or s.shape[1] != 3 or s.shape[0] < 1:
-            raise UsageError(f"starts: expected an (n, 3) array of (x, y, heading), got {s.shape}")
+            shown = repr(starts) if s.ndim == 0 else f"shape {s.shape}"
+            raise UsageError(f"starts: expected {what}, got {shown}")
         if not np.all(np.isfinite(s)):
             raise UsageError("starts: must be finite")
         return s

@@ -39,6 +39,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from surfwalk import pose
 from surfwalk.errors import UsageError
+from surfwalk.motion.params import MODE_NAMES, MotionParams
 
 Vec = NDArray[np.float64]
 Num = TypeVar("Num", float, NDArray[np.float64])
@@ -55,16 +56,15 @@ LECTURE_STOP_QUAT_DISTANCE = 0.01
 LECTURE_FPS = 60.0
 #: Key events per second while a key is held, in the lecture.
 LECTURE_EVENT_RATE_HZ = 12.0
-#: The lecture's position step per event (metres) is not given; ours by default.
-DEFAULT_STEP_M = 0.5
-#: The lecture's turn per event is not given; ours by default (radians).
-DEFAULT_TURN_RAD = math.radians(10.0)
+#: The lecture's position step (m) and turn (rad) per event are not given; ours (MotionParams').
+DEFAULT_STEP_M = MotionParams().step
+DEFAULT_TURN_RAD = MotionParams().turn
 
 MODE_NONE = "none"
 MODE_LINEAR = "linear"
 MODE_EXPONENTIAL = "exponential"
-#: The interpolation mode names.
-MODE_NAMES: tuple[str, ...] = (MODE_NONE, MODE_LINEAR, MODE_EXPONENTIAL)
+#: The interpolation mode names (MotionParams'): none, linear, exponential.
+assert (MODE_NONE, MODE_LINEAR, MODE_EXPONENTIAL) == MODE_NAMES
 
 #: The viewer's M-key cycle: (mode, per_frame) pairs. The lecture's two behaviours are
 #: ("linear", True) (its slides) and ("exponential", True) (its code); the time-based ones are ours.

@@ -1,7 +1,6 @@
-"""What a Walker and a Crowd share: their checked options and the interpolation switches.
+"""What a Walker and a Crowd share: their options (a MotionParams) and the interpolation switches.
 
-``_set_options`` validates and stores height, step, turn, event rate, assumed fps, on_ground,
-step height and the switches. The switches (mode, per_frame, interpolating) are settable at any
+``_set_params`` stores the options (MotionParams validates them). The switches (mode, per_frame, interpolating) are settable at any
 time; a change starts the motion toward the target afresh from the pose the object has at the
 last update (``_switched``, which each class implements).
 """
@@ -13,6 +12,7 @@ import math
 from surfwalk.errors import UsageError
 from surfwalk.motion import interpolation as interp
 from surfwalk.motion.interpolation import check_mode
+from surfwalk.motion.params import MotionParams
 
 
 def check_finite(name: str, value: float) -> float:
@@ -32,40 +32,35 @@ def check_positive(name: str, value: float) -> float:
 
 
 class InterpolationSwitches:
-    """Mixin: checked options; ``mode``, ``per_frame``, ``interpolating``, ``effective_mode``, ``time``."""
+    """Mixin: the options (``params``, a MotionParams); ``mode``, ``per_frame``, ``interpolating``,
+    ``effective_mode``, ``time``; the options as read-only attributes (``height``, ``step``, ...)."""
 
-    _mode: str
-    _per_frame: bool
+    params: MotionParams
     _with_interpolation: bool
     _t: float
 
-    def _set_options(
-        self,
-        *,
-        height: float,
-        step: float,
-        turn: float,
-        event_rate: float,
-        assumed_fps: float,
-        on_ground: bool,
-        step_height: float,
-        mode: str,
-        per_frame: bool,
-    ) -> None:
-        """Check and store the options (metres, radians, hertz); interpolation on."""
-        self.height = check_finite("height", height)
-        self.step = check_finite("step", step)
-        self.turn = check_finite("turn", turn)
-        self.event_rate = check_positive("event_rate", event_rate)
-        self.assumed_fps = check_positive("assumed_fps", assumed_fps)
-        sh = float(step_height)
-        if math.isnan(sh) or sh < 0.0:
-            raise UsageError(f"step_height: must be >= 0 (math.inf allowed), got {step_height!r}")
-        self.step_height = sh
-        self.on_ground = bool(on_ground)
-        self._mode = check_mode(mode)
-        self._per_frame = bool(per_frame)
+    def _set_params(self, params: MotionParams) -> None:
+        """Store the checked options; interpolation on."""
+        self.params = params
         self._with_interpolation = True
+
+    @property
+    def _mode(self) -> str:
+        return self.params.mode
+
+    @property
+    def _per_frame(self) -> bool:
+        return self.params.per_frame
+
+    height = property(lambda self: self.params.height, doc="height over ground (m)")
+    step = property(lambda self: self.params.step, doc="step per forward/back event (m)")
+    turn = property(lambda self: self.params.turn, doc="turn per left/right event (rad)")
+    event_rate = property(lambda self: self.params.event_rate, doc="key events per second (Hz)")
+    assumed_fps = property(
+        lambda self: self.params.assumed_fps, doc="frame rate of the frame-counted split (Hz)"
+    )
+    on_ground = property(lambda self: self.params.on_ground, doc="on-ground re-projection")
+    step_height = property(lambda self: self.params.step_height, doc="step height (m)")
 
     def _switched(self) -> None:
         """Called after any switch changes: restart the running segment(s)."""
@@ -78,7 +73,7 @@ class InterpolationSwitches:
 
     @mode.setter
     def mode(self, value: str) -> None:
-        self._mode = check_mode(value)
+        self.params = self.params.replace(mode=check_mode(value))
         self._switched()
 
     @property
@@ -88,7 +83,7 @@ class InterpolationSwitches:
 
     @per_frame.setter
     def per_frame(self, value: bool) -> None:
-        self._per_frame = bool(value)
+        self.params = self.params.replace(per_frame=bool(value))
         self._switched()
 
     @property

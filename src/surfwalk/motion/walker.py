@@ -66,6 +66,7 @@ from numpy.typing import ArrayLike, NDArray
 from surfwalk import pose
 from surfwalk.errors import UsageError
 from surfwalk.motion import interpolation as interp
+from surfwalk.motion.params import STATUSES, MotionParams, params_from
 from surfwalk.motion.switches import InterpolationSwitches, check_finite
 from surfwalk.motion.timing import KeyRepeat
 
@@ -73,15 +74,11 @@ Vec = NDArray[np.float64]
 
 #: The actions, in the order events at equal times are processed.
 ACTIONS: tuple[str, ...] = ("forward", "back", "left", "right")
-#: Default height of the object's origin over the ground (m).
-DEFAULT_HEIGHT_M = 1.0
-#: Default highest rise (m) a step may climb above the ground under the previous target: the
-#: ground is searched at or below that. 1.0 m lets the default 0.5 m steps climb 45° slopes
-#: (a 0.5 m rise) with room to spare, yet keeps a walker under a bridge more than 1 m above it.
-DEFAULT_STEP_HEIGHT_M = 1.0
+#: The default step height (m), MotionParams' (kept for the command line until it reads MotionParams).
+DEFAULT_STEP_HEIGHT_M = MotionParams().step_height
 
-STATUS_OK = "ok"
-STATUS_NO_GROUND = "no ground ahead"
+STATUS_OK = STATUSES[0]  # "ok"
+STATUS_NO_GROUND = STATUSES[1]  # "no ground"
 
 
 class GroundHitLike(Protocol):
@@ -131,6 +128,19 @@ def check_action(action: str) -> str:
     return action
 
 
+def start_array(start: ArrayLike) -> Vec:
+    """``start`` as a finite (3,) array (x m, y m, heading rad), else UsageError naming it."""
+    try:
+        s = np.asarray(start, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        s = np.empty(0)
+    if s.shape != (3,) or not np.all(np.isfinite(s)):
+        raise UsageError(
+            f"start: expected three finite numbers (x m, y m, heading rad), got {start!r}"
+        )
+    return s
+
+
 def default_start_of(surface: object) -> tuple[float, float, float]:
     """The surface's ``default_start`` (x, y, heading) — an attribute or a method."""
     ds = getattr(surface, "default_start", None)
@@ -145,48 +155,23 @@ def default_start_of(surface: object) -> tuple[float, float, float]:
 class Walker(InterpolationSwitches):
     """An object walking on a surface, driven by key actions, as in the lecture (see module doc).
 
-    Parameters (units): ``start`` (x m, y m, heading rad; None = ``surface.default_start``),
-    ``height`` over ground (m), ``step`` per forward/back event (m), ``turn`` per left/right event
-    (rad), ``event_rate`` key events per second while held (Hz), ``mode`` ("none", "linear",
-    "exponential"), ``per_frame`` (the lecture's frame-counted form), ``assumed_fps`` (the frame
-    rate the frame-counted linear split assumes), ``on_ground`` (re-project interpolated positions),
-    ``step_height`` (m, how far above the previous ground a step may find ground; math.inf = ray
-    from above).
+    ``start`` is (x m, y m, heading rad; None = ``surface.default_start``); ``params`` a
+    MotionParams (None: the defaults); keyword ``options`` (any MotionParams field: ``height``,
+    ``step``, ``mode``, ...) apply on top of it.
     """
 
     def __init__(
         self,
         surface: GroundSurface,
         start: ArrayLike | None = None,
-        height: float = DEFAULT_HEIGHT_M,
-        step: float = interp.DEFAULT_STEP_M,
-        turn: float = interp.DEFAULT_TURN_RAD,
-        event_rate: float = interp.LECTURE_EVENT_RATE_HZ,
-        mode: str = interp.MODE_LINEAR,
-        per_frame: bool = False,
-        assumed_fps: float = interp.LECTURE_FPS,
-        on_ground: bool = True,
-        step_height: float = DEFAULT_STEP_HEIGHT_M,
+        params: MotionParams | None = None,
+        **options: Any,
     ) -> None:
         self.surface = surface
-        self._set_options(
-            height=height,
-            step=step,
-            turn=turn,
-            event_rate=event_rate,
-            assumed_fps=assumed_fps,
-            on_ground=on_ground,
-            step_height=step_height,
-            mode=mode,
-            per_frame=per_frame,
-        )
+        self._set_params(params_from(params, options, "Walker"))
         if start is None:
             start = default_start_of(surface)
-        s = np.asarray(start, dtype=np.float64).reshape(-1)
-        if s.shape != (3,) or not np.all(np.isfinite(s)):
-            raise UsageError(
-                f"start: expected finite (x, y, heading), got {np.asarray(start).tolist()}"
-            )
+        s = start_array(start)
         hit = surface.ground(float(s[0]), float(s[1]), math.inf)
         if hit is None or not math.isfinite(hit.z):
             raise UsageError(f"start: no ground under x={s[0]:g}, y={s[1]:g}")

@@ -1,0 +1,221 @@
+"""MotionParams: every option of a walker, once — frozen, validated, each field with its unit.
+
+Units: metres, seconds, radians, hertz (docs/CONVENTIONS.md). Every field is declared with
+``field(default=..., metadata={"unit": ..., "help": ..., "cli"?: "deg"})``; the command line builds
+its options from these (``metadata["cli"] == "deg"``: the CLI takes degrees, as ``--NAME-deg``).
+A default is written here and nowhere else.
+
+The character-controller rules (issue 7 §2) are fields too, each with the value that switches it
+off (``MotionParams.lecture()`` switches all of them off: the lecture's behaviour):
+
+=================  ==============  ==========================================================
+field              off             rule
+=================  ==============  ==========================================================
+max_slope          π/2             a step onto ground steeper than this is "too steep"
+max_step_up        inf             a rise that is a discontinuity, above this: "step too high"
+max_step_down      inf             a drop larger than this is a ledge (``ledge``: block | fall)
+z_smoothing        0               vertical pops shown rising over this time constant
+radius             0               the centre keeps this far inside the outer edge and ledges
+slide              False           a refused step takes its part along the blocking boundary
+collide            False           non-walkable faces block the sphere (collide-and-slide)
+orient             "upright"       "surface": the up axis follows the ground normal
+constant_speed     False           a step's length is measured along the surface
+=================  ==============  ==========================================================
+
+``STATUSES`` is the one enumeration of a walker's status, shared by Walker (a name) and Crowd
+((n,) int codes into it).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from surfwalk.errors import UsageError
+
+#: What a walker's last step did; Crowd.status holds codes into this tuple.
+STATUSES: tuple[str, ...] = (
+    "ok",
+    "no ground",
+    "too steep",
+    "step too high",
+    "ledge",
+    "blocked",
+    "falling",
+)
+STATUS_CODE: dict[str, int] = {name: code for code, name in enumerate(STATUSES)}
+
+MODE_NAMES: tuple[str, ...] = ("none", "linear", "exponential")
+LEDGE_POLICIES: tuple[str, ...] = ("fall", "block")
+ORIENT_POLICIES: tuple[str, ...] = ("upright", "surface")
+#: ``assumed_fps`` may be this word: the frame-counted split uses the measured frame rate.
+MEASURED = "measured"
+
+
+def _f(default: Any, unit: str, help: str, **extra: str) -> Any:
+    return field(default=default, metadata={"unit": unit, "help": help, **extra})
+
+
+@dataclass(frozen=True)
+class MotionParams:
+    """A walker's options (units in each field's metadata). Frozen: ``p.replace(**changes)``."""
+
+    height: float = _f(1.0, "m", "height of the object's origin over the ground")
+    step: float = _f(0.5, "m", "distance moved per forward/back key event")
+    turn: float = _f(math.radians(10.0), "rad", "turn per left/right key event", cli="deg")
+    event_rate: float = _f(12.0, "Hz", "key events per second while a key is held")
+    mode: str = _f("linear", "", "interpolation between key events: none, linear, exponential")
+    per_frame: bool = _f(False, "", "the lecture's frame-counted interpolation (else time-based)")
+    assumed_fps: float | str = _f(
+        60.0, "Hz", "frame rate the frame-counted linear split assumes, or 'measured'"
+    )
+    on_ground: bool = _f(True, "", "re-project interpolated positions onto the ground")
+    step_height: float = _f(
+        1.0, "m", "ground is searched at most this far above the previous ground (inf: from above)"
+    )
+    max_slope: float = _f(
+        math.radians(45.0), "rad", "steepest walkable ground (pi/2: no limit)", cli="deg"
+    )
+    max_step_up: float = _f(0.45, "m", "highest discontinuous rise climbed (inf: no limit)")
+    max_step_down: float = _f(0.45, "m", "largest drop followed; larger is a ledge (inf: none)")
+    ledge: str = _f("fall", "", "at a ledge: fall (under gravity) or block")
+    gravity: float = _f(9.81, "m/s^2", "acceleration of a fall")
+    z_smoothing: float = _f(0.1, "s", "time constant of vertical pops (0: shown at once)")
+    radius: float | None = _f(
+        None, "m", "footprint radius kept from edges, ledges and obstacles (None: = height)"
+    )
+    slide: bool = _f(True, "", "a refused step slides along the blocking boundary")
+    collide: bool = _f(True, "", "non-walkable faces block the walker's sphere")
+    orient: str = _f("upright", "", "body up axis: upright, or surface (the ground normal)")
+    orient_smoothing: float = _f(0.1, "s", "time constant of the tilt to the surface")
+    constant_speed: bool = _f(False, "", "a step's length is measured along the surface")
+    max_events_per_update: int = _f(
+        1000, "", "most key events one update processes per key (older ones are dropped)"
+    )
+
+    def __post_init__(self) -> None:
+        _check_finite(self, "height")
+        _check_finite(self, "step")
+        _check_finite(self, "turn")
+        _check_positive(self, "event_rate")
+        _check_choice(self, "mode", MODE_NAMES)
+        _check_bool(self, "per_frame")
+        if self.assumed_fps != MEASURED:
+            if isinstance(self.assumed_fps, str):
+                raise UsageError(
+                    f"assumed_fps: must be a frame rate (Hz) or {MEASURED!r}, "
+                    f"got {self.assumed_fps!r}"
+                )
+            _check_positive(self, "assumed_fps")
+        _check_bool(self, "on_ground")
+        _check_at_least(self, "step_height", 0.0, inf_ok=True)
+        v = _number(self, "max_slope")
+        if not (0.0 < v <= math.pi / 2):
+            raise UsageError(f"max_slope: must be in (0, pi/2] rad (0-90 deg), got {v!r}")
+        _check_at_least(self, "max_step_up", 0.0, inf_ok=True)
+        _check_at_least(self, "max_step_down", 0.0, inf_ok=True)
+        _check_choice(self, "ledge", LEDGE_POLICIES)
+        _check_positive(self, "gravity")
+        _check_at_least(self, "z_smoothing", 0.0)
+        if self.radius is not None:
+            _check_at_least(self, "radius", 0.0)
+        _check_bool(self, "slide")
+        _check_bool(self, "collide")
+        _check_choice(self, "orient", ORIENT_POLICIES)
+        _check_at_least(self, "orient_smoothing", 0.0)
+        _check_bool(self, "constant_speed")
+        n = self.max_events_per_update
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+            raise UsageError(f"max_events_per_update: must be an integer >= 1, got {n!r}")
+
+    def replace(self, **changes: Any) -> MotionParams:
+        """A copy with ``changes`` (field names), validated."""
+        names = {f.name for f in dataclasses.fields(self)}
+        unknown = sorted(set(changes) - names)
+        if unknown:
+            raise UsageError(
+                f"{unknown[0]}: not a motion option (expected one of {', '.join(sorted(names))})"
+            )
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def lecture(cls, **changes: Any) -> MotionParams:
+        """The lecture's behaviour: every rule off, the ray from above, no on-ground re-projection,
+        upright (``changes`` apply on top). Today's default tour is reproduced bit for bit."""
+        off: dict[str, Any] = {
+            "on_ground": False,
+            "step_height": math.inf,
+            "max_slope": math.pi / 2,
+            "max_step_up": math.inf,
+            "max_step_down": math.inf,
+            "z_smoothing": 0.0,
+            "radius": 0.0,
+            "slide": False,
+            "collide": False,
+            "orient": "upright",
+            "constant_speed": False,
+        }
+        return cls(**{**off, **changes})
+
+    @property
+    def footprint_radius(self) -> float:
+        """``radius`` in metres (None: the height, the sphere's radius)."""
+        return float(self.height if self.radius is None else self.radius)
+
+    @property
+    def measured_fps(self) -> bool:
+        """Whether the frame-counted linear split uses the measured frame rate."""
+        return self.assumed_fps == MEASURED
+
+
+def params_from(params: MotionParams | None, options: dict[str, Any], where: str) -> MotionParams:
+    """``params`` (None: the defaults) with the keyword ``options`` of ``where`` applied."""
+    if params is not None and not isinstance(params, MotionParams):
+        raise UsageError(f"{where}: params must be a MotionParams, got {type(params).__name__}")
+    base = MotionParams() if params is None else params
+    return base.replace(**options) if options else base
+
+
+def _number(p: MotionParams, name: str) -> float:
+    """The field as a float (stored back as one), else UsageError naming it."""
+    v = getattr(p, name)
+    if isinstance(v, bool | np.bool_) or not isinstance(v, int | float | np.integer | np.floating):
+        raise UsageError(f"{name}: must be a number, got {v!r}")
+    object.__setattr__(p, name, float(v))
+    return float(v)
+
+
+def _check_finite(p: MotionParams, name: str) -> None:
+    v = _number(p, name)
+    if not math.isfinite(v):
+        raise UsageError(f"{name}: must be a finite number, got {v!r}")
+
+
+def _check_positive(p: MotionParams, name: str) -> None:
+    v = _number(p, name)
+    if not (math.isfinite(v) and v > 0.0):
+        raise UsageError(f"{name}: must be a positive finite number, got {v!r}")
+
+
+def _check_at_least(p: MotionParams, name: str, low: float, inf_ok: bool = False) -> None:
+    v = _number(p, name)
+    if math.isnan(v) or v < low or (v == math.inf and not inf_ok):
+        allowed = " (inf allowed)" if inf_ok else ""
+        raise UsageError(f"{name}: must be a number >= {low:g}{allowed}, got {v!r}")
+
+
+def _check_bool(p: MotionParams, name: str) -> None:
+    v = getattr(p, name)
+    if not isinstance(v, bool | np.bool_) and v not in (0, 1):
+        raise UsageError(f"{name}: must be True or False, got {v!r}")
+    object.__setattr__(p, name, bool(v))
+
+
+def _check_choice(p: MotionParams, name: str, choices: tuple[str, ...]) -> None:
+    v = getattr(p, name)
+    if v not in choices:
+        raise UsageError(f"{name}: unknown {name} {v!r} (expected one of {', '.join(choices)})")
