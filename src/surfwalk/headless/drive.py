@@ -152,7 +152,7 @@ def run_drive(
         check_positive(name, value)
     events, duration = script_events(script, duration)
     times = frame_times(duration, fps, jitter, seed)
-    extra: dict[str, float] = {} if step_height is None else {"step_height": step_height}
+    extra: dict[str, Any] = {} if step_height is None else {"step_height": step_height}
     walker = Walker(
         surface,
         start=start,

@@ -74,7 +74,8 @@ Vec = NDArray[np.float64]
 
 #: The actions, in the order events at equal times are processed.
 ACTIONS: tuple[str, ...] = ("forward", "back", "left", "right")
-#: The default step height (m), MotionParams' (kept for the command line until it reads MotionParams).
+#: MotionParams' default height and step height (m), for the command line until it reads MotionParams.
+DEFAULT_HEIGHT_M = MotionParams().height
 DEFAULT_STEP_HEIGHT_M = MotionParams().step_height
 
 STATUS_OK = STATUSES[0]  # "ok"
