@@ -224,3 +224,47 @@ def test_bad_input_is_one_clear_error(
     with pytest.raises(UsageError, match=message):
         write_drive_glb(tmp_path / "x.glb", surface=ramp, **args)
     assert not (tmp_path / "x.glb").exists()
+
+
+def test_cli_drive_gltf_matches_the_csv(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import csv
+
+    from surfwalk.cli import main
+
+    out = tmp_path / "run"
+    script = "w 1s, a 0.5s, w+d 1s"
+    assert main(["drive", "--gltf", "--no-plot", "--script", script, "--out", str(out)]) == 0
+    assert "drive.glb" in capsys.readouterr().out
+    with (out / "trajectory.csv").open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    col = {
+        k: np.array([float(r[k]) for r in rows])
+        for k in ("t", "x", "y", "z", "qw", "qx", "qy", "qz")
+    }
+    gltf = pygltflib.GLTF2().load(str(out / "drive.glb"))
+    ch = _channels(gltf, "walker")
+    t, trans = ch["translation"]
+    _, rot = ch["rotation"]
+    assert len(t) == len(rows) > 100
+    np.testing.assert_allclose(t, col["t"], rtol=1e-7, atol=1e-6)
+    expect_p = np.column_stack([col["x"], col["z"], -col["y"]])
+    np.testing.assert_allclose(trans, expect_p, rtol=0, atol=np.abs(expect_p).max() * 2.0**-23)
+    expect_q = np.column_stack([col["qx"], col["qz"], -col["qy"], col["qw"]])
+    sign = np.sign(np.sum(expect_q * rot, axis=1))[:, None]
+    np.testing.assert_allclose(rot, sign * expect_q, atol=QUAT_TOL)
+    assert {n.name for n in gltf.nodes} == {"terrain", "walker", "target"}
+
+
+def test_cli_drive_gltf_says_how_much_of_the_crowd_it_holds(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from surfwalk.cli import main
+
+    out = tmp_path / "run"
+    argv = ["drive", "--gltf", "--no-plot", "--script", "w 0.5s", "--out", str(out)]
+    assert main([*argv, "--crowd", "12", "--gltf-crowd-cap", "5"]) == 0
+    assert "drive.glb holds 5 of the 12 crowd walkers (sampled evenly)" in capsys.readouterr().out
+    gltf = pygltflib.GLTF2().load(str(out / "drive.glb"))
+    assert sum(n.name.startswith("crowd_") for n in gltf.nodes) == 5
+    assert main([*argv, "--gltf-crowd-cap", "-1"]) == 2
+    assert "--gltf-crowd-cap '-1': must be >= 0" in capsys.readouterr().err

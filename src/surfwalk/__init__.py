@@ -12,6 +12,7 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 from surfwalk.camera import CameraRig, FollowCamera, OrbitCamera
 from surfwalk.errors import DisplayError, ScriptError, SurfaceError, SurfwalkError, UsageError
+from surfwalk.export.gltf import write_drive_glb
 from surfwalk.motion import (
     ACTIONS,
     MODES,
@@ -86,4 +87,5 @@ __all__ = [
     "resolve_terrain",
     "slerp",
     "terrain",
+    "write_drive_glb",
 ]

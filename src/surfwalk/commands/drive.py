@@ -15,6 +15,7 @@ from typing import Any
 
 from surfwalk.commands._terrain import add_file_options, file_options
 from surfwalk.errors import UsageError
+from surfwalk.export.gltf import DEFAULT_CROWD_CAP
 from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY
 from surfwalk.headless.feed import SETTLE_S
 from surfwalk.headless.out_dir import check_out_dir
@@ -170,6 +171,19 @@ def register(subparsers: Any) -> None:
         help="keep every K-th frame of the crowd in crowd.npz" + d,
     )
     opt(
+        "--gltf",
+        action="store_true",
+        help="also write DIR/drive.glb (binary glTF 2.0 for Blender, three.js, ...): the terrain "
+        "with its height colours, the walker and its target animated, one keyframe per frame; "
+        "with --crowd, up to --gltf-crowd-cap of the walkers",
+    )
+    opt(
+        "--gltf-crowd-cap",
+        default=str(DEFAULT_CROWD_CAP),
+        metavar="N",
+        help="at most N crowd walkers in drive.glb, sampled evenly (one node each)" + d,
+    )
+    opt(
         "--progress",
         action="store_true",
         help="show progress on stderr even when it is not a terminal",
@@ -213,6 +227,7 @@ def run(args: argparse.Namespace) -> int:
     frame_every = _integer("--frame-every", args.frame_every, minimum=1)
     crowd_n = _integer("--crowd", args.crowd, minimum=0)
     crowd_every = _integer("--crowd-every", args.crowd_every, minimum=1)
+    gltf_cap = _integer("--gltf-crowd-cap", args.gltf_crowd_cap, minimum=0)
     script = load_script(args.script)
     start_arg = None if args.start is None else _start(args.start)
     check_out_dir(args.out)
@@ -233,6 +248,8 @@ def run(args: argparse.Namespace) -> int:
         crowd=crowd_n,
         crowd_every=crowd_every,
         frames=None if frame_size is None else FrameSpec(frame_size, frame_every),
+        gltf=args.gltf,
+        gltf_crowd_cap=gltf_cap,
     )
     enabled = False if args.quiet else (args.progress or None)
     result = run_session(session, lambda label: Progress(label, enabled=enabled))
@@ -241,6 +258,10 @@ def run(args: argparse.Namespace) -> int:
             result.trajectory, terrain_name, result.written, result.frames, result.crowd
         )
         print("\n".join(lines))
+        if args.gltf and crowd_n > gltf_cap:
+            print(
+                f"  drive.glb holds {gltf_cap:,} of the {crowd_n:,} crowd walkers (sampled evenly)"
+            )
     return 0
 
 

@@ -16,7 +16,6 @@ adapter, so a node's rotation is the walker's orientation conjugated by it.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -25,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from surfwalk.errors import UsageError
+from surfwalk.outputs import atomic_path, check_output
 
 #: The one axis adapter: glTF (Y-up) coordinates = GLTF_FROM_WORLD @ surfwalk (Z-up) coordinates.
 GLTF_FROM_WORLD = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
@@ -278,7 +278,6 @@ def write_drive_glb(
     crowd_orientation: ArrayLike | None = None,
     crowd_cap: int = DEFAULT_CROWD_CAP,
     crowd_radius: float = DEFAULT_CROWD_RADIUS_M,
-    write: Callable[[Path, bytes], Any] | None = None,
 ) -> GltfSummary:
     """Write a drive as binary glTF to ``path`` and say what went in.
 
@@ -286,10 +285,10 @@ def write_drive_glb(
     surface: a ``Surface`` (vertices, faces, vertex_normals, bounds); radius: the walker sphere's
     radius (m). target_position (F, 3) and target_orientation (F, 4): the target node (both or
     neither). crowd_t (S,), crowd_position (S, N, 3), crowd_orientation (S, N, 4): a crowd, of
-    which ``crowd_sample(N, crowd_cap)`` walkers get a node. ``write(path, data)`` writes the
-    bytes (default: ``Path.write_bytes``).
+    which ``crowd_sample(N, crowd_cap)`` walkers get a node. The file is written atomically
+    (``surfwalk.outputs``): a previous file stays whole until the new one replaces it.
     """
-    p = Path(path)
+    p = check_output(path)
     t32 = _check_times("t", t)
     frames = len(t32)
     pos = _check_track("position", position, frames, 3)
@@ -358,7 +357,8 @@ def write_drive_glb(
             "crowd": f"{crowd_written} of {crowd_total} walkers, sampled evenly (crowd_cap)"
         }
     data = b.finish()
-    (write or _write_bytes)(p, data)
+    with atomic_path(p) as tmp:
+        tmp.write_bytes(data)
     return GltfSummary(
         path=p,
         frames=frames,
@@ -369,5 +369,43 @@ def write_drive_glb(
     )
 
 
-def _write_bytes(path: Path, data: bytes) -> None:
-    path.write_bytes(data)
+def write_trajectory_glb(
+    path: str | Path,
+    trajectory: Any,
+    surface: Any,
+    *,
+    target: bool = True,
+    crowd: Any = None,
+    crowd_cap: int = DEFAULT_CROWD_CAP,
+) -> GltfSummary:
+    """``write_drive_glb`` for a headless drive: ``trajectory`` has ``t``, ``position``,
+    ``orientation``, ``target_position``, ``target_orientation`` and ``height`` (the sphere's
+    radius, m); ``crowd`` (optional) has ``t`` (S,), ``position`` (S, N, 3) and ``heading``
+    (S, N) radians (upright walkers), as ``surfwalk.headless.crowd.CrowdTrajectory``."""
+    options: dict[str, Any] = {}
+    if target and trajectory.target_orientation is not None:
+        options.update(
+            target_position=trajectory.target_position,
+            target_orientation=trajectory.target_orientation,
+        )
+    radius = float(trajectory.height)
+    if crowd is not None:
+        half = 0.5 * np.asarray(crowd.heading, dtype=np.float64)
+        q = np.zeros((*half.shape, 4))
+        q[..., 0], q[..., 3] = np.cos(half), np.sin(half)  # yaw about +Z: (cos, 0, 0, sin)
+        options.update(
+            crowd_t=crowd.t,
+            crowd_position=crowd.position,
+            crowd_orientation=q,
+            crowd_cap=crowd_cap,
+            crowd_radius=radius,
+        )
+    return write_drive_glb(
+        path,
+        trajectory.t,
+        trajectory.position,
+        trajectory.orientation,
+        surface,
+        radius=radius,
+        **options,
+    )

@@ -24,6 +24,7 @@ CSV_NAME = "trajectory.csv"
 PNG_NAME = "trajectory.png"
 FRAMES_DIR = "frames"
 CROWD_NAME = "crowd.npz"
+GLB_NAME = "drive.glb"
 
 ProgressFactory = Callable[[str], AbstractContextManager[ProgressFn | None]]
 """progress(label) → a context manager giving a ``ProgressFn`` (or None) for that stage."""
@@ -55,6 +56,10 @@ class DriveSession:
     crowd: int = 0
     crowd_every: int = DEFAULT_SAMPLE_EVERY
     frames: FrameSpec | None = None
+    gltf: bool = False
+    """Also write drive.glb (``Trajectory.to_gltf``: terrain, walker, target, sampled crowd)."""
+    gltf_crowd_cap: int | None = None
+    """At most this many crowd walkers in drive.glb (None: ``export.gltf.DEFAULT_CROWD_CAP``)."""
 
 
 @dataclass
@@ -86,6 +91,7 @@ def _check_outputs(s: DriveSession) -> None:
         check_out_dir(s.out / FRAMES_DIR, "--frames")
     if s.out.is_dir():
         names = [CSV_NAME, *([PNG_NAME] if s.plot else []), *([CROWD_NAME] if s.crowd else [])]
+        names += [GLB_NAME] if s.gltf else []
         for name in names:
             check_output(s.out / name)
 
@@ -136,6 +142,10 @@ def run_session(session: DriveSession, progress: ProgressFactory = _no_progress)
             )
         crowd.info["terrain"] = s.terrain
         written.append(crowd.write_npz(out / CROWD_NAME))
+    if s.gltf:
+        written.append(
+            traj.to_gltf(out / GLB_NAME, s.surface, crowd=crowd, crowd_cap=s.gltf_crowd_cap)
+        )
     frames: list[Path] = []
     if write_frames is not None and s.frames is not None:
         with progress("rendering") as p:

@@ -91,6 +91,26 @@ class Trajectory:
         err = np.abs(self.height_error)
         return float(np.nanmax(err)) if np.any(np.isfinite(err)) else math.nan
 
+    def to_gltf(
+        self,
+        path: str | Path,
+        surface: Any,
+        *,
+        target: bool = True,
+        crowd: Any = None,
+        crowd_cap: int | None = None,
+    ) -> Path:
+        """Write the drive as binary glTF (drive.glb: the terrain of ``surface``, the walker and,
+        with ``target``, its target animated; ``crowd``: a ``CrowdTrajectory`` whose walkers, at
+        most ``crowd_cap`` of them (default ``export.gltf.DEFAULT_CROWD_CAP``), get a node each);
+        atomically."""
+        from surfwalk.export.gltf import DEFAULT_CROWD_CAP, write_trajectory_glb
+
+        cap = DEFAULT_CROWD_CAP if crowd_cap is None else crowd_cap
+        return write_trajectory_glb(
+            path, self, surface, target=target, crowd=crowd, crowd_cap=cap
+        ).path
+
     def write_csv(self, path: str | Path) -> Path:
         """Write trajectory.csv (columns ``CSV_COLUMNS``, floats round-trip exactly; atomically)."""
         p = Path(path)
