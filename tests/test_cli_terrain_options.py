@@ -70,3 +70,26 @@ def test_bad_file_options_are_one_line_errors(ramp, tmp_path, capsys, args, mess
     assert code == 2
     assert message in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_drive_reads_walkable(tmp_path):
+    # a floor at z = 0 (faces 0, 1) and a 1 m platform above the start (faces 2, 3)
+    v = [[0, 0, 0], [10, 0, 0], [10, 10, 0], [0, 10, 0], [2, 2, 1], [8, 2, 1], [8, 8, 1], [2, 8, 1]]
+    f = [[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]]
+    path = tmp_path / "floor.obj"
+    path.write_text(
+        "".join(f"v {x} {y} {z}\n" for x, y, z in v)
+        + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in f)
+    )
+    heights = {}
+    for walkable in (None, "0:2"):
+        out = tmp_path / f"out{walkable is None}"
+        extra = [] if walkable is None else ["--walkable", walkable]
+        code = main(
+            ["drive", "--terrain", str(path), "--start", "5,5,0", "--script", "wait 0.1s"]
+            + ["--no-plot", "--quiet", "--out", str(out), *extra]
+        )
+        assert code == 0
+        with open(out / "trajectory.csv", newline="") as fh:
+            heights[walkable] = float(next(csv.DictReader(fh))["ground_z"])
+    assert heights == {None: 1.0, "0:2": 0.0}

@@ -167,3 +167,15 @@ def test_cli_prints_the_report_and_one_line_errors(capsys, ralph_ground_path, tm
     err = capsys.readouterr().err
     assert err.startswith("surfwalk info: error: ") and err.count("\n") == 1
     assert "missing.ply: no such file" in err
+
+
+def test_walkable_faces_are_reported(capsys, ralph_all_path) -> None:
+    from surfwalk.cli import main
+
+    assert main(["info", str(ralph_all_path), "--walkable", "0:2040"]) == 0
+    out = capsys.readouterr().out
+    assert "walkable      2,040 of 33,684 triangles (31,644 obstacles)" in out
+    assert "start         (-107.575, 26.6066)" in out
+    assert main(["info", str(ralph_all_path), "--walkable", "terrain"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and ".ply files have no named nodes" in err

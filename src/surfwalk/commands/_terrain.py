@@ -10,7 +10,7 @@ from surfwalk.errors import UsageError
 
 
 def add_file_options(parser: argparse.ArgumentParser) -> None:
-    """Add --cell-size, --z-scale, --origin, --up and --key (they apply to --terrain PATH)."""
+    """Add --cell-size, --z-scale, --origin, --up, --key and --walkable (for --terrain PATH)."""
     g = parser.add_argument_group("terrain files")
     g.add_argument(
         "--cell-size",
@@ -33,6 +33,12 @@ def add_file_options(parser: argparse.ArgumentParser) -> None:
         "--up", choices=("y", "z"), help="mesh files: the file's up axis (default z; glTF: y)"
     )
     g.add_argument("--key", help=".npz files: the array to read (default: the first)")
+    g.add_argument(
+        "--walkable",
+        metavar="NODE|START:STOP",
+        help="the faces that are ground; the others block the walker: a glTF/GLB node or mesh "
+        "name (comma-separated for several) or a face range, e.g. 0:2040 (default: all faces)",
+    )
 
 
 def file_options(args: argparse.Namespace) -> dict[str, Any]:
@@ -55,7 +61,7 @@ def file_options(args: argparse.Namespace) -> dict[str, Any]:
         if not all(math.isfinite(o) for o in origin):
             raise UsageError(f"--origin: must be finite, got {origin[0]} {origin[1]}")
         out["origin"] = (origin[0], origin[1])
-    for name in ("up", "key"):
+    for name in ("up", "key", "walkable"):
         value = getattr(args, name, None)
         if value is not None:
             out[name] = value

@@ -52,6 +52,7 @@ def run(args: argparse.Namespace, out: TextIO | None = None) -> int:
         z_scale=getattr(args, "z_scale", None) or 1.0,
         up=getattr(args, "up", None),
         key=getattr(args, "key", None),
+        walkable=getattr(args, "walkable", None),
     )
     stream.write("\n".join(lines) + "\n")
     return EXIT_OK if usable else EXIT_UNUSABLE
@@ -78,6 +79,7 @@ def report_lines(
     z_scale: float = 1.0,
     up: str | None = None,
     key: str | None = None,
+    walkable: str | None = None,
 ) -> tuple[list[str], bool]:
     """The report's lines for a terrain name or file, and whether the surface is usable."""
     from surfwalk.surface import loaders, terrains
@@ -85,6 +87,7 @@ def report_lines(
 
     surface = None
     heightmap_problem = None
+    mask = None  # the walkable faces of a mesh file
     if arg in terrains.TERRAINS:
         surface = terrains.terrain(arg)
         title = f"{arg} (built-in terrain)"
@@ -110,10 +113,13 @@ def report_lines(
                 lines = [title, _row("heightmap", f"shape {z.shape}"), "  problems:"]
                 return [*lines, f"    - {heightmap_problem}"], False
             size = None if cell_size is None else (cell_size * 2)[:2]
-            surface = loaders.load_surface(path, cell_size=size, z_scale=z_scale, key=key)
+            surface = loaders.load_surface(
+                path, cell_size=size, z_scale=z_scale, key=key, walkable=walkable
+            )
             vertices, faces = surface.vertices, surface.faces
         elif suffix in loaders.MESH_SUFFIXES:
-            vertices, faces = loaders.read_mesh(path, up=up)
+            vertices, faces, parts = loaders.read_scene(path, up=up)
+            mask = loaders.walkable_from_file(walkable, parts, len(faces), path)
             if z_scale != 1.0:
                 vertices = vertices * np.array([1.0, 1.0, z_scale])
         else:
@@ -124,7 +130,8 @@ def report_lines(
         start = loaders.known_start(arg) if z_scale == 1.0 and up is None else None
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # degenerate triangles are listed below instead
-            surface = Surface(vertices, faces, name=title, default_start=start)
+            surface = Surface(vertices, faces, name=title, default_start=start, walkable=mask)
+    mask = None if surface is None else surface.walkable
 
     lines = [
         title,
@@ -142,6 +149,13 @@ def report_lines(
         )
     else:
         lines.append(_row("heightfield", "no (triangle mesh)"))
+    if mask is not None:
+        walk = int(mask.sum())
+        lines.append(
+            _row(
+                "walkable", f"{walk:,} of {len(mask):,} triangles ({len(mask) - walk:,} obstacles)"
+            )
+        )
     if surface is not None:
         x, y, heading = surface.default_start
         lines.append(_row("start", f"({x:.6g}, {y:.6g}), heading {math.degrees(heading):.4g}°"))

@@ -82,6 +82,9 @@ class GridIndex:
         Vertex indices of each triangle.
     cell_size : float, optional
         Grid cell size (m); chosen from the triangles when omitted.
+    face_ids : (m,) int, optional
+        The index each face reports (ascending, e.g. the caller's indices of a subset of its
+        faces); default 0..m-1.
 
     Attributes
     ----------
@@ -91,7 +94,13 @@ class GridIndex:
         The grid's cell size (m); ``shape`` is (ny, nx) cells.
     """
 
-    def __init__(self, vertices: ArrayLike, faces: ArrayLike, cell_size: float | None = None):
+    def __init__(
+        self,
+        vertices: ArrayLike,
+        faces: ArrayLike,
+        cell_size: float | None = None,
+        face_ids: ArrayLike | None = None,
+    ):
         from surfwalk.surface import _kernels
 
         v = np.ascontiguousarray(vertices, dtype=np.float64)
@@ -162,6 +171,9 @@ class GridIndex:
             self.tri[:] = old_tri
             self.ints[n_cell_ints : n_cell_ints + m] = old_face_id
             _kernels.grid_lists(self.tri, self.params, pad, ref_count, self.ints, True)
+        if face_ids is not None:  # ascending: ties (lowest index) still go the same way
+            rows = self.face_id
+            rows[:] = np.asarray(face_ids, dtype=np.int64)[rows]
         self.n_refs = int(refs)
         self.query = self._make_query()
 

@@ -18,6 +18,10 @@ The format follows the file's suffix (case-insensitive):
   its three channels are equal (gray stored as colour); alpha is ignored; a real colour image
   is an error. A heightmap with NaN or inf values is an error.
 
+- ``walkable``: which faces are ground (the others are obstacles): a face range
+  ``"START:STOP"`` for any file, or, for glTF/GLB, the name of a node or mesh (its child nodes
+  included; several names comma-separated). See surface/walkable.py.
+
 Every problem with a file raises a one-line :class:`~surfwalk.errors.SurfaceError` that starts
 with the file's path.
 """
@@ -28,13 +32,14 @@ import hashlib
 import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from surfwalk.errors import SurfaceError
 from surfwalk.surface.surface import Start, Surface
+from surfwalk.surface.walkable import Walkable, face_range_text
 
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 HEIGHTMAP_SUFFIXES = (".npy", ".npz", ".png")
@@ -95,6 +100,25 @@ def read_mesh(
     vertices : (n, 3) float64
     faces : (m, 3) int64, m >= 1
     """
+    vertices, faces, _parts = read_scene(path, up)
+    return vertices, faces
+
+
+class MeshPart(NamedTuple):
+    """The faces one scene node contributes to a mesh read by :func:`read_scene`."""
+
+    names: tuple[str, ...]
+    """The node's name, its mesh's name and the names of the node's ancestors."""
+    start: int
+    """First face of the part."""
+    stop: int
+    """One past its last face."""
+
+
+def read_scene(
+    path: str | Path, up: str | None = None
+) -> tuple[NDArray[np.float64], NDArray[np.int64], list[MeshPart]]:
+    """:func:`read_mesh`, and which faces came from which scene node (one part per node)."""
     import trimesh
 
     p = Path(path)
@@ -108,7 +132,10 @@ def read_mesh(
         raise SurfaceError(f"{p}: cannot read as {suffix[1:].upper()}: {_one_line(exc)}") from exc
     parts_v: list[NDArray[np.float64]] = []
     parts_f: list[NDArray[np.int64]] = []
+    parts: list[MeshPart] = []
+    parents = scene.graph.transforms.parents
     offset = 0
+    n_faces = 0
     for node in scene.graph.nodes_geometry:
         transform, geom_name = scene.graph[node]
         geom = scene.geometry.get(geom_name)
@@ -124,13 +151,53 @@ def read_mesh(
         parts_v.append(v)
         parts_f.append(f + offset)
         offset += len(v)
+        names = [str(node), str(geom_name)]
+        up_node = parents.get(node)
+        while up_node is not None and up_node != scene.graph.base_frame:
+            names.append(str(up_node))
+            up_node = parents.get(up_node)
+        parts.append(MeshPart(tuple(names), n_faces, n_faces + len(f)))
+        n_faces += len(f)
     if not parts_f:
         raise SurfaceError(f"{p}: empty mesh (no triangles)")
     vertices = np.concatenate(parts_v) if len(parts_v) > 1 else parts_v[0]
     faces = np.concatenate(parts_f) if len(parts_f) > 1 else parts_f[0]
     if axis == "y":
         vertices = np.column_stack([vertices[:, 0], -vertices[:, 2], vertices[:, 1]])
-    return vertices, faces
+    return vertices, faces, parts
+
+
+def walkable_from_file(
+    walkable: Walkable, parts: list[MeshPart], n_faces: int, path: Path
+) -> Walkable:
+    """A load's ``walkable`` as what Surface takes: a face range "START:STOP" becomes a slice,
+    node names (comma-separated) the mask of their faces; anything else is passed on."""
+    if not isinstance(walkable, str):
+        return walkable
+    face_range = face_range_text(walkable)
+    if face_range is not None:
+        start, stop, _ = face_range.indices(n_faces)
+        if start >= stop:
+            raise SurfaceError(f"{path}: walkable {walkable!r} selects no face of the {n_faces:,}")
+        return face_range
+    wanted = [w.strip() for w in walkable.split(",") if w.strip()]
+    if not wanted:
+        raise SurfaceError(f"{path}: walkable: give a node name or a face range START:STOP")
+    if path.suffix.lower() not in Y_UP_SUFFIXES:
+        raise SurfaceError(
+            f"{path}: walkable {walkable!r}: {path.suffix} files have no named nodes; "
+            "give a face range START:STOP (e.g. 0:2040)"
+        )
+    mask = np.zeros(n_faces, dtype=bool)
+    for name in wanted:
+        hits = [part for part in parts if name in part.names]
+        if not hits:
+            known = sorted({part.names[0] for part in parts})
+            shown = ", ".join(known[:12]) + (", ..." if len(known) > 12 else "")
+            raise SurfaceError(f"{path}: no node or mesh named {name!r} (nodes: {shown})")
+        for part in hits:
+            mask[part.start : part.stop] = True
+    return mask
 
 
 def read_heightmap(path: str | Path, key: str | None = None) -> NDArray[np.float64]:
@@ -211,6 +278,7 @@ def load_surface(
     up: str | None = None,
     key: str | None = None,
     name: str | None = None,
+    walkable: Walkable = None,
 ) -> Surface:
     """A Surface from a file; the suffix decides mesh or heightmap (see the module docstring).
 
@@ -229,6 +297,10 @@ def load_surface(
         The array to read (default: the first).
     name : str
         The surface's name (default: the file name).
+    walkable : str, (m,) bool, range or slice
+        The faces that are ground; the others are obstacles (surface/walkable.py). A string is a
+        face range ``"START:STOP"`` or the name of a glTF/GLB node or mesh (a node's children
+        included; several names separated by commas). Default: every face.
     """
     p = Path(path)
     label = str(p)
@@ -246,6 +318,7 @@ def load_surface(
         if up is not None:
             raise SurfaceError(f"{label}: up applies to mesh files only")
         z = read_heightmap(p, key=key)
+        n_faces = 2 * max(z.shape[0] - 1, 0) * max(z.shape[1] - 1, 0) if z.ndim == 2 else 0
         return Surface.from_heightmap(
             z,
             cell_size=DEFAULT_CELL_SIZE_M if cell_size is None else cell_size,
@@ -253,12 +326,14 @@ def load_surface(
             z_scale=scale,
             name=display,
             label=label,
+            walkable=walkable_from_file(walkable, [], n_faces, p),
         )
     if cell_size is not None or origin is not None or key is not None:
         _check_file(p, MESH_SUFFIXES)
         raise SurfaceError(f"{label}: cell_size, origin and key apply to heightmaps only")
-    vertices, faces = read_mesh(p, up=up)
+    vertices, faces, parts = read_scene(p, up=up)
     if scale != 1.0:
         vertices = vertices * np.array([1.0, 1.0, scale])
     start = known_start(p) if scale == 1.0 and (up is None or up == default_up(p)) else None
-    return Surface(vertices, faces, name=display, default_start=start, label=label)
+    mask = walkable_from_file(walkable, parts, len(faces), p)
+    return Surface(vertices, faces, name=display, default_start=start, label=label, walkable=mask)

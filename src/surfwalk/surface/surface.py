@@ -6,7 +6,9 @@ arrays are read-only, and the ground-query index is built lazily on first use an
 Ground query contract (docs/ARCHITECTURE.md): ``ground(x, y, z_ref)`` is the highest point of the
 surface on the vertical line through (x, y) with height ``<= z_ref``; its normal is the unit face
 normal turned up (n_z > 0). Triangles with zero xy-projected area (degenerate or vertical) are
-never ground. A point exactly on a shared edge or vertex, or on the outer boundary, always hits.
+never ground, and so are the faces a walkable mask leaves out (``walkable``): those are obstacles
+(:attr:`Surface.obstacles`). A point exactly on a shared edge or vertex, or on the outer boundary,
+always hits.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import warnings
 from collections.abc import Sequence
 from functools import cached_property
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -25,6 +27,10 @@ from surfwalk.errors import SurfaceError, UsageError
 from surfwalk.surface import reference
 from surfwalk.surface.grid_index import GridIndex
 from surfwalk.surface.heightfield import HeightfieldIndex, heightfield_mesh
+from surfwalk.surface.walkable import Walkable, partial, walkable_mask
+
+if TYPE_CHECKING:
+    from surfwalk.surface.obstacles import ObstacleIndex
 
 #: Ground-query paths: "auto" picks the O(1) heightfield lookup for a surface made from a
 #: heightmap and the XY grid index otherwise; "reference" is the exact brute-force numpy path.
@@ -82,20 +88,52 @@ class HeightfieldGrid(NamedTuple):
 
 
 class _ReferenceIndex:
-    """The exact brute-force path behind the index contract (query / query_batch)."""
+    """The exact brute-force path behind the index contract (query / query_batch), over the
+    faces ``ids`` of the surface (the walkable ones)."""
 
-    def __init__(self, vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> None:
+    def __init__(
+        self, vertices: NDArray[np.float64], faces: NDArray[np.int64], ids: NDArray[np.int64]
+    ) -> None:
         self.vertices = vertices
-        self.faces = faces
+        self.faces = faces[ids]
+        self.ids = ids
 
     def query(self, x: float, y: float, z_ref: float) -> tuple[float, float, float, float, int]:
-        z, n, f = reference.ground_reference(self.vertices, self.faces, [[x, y]], [z_ref])
+        z, n, f = self.query_batch(np.array([x]), np.array([y]), np.array([z_ref]))
         return float(z[0]), float(n[0, 0]), float(n[0, 1]), float(n[0, 2]), int(f[0])
 
     def query_batch(
         self, x: NDArray[np.float64], y: NDArray[np.float64], z_ref: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
-        return reference.ground_reference(self.vertices, self.faces, np.column_stack([x, y]), z_ref)
+        z, n, f = reference.ground_reference(
+            self.vertices, self.faces, np.column_stack([x, y]), z_ref
+        )
+        return z, n, np.where(f >= 0, self.ids[np.maximum(f, 0)], -1)
+
+
+class _WalkableHeightfield:
+    """The heightfield lookup on a surface with a walkable mask: where it lands on a face the
+    mask leaves out, the walkable-only grid index answers instead (the neighbour on a shared
+    edge, or no ground)."""
+
+    def __init__(self, hf: HeightfieldIndex, grid: GridIndex, walkable: NDArray[np.bool_]):
+        self.hf, self.grid, self.walkable = hf, grid, walkable
+
+    def query(self, x: float, y: float, z_ref: float) -> tuple[float, float, float, float, int]:
+        hit = self.hf.query(x, y, z_ref)
+        if hit[4] >= 0 and not self.walkable[hit[4]]:
+            return self.grid.query(x, y, z_ref)
+        return hit
+
+    def query_batch(
+        self, x: NDArray[np.float64], y: NDArray[np.float64], z_ref: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
+        z, n, f = self.hf.query_batch(x, y, z_ref)
+        redo = np.flatnonzero(f >= 0)
+        redo = redo[~self.walkable[f[redo]]]
+        if len(redo):
+            z[redo], n[redo], f[redo] = self.grid.query_batch(x[redo], y[redo], z_ref[redo])
+        return z, n, f
 
 
 def _pair(value: float | Sequence[float], what: str, name: str) -> tuple[float, float]:
@@ -126,6 +164,9 @@ class Surface:
         Where a walker starts by default (see :attr:`default_start`).
     label : str, optional
         What error messages start with (default: name; loaders pass the file's path).
+    walkable : (m,) bool, range or slice, optional
+        The faces that are ground (surface/walkable.py); the others are obstacles. Default:
+        every face.
 
     Raises
     ------
@@ -144,11 +185,12 @@ class Surface:
         name: str | None = None,
         default_start: Start | None = None,
         label: str | None = None,
+        walkable: Walkable = None,
     ) -> None:
         name = "surface" if name is None else str(name)
         label = name if label is None else str(label)
         v, f = _validated(vertices, faces, label)
-        self._setup(v, f, name, None, default_start, label)
+        self._setup(v, f, name, None, default_start, label, walkable)
         degenerate = int(np.count_nonzero(~self._face_area_nonzero))
         if degenerate:
             warnings.warn(
@@ -166,6 +208,7 @@ class Surface:
         heightfield: HeightfieldGrid | None,
         default_start: Start | None,
         label: str,
+        walkable: Walkable = None,
     ) -> None:
         vertices.setflags(write=False)
         faces.setflags(write=False)
@@ -173,6 +216,7 @@ class Surface:
         self._faces = faces
         self._name = name
         self._heightfield = heightfield
+        self._walkable = walkable_mask(walkable, len(faces), label)
         self._start = None if default_start is None else _as_start(default_start, label)
         self._indexes: dict[str, Any] = {}
         self._auto_query: Any = None
@@ -187,9 +231,11 @@ class Surface:
         name: str | None = None,
         *,
         default_start: Start | None = None,
+        walkable: Walkable = None,
     ) -> Surface:
-        """A Surface from (n, 3) vertices and (m, 3) triangle indices (validated, copied)."""
-        return cls(vertices, faces, name=name, default_start=default_start)
+        """A Surface from (n, 3) vertices and (m, 3) triangle indices (validated, copied);
+        ``walkable``: an (m,) bool mask (or a range of faces) of the faces that are ground."""
+        return cls(vertices, faces, name=name, default_start=default_start, walkable=walkable)
 
     @classmethod
     def from_heightmap(
@@ -202,6 +248,7 @@ class Surface:
         *,
         default_start: Start | None = None,
         label: str | None = None,
+        walkable: Walkable = None,
     ) -> Surface:
         """A Surface from a heightmap ``z[row, col]`` (row 0 is the north edge, as in an image).
 
@@ -217,6 +264,8 @@ class Surface:
             Vertical scale: vertex z = z_scale * z[row, col].
         label : str, optional
             What error messages start with (default: name).
+        walkable : (m,) bool, range or slice, optional
+            The faces that are ground (default: all).
 
         The triangulation follows docs/ARCHITECTURE.md (heightfield convention), and
         :attr:`heightfield` keeps the grid, so ground queries are O(1).
@@ -250,7 +299,7 @@ class Surface:
         grid_z = vertices[:, 2].reshape(zz.shape)  # a view: the same numbers as the mesh
         grid_z.setflags(write=False)
         grid = HeightfieldGrid(grid_z, dx, dy, x0, y0)
-        surface._setup(vertices, faces, name, grid, default_start, label)
+        surface._setup(vertices, faces, name, grid, default_start, label, walkable)
         return surface
 
     @classmethod
@@ -275,6 +324,26 @@ class Surface:
     @property
     def name(self) -> str:
         return self._name
+
+    @property
+    def walkable(self) -> NDArray[np.bool_] | None:
+        """(m,) read-only bool: the faces that can be ground; None when every face can."""
+        return self._walkable
+
+    @cached_property
+    def obstacles(self) -> ObstacleIndex:
+        """The faces the walkable mask leaves out, indexed for "what is near this point"
+        (surface/obstacles.py); empty without a mask. Built on first use."""
+        from surfwalk.surface.obstacles import ObstacleIndex
+
+        mask = self._walkable
+        obstacle = np.zeros(len(self._faces), bool) if mask is None else ~mask
+        return ObstacleIndex(self._vertices, self._faces, obstacle)
+
+    def _walkable_ids(self) -> NDArray[np.int64] | None:
+        """Indices of the walkable faces, or None when every face is."""
+        mask = self._walkable
+        return np.flatnonzero(mask) if mask is not None and partial(mask) else None
 
     @property
     def heightfield(self) -> HeightfieldGrid | None:
@@ -361,6 +430,8 @@ class Surface:
         if self.ground(cx, cy) is not None:
             return (cx, cy, 0.0)
         groundable = np.flatnonzero(self._face_cross[:, 2] != 0.0)
+        if self._walkable is not None:
+            groundable = groundable[self._walkable[groundable]]
         if len(groundable) == 0:
             return (cx, cy, 0.0)
         centroids = self._vertices[self._faces[groundable]].mean(axis=1)
@@ -376,8 +447,9 @@ class Surface:
             raise UsageError(
                 f"ground method must be one of {', '.join(GROUND_METHODS)}, got {method!r}"
             )
+        ids = self._walkable_ids()
         if method == "auto":
-            if self._heightfield is not None:
+            if self._heightfield is not None and ids is None:
                 method = "heightfield"
             else:
                 method = "grid"
@@ -391,10 +463,17 @@ class Surface:
                     f"{self._name}: method 'heightfield' needs a surface made from a heightmap"
                 )
             index = HeightfieldIndex(hf.z, hf.dx, hf.dy, hf.x0, hf.y0)
+            if ids is not None and self._walkable is not None:
+                index = _WalkableHeightfield(index, self._index("grid"), self._walkable)
         elif method == "grid":
-            index = GridIndex(self._vertices, self._faces)
+            if ids is None:
+                index = GridIndex(self._vertices, self._faces)
+            else:
+                index = GridIndex(self._vertices, self._faces[ids], face_ids=ids)
         else:
-            index = _ReferenceIndex(self._vertices, self._faces)
+            index = _ReferenceIndex(
+                self._vertices, self._faces, np.arange(len(self._faces)) if ids is None else ids
+            )
         self._indexes[method] = index
         return index
 
@@ -457,9 +536,10 @@ class Surface:
 
     def __repr__(self) -> str:
         kind = " heightfield" if self._heightfield is not None else ""
+        walk = "" if self._walkable is None else f", {int(self._walkable.sum())} walkable"
         return (
             f"Surface({self._name!r},{kind} {len(self._vertices)} vertices, "
-            f"{len(self._faces)} triangles)"
+            f"{len(self._faces)} triangles{walk})"
         )
 
 
