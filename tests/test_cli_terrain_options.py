@@ -85,10 +85,8 @@ def test_drive_reads_walkable(tmp_path):
     for walkable in (None, "0:2"):
         out = tmp_path / f"out{walkable is None}"
         extra = [] if walkable is None else ["--walkable", walkable]
-        code = main(
-            ["drive", "--terrain", str(path), "--start", "5,5,0", "--script", "wait 0.1s"]
-            + ["--no-plot", "--quiet", "--out", str(out), *extra]
-        )
+        args = ["--terrain", str(path), "--start", "5,5,0", "--script", "wait 0.1s", "--no-plot"]
+        code = main(["drive", *args, "--quiet", "--out", str(out), *extra])
         assert code == 0
         with open(out / "trajectory.csv", newline="") as fh:
             heights[walkable] = float(next(csv.DictReader(fh))["ground_z"])
