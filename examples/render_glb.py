@@ -30,10 +30,13 @@ COMPONENT_DTYPES = {
 }
 TYPE_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
 #: The camera: this far behind the walker, to its left and above it (m), vertical field of view.
-CAMERA_BACK_M = 12.0
-CAMERA_LEFT_M = 9.0
-CAMERA_UP_M = 7.0
+CAMERA_BACK_M = 20.0
+CAMERA_LEFT_M = 14.0
+CAMERA_UP_M = 22.0
 CAMERA_FOV_RAD = np.radians(55.0)
+#: Directional light (pyrender units) and ambient light (RGB 0..1).
+SUN_INTENSITY = 2.5
+AMBIENT_RGB = (0.30, 0.30, 0.30)
 
 
 def read_accessor(gltf, blob: bytes, index: int) -> np.ndarray:
@@ -103,7 +106,7 @@ def render(glb: Path, t: float, size: tuple[int, int]) -> np.ndarray:
     for node, trs in parts.items():
         poses[node] = matrix(trs.get("translation", np.zeros(3)), trs.get("rotation", [0, 0, 0, 1]))
 
-    scene = pyrender.Scene(bg_color=[0.62, 0.76, 0.90, 1.0], ambient_light=[0.35, 0.35, 0.35])
+    scene = pyrender.Scene(bg_color=[0.62, 0.76, 0.90, 1.0], ambient_light=AMBIENT_RGB)
     for i, node in enumerate(gltf.nodes):
         if node.mesh is None:
             continue
@@ -138,7 +141,7 @@ def render(glb: Path, t: float, size: tuple[int, int]) -> np.ndarray:
     width, height = size
     cam = pyrender.PerspectiveCamera(yfov=CAMERA_FOV_RAD, aspectRatio=width / height)
     scene.add(cam, pose=look_at(eye, p))
-    sun = pyrender.DirectionalLight(color=[1.0, 0.95, 0.85], intensity=3.5)
+    sun = pyrender.DirectionalLight(color=[1.0, 0.95, 0.85], intensity=SUN_INTENSITY)
     scene.add(sun, pose=look_at(np.array([-1.0, 2.0, -1.0]), np.zeros(3)))
     r = pyrender.OffscreenRenderer(width, height)
     try:

@@ -57,11 +57,14 @@ def test_short_runs_show_nothing() -> None:
     tty = Tty()
     _run(Progress("driving", stream=tty), total=10)
     assert tty.getvalue() == ""
+    with stage("loading a small mesh", stream=tty, min_seconds=3600.0):
+        pass  # done long before the hour: nothing to say
+    assert tty.getvalue() == ""
 
 
 def test_stage_shows_the_label_and_when_it_is_done() -> None:
     tty = Tty()
-    with stage("loading mesh.ply", stream=tty):
+    with stage("loading mesh.ply", stream=tty, min_seconds=0.0):
         pass
     last = tty.getvalue().rstrip("\n").split("\r")[-1]
     assert re.fullmatch(r"loading mesh\.ply: \d\d:\d\d, done", last), last

@@ -17,6 +17,8 @@ from typing import Any, TextIO
 LOG_PERCENT_STEP = 10
 #: Runs with fewer items than this show no progress at all (they finish at once).
 MIN_ITEMS = 200
+#: A stage (a load, an index build) is shown only when it took at least this long (s).
+STAGE_MIN_S = 0.5
 #: On a terminal, redraw at most this often (s): tqdm's own default.
 TTY_MIN_INTERVAL_S = 0.1
 
@@ -85,15 +87,22 @@ class Progress:
 
 
 @contextmanager
-def stage(label: str, stream: TextIO | None = None, enabled: bool | None = None) -> Iterator[None]:
+def stage(
+    label: str,
+    stream: TextIO | None = None,
+    enabled: bool | None = None,
+    min_seconds: float = STAGE_MIN_S,
+) -> Iterator[None]:
     """A one-step bar around a long call that reports no progress of its own (a big mesh load,
-    an index build): shows ``label`` while it runs and the time it took when it is done."""
+    an index build): ``label`` and the time it took, shown when it took ``min_seconds`` or more."""
     out = sys.stderr if stream is None else stream
     tty = _isatty(out)
     if not (tty if enabled is None else enabled):
         yield
         return
-    bar = _bar(label, 1, "step", out, tty, bar_format="{desc}: {elapsed}{postfix}")
+    bar = _bar(
+        label, 1, "step", out, tty, bar_format="{desc}: {elapsed}{postfix}", delay=min_seconds
+    )
     try:
         yield
         bar.set_postfix_str("done", refresh=False)

@@ -231,7 +231,8 @@ def run(args: argparse.Namespace) -> int:
     script = load_script(args.script)
     start_arg = None if args.start is None else _start(args.start)
     check_out_dir(args.out)
-    surface, terrain_name = _terrain(args.terrain, file_options(args))
+    enabled = False if args.quiet else (args.progress or None)
+    surface, terrain_name = _terrain(args.terrain, file_options(args), enabled)
     start = None if start_arg is None else resolve_start(surface, *start_arg, what="--start")
     session = DriveSession(
         surface,
@@ -251,7 +252,6 @@ def run(args: argparse.Namespace) -> int:
         gltf=args.gltf,
         gltf_crowd_cap=gltf_cap,
     )
-    enabled = False if args.quiet else (args.progress or None)
     result = run_session(session, lambda label: Progress(label, enabled=enabled))
     if not args.quiet:
         lines = drive_summary(
@@ -322,9 +322,16 @@ def _start(text: str) -> tuple[float, float, float | None]:
     return vals[0], vals[1], heading
 
 
-def _terrain(arg: str, load_options: dict[str, Any]) -> tuple[Any, str]:
+def _terrain(
+    arg: str, load_options: dict[str, Any], progress: bool | None = None
+) -> tuple[Any, str]:
+    from surfwalk.progress import stage
     from surfwalk.surface.terrains import resolve_terrain
 
-    surface = resolve_terrain(arg, **load_options)
     name = arg if not (os.sep in arg or Path(arg).suffix) else Path(arg).name
+    with stage(f"loading {name}", enabled=progress):
+        surface = resolve_terrain(arg, **load_options)
+    with stage("ground index", enabled=progress):
+        (x_lo, y_lo, _), (x_hi, y_hi, _) = surface.bounds
+        surface.ground(0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi))  # the first query builds it
     return surface, name
