@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+import surfwalk as sw
 from surfwalk import camera as cam
 from surfwalk.pose import pose_to_matrix, quat_from_axis_angle, quat_from_yaw, translation
 
@@ -130,3 +131,209 @@ def test_rig_toggles_between_follow_and_orbit() -> None:
     assert rig.toggle() == "orbit"
     np.testing.assert_allclose(rig.eye_position(m), [30.0, 0.0, 0.0], atol=1e-12)
     assert rig.toggle() == "follow"
+
+
+# -- the spring arm (issue 8 §1) -------------------------------------------------------------------
+
+#: Frames per second and walking speed of the generated paths (the default walker: 0.5 m x 12/s).
+FPS = 60.0
+SPEED_M_S = 6.0
+#: What every frame must show: the eye this far (m) over the ground at least, and the segment from
+#: the eye to the object clear of the ground, checked at points at most this far (m) apart.
+MIN_EYE_CLEARANCE_M = 0.1
+SEGMENT_SAMPLE_M = 0.25
+
+
+def _plane(slope_deg: float) -> sw.Surface:
+    """z = -tan(slope)·x on [-60, 60] x [-20, 20] (downhill towards +x), 1 m cells."""
+    x = np.arange(-60.0, 60.0 + 1e-9, 1.0)
+    y = np.arange(-20.0, 20.0 + 1e-9, 1.0)
+    z = np.tile(-math.tan(math.radians(slope_deg)) * x, (y.size, 1))
+    return sw.Surface.from_heightmap(z, cell_size=1.0, origin=(-60.0, -20.0))
+
+
+def _path_models(
+    surface: sw.Surface, start_xy, heading: float, seconds: float, height: float = 1.0
+) -> list[tuple[float, np.ndarray]]:
+    """(t, model matrix) per frame of an object walking straight at SPEED_M_S, ``height`` over
+    the ground (found independently of the camera, by the surface's own query)."""
+    out = []
+    d = np.array([math.cos(heading), math.sin(heading)])
+    for i in range(round(seconds * FPS) + 1):
+        t = i / FPS
+        x, y = np.asarray(start_xy, dtype=float) + SPEED_M_S * t * d
+        hit = surface.ground(x, y)
+        assert hit is not None, "the path left the surface"
+        out.append((t, _model(x, y, hit.z + height, heading)))
+    return out
+
+
+def _check_view(surface: sw.Surface, eye: np.ndarray, obj: np.ndarray) -> None:
+    z_eye = surface.ground(eye[0], eye[1])
+    assert z_eye is not None and eye[2] >= z_eye.z + MIN_EYE_CLEARANCE_M
+    n = max(2, math.ceil(np.linalg.norm(obj - eye) / SEGMENT_SAMPLE_M) + 1)
+    pts = eye + np.linspace(0.0, 1.0, n)[:, None] * (obj - eye)
+    z, _, face = surface.ground_batch(pts[:, :2])
+    on = face >= 0
+    assert np.all(pts[on, 2] >= z[on]), "the line of sight goes through the ground"
+
+
+def _drive_camera(camera, models) -> list[np.ndarray]:
+    eyes = []
+    for t, m in models:
+        view = camera.view_matrix(m, t)
+        eye = np.linalg.inv(view)[:3, 3]
+        np.testing.assert_allclose(eye, camera.eye, atol=1e-9)
+        eyes.append(eye)
+    return eyes
+
+
+@pytest.mark.parametrize("slope_deg", [35.0, 40.0, 45.0])
+def test_spring_arm_downhill_keeps_eye_over_ground_and_object_in_sight(slope_deg: float) -> None:
+    s = _plane(slope_deg)
+    # The lecture's eye would be under this plane: 2.5 m up, 6 m back uphill (6·tan θ > 3.5 m).
+    assert FOLLOW_HEIGHT_OVER_GROUND_M < cam.FOLLOW_DISTANCE_M * math.tan(math.radians(slope_deg))
+    models = _path_models(s, (-45.0, 0.0), 0.0, 12.0)
+    spring = cam.SpringArmCamera(s)
+    lecture = cam.FollowCamera()
+    below = 0
+    for (_t, m), eye in zip(models, _drive_camera(spring, models), strict=True):
+        _check_view(s, eye, m[:3, 3])
+        lecture_eye = np.linalg.inv(lecture.view_matrix(m))[:3, 3]
+        below += lecture_eye[2] < s.ground(*lecture_eye[:2]).z
+    assert below == len(models)  # the lecture's camera is in the ground in every frame here
+
+
+#: The lecture's eye over the object's own ground: 2.5 m above an object 1 m over the ground.
+FOLLOW_HEIGHT_OVER_GROUND_M = cam.FOLLOW_HEIGHT_M + 1.0
+
+
+def _steepest_faces(surface: sw.Surface, count: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(centroid xy, downhill unit xy) of the ``count`` steepest triangles (by their normals)."""
+    v, f = surface.vertices, surface.faces
+    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    order = np.argsort(n[:, 2])[:count]  # smallest n_z = steepest
+    out = []
+    for k in order:
+        downhill = n[k, :2] / np.linalg.norm(n[k, :2])  # the normal leans downhill
+        out.append((v[f[k]].mean(axis=0)[:2], downhill))
+    return out
+
+
+def test_spring_arm_across_the_steepest_faces_of_hills() -> None:
+    hills = sw.terrain("hills")
+    frames = 0
+    for centre, downhill in _steepest_faces(hills, 6):
+        for direction in (downhill, -downhill):  # down the face, and up it
+            heading = math.atan2(direction[1], direction[0])
+            start = centre - 1.5 * SPEED_M_S * direction  # cross the face in the middle of 3 s
+            models = _path_models(hills, start, heading, 3.0)
+            spring = cam.SpringArmCamera(hills)
+            for (_, m), eye in zip(models, _drive_camera(spring, models), strict=True):
+                _check_view(hills, eye, m[:3, 3])
+                frames += 1
+    assert frames == 6 * 2 * 181
+
+
+def test_spring_arm_without_lag_on_flat_ground_is_the_lecture_formula() -> None:
+    flat = sw.Surface.from_heightmap(np.zeros((61, 61)), cell_size=2.0, origin=(-60.0, -60.0))
+    spring = cam.SpringArmCamera(flat, lag=0.0, rotation_lag=0.0)
+    lecture = cam.FollowCamera()
+    rng = np.random.default_rng(3)
+    for i in range(50):
+        x, y = rng.uniform(-40.0, 40.0, 2)
+        m = _model(x, y, 1.0, rng.uniform(-math.pi, math.pi))
+        np.testing.assert_allclose(
+            spring.view_matrix(m, i / 60.0), lecture.view_matrix(m), rtol=0, atol=1e-12
+        )
+    # No surface at all: no collision, the same formula.
+    free = cam.SpringArmCamera(None, lag=0.0, rotation_lag=0.0)
+    m = _model(3.0, -2.0, 7.0, 0.4)
+    np.testing.assert_allclose(free.view_matrix(m, 0.0), lecture.view_matrix(m), atol=1e-12)
+
+
+def _lagged_walker_eyes(fps: float, surface, script) -> np.ndarray:
+    """Eye positions every 1/6 s (a frame time of 30, 60 and 144 fps alike) of a spring arm
+    (default lags) behind a time-based Walker updated at ``fps``; ``script``: (action, press t,
+    release t)."""
+    w = sw.Walker(surface, start=(0.0, 0.0, 0.3), mode="linear", per_frame=False)
+    for action, t0, t1 in script:
+        w.press(action, t0)
+        w.release(action, t1)
+    spring = cam.SpringArmCamera(surface)
+    eyes = []
+    step = round(fps / 6.0)
+    for i in range(round(2.5 * fps) + 1):
+        t = i / fps
+        w.update(t)
+        spring.view_matrix(w.model_matrix, t)
+        if i % step == 0:
+            eyes.append(spring.eye.copy())
+    return np.array(eyes)
+
+
+def test_spring_arm_lag_is_the_same_at_30_60_and_144_fps() -> None:
+    # A held 0-0.5 s (6 turn events), then W 0.5-1.5 s (12 steps): on flat ground the walker's
+    # path is straight pieces whose corners fall at 0, 0.5 and 1.5 s, frame times of every rate.
+    flat = sw.Surface.from_heightmap(np.zeros((61, 61)), cell_size=2.0, origin=(-60.0, -60.0))
+    script = [("left", 0.0, 0.5), ("forward", 0.5, 1.5)]
+    paths = [_lagged_walker_eyes(fps, flat, script) for fps in (30.0, 60.0, 144.0)]
+    assert len(paths[0]) == 16  # 0, 1/6, ..., 2.5 s
+    for other in paths[1:]:
+        assert np.max(np.linalg.norm(other - paths[0], axis=1)) <= 1e-6
+    # ...and the lag is real: half-way through the walk the eye trails the lag-free eye.
+    w = sw.Walker(flat, start=(0.0, 0.0, 0.3))
+    w.press("left", 0.0)
+    w.release("left", 0.5)
+    w.update(1.0)
+    w.press("forward", 0.5)
+    w.release("forward", 1.5)
+    w.update(1.0)
+    no_lag = cam.SpringArmCamera(flat, lag=0.0, rotation_lag=0.0)
+    no_lag.view_matrix(w.model_matrix, 1.0)
+    assert np.linalg.norm(paths[0][6] - no_lag.eye) > 0.3  # about 6 m/s x 0.1 s
+    # On hills the walker's path bends with the ground between frames: the eye paths then
+    # differ by how well straight chords between frames fit it (0.8 mm measured, 30 vs 144 fps).
+    hills = sw.terrain("hills")
+    script = [("forward", 0.0, 2.0), ("left", 0.5, 1.0)]
+    paths = [_lagged_walker_eyes(fps, hills, script) for fps in (30.0, 144.0)]
+    assert np.max(np.linalg.norm(paths[1] - paths[0], axis=1)) <= 2e-3
+
+
+def test_spring_arm_lag_follows_a_ramp_a_constant_speed_times_lag_behind() -> None:
+    spring = cam.SpringArmCamera(None, lag=0.2, rotation_lag=0.0)
+    v = 3.0
+    for fps in (30.0, 144.0):
+        spring.reset()
+        for i in range(int(3 * fps) + 1):
+            t = i / fps
+            spring.view_matrix(_model(v * t, 0.0, 0.0, 0.0), t)
+        # after 3 s (15 time constants) the pivot trails the object by v·lag
+        wanted = v * 3.0 - v * 0.2 - cam.FOLLOW_DISTANCE_M
+        assert spring.eye[0] == pytest.approx(wanted, abs=1e-5)
+
+
+def test_spring_arm_arguments_are_checked() -> None:
+    with pytest.raises(sw.UsageError, match="lag"):
+        cam.SpringArmCamera(None, lag=-1.0)
+    with pytest.raises(sw.UsageError, match="probe_radius"):
+        cam.SpringArmCamera(None, probe_radius=math.nan)
+    with pytest.raises(sw.UsageError, match="look_ahead"):
+        cam.SpringArmCamera(None, look_ahead=0.0)
+
+
+def test_orbit_camera_never_below_the_ground() -> None:
+    s = _plane(40.0)
+    target = np.array([0.0, 0.0, 1.0])
+    orbit = cam.OrbitCamera(target, 30.0, math.radians(180.0), math.radians(5.0), surface=s)
+    # Looking from uphill (-x), low: the sphere's eye would be 20 m under the slope.
+    free = target + 30.0 * orbit.direction
+    assert free[2] < s.ground(free[0], free[1]).z
+    for az in np.linspace(-math.pi, math.pi, 37):
+        for el in (-1.2, -0.3, 0.0, 0.2, 0.6):
+            orbit.azimuth, orbit.elevation = az, el
+            eye = np.linalg.inv(orbit.view_matrix())[:3, 3]
+            hit = s.ground(eye[0], eye[1])
+            if hit is not None:
+                assert eye[2] >= hit.z + cam.ORBIT_CLEARANCE_M - 1e-9

@@ -10,7 +10,7 @@ import os
 # effect only if set before numba's first parallel kernel runs, so it is set here, on import.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-from surfwalk.camera import CameraRig, FollowCamera, OrbitCamera
+from surfwalk.camera import CameraRig, FollowCamera, OrbitCamera, SpringArmCamera
 from surfwalk.errors import DisplayError, ScriptError, SurfaceError, SurfwalkError, UsageError
 from surfwalk.motion import ACTIONS, MODES, Clock, FpsMeter, KeyRepeat, Walker
 from surfwalk.motion.script import Script, load_script, parse_script
@@ -54,6 +54,7 @@ __all__ = [
     "KeyRepeat",
     "OrbitCamera",
     "Script",
+    "SpringArmCamera",
     "ScriptError",
     "Surface",
     "SurfaceError",

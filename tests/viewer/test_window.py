@@ -550,3 +550,40 @@ def test_crowd_walks_with_the_same_keys(display: str, tmp_path: Path) -> None:
     np.testing.assert_allclose(
         moved, 12 * STEP_M * np.array([math.cos(heading), math.sin(heading)]), atol=POS_TOL_M
     )
+
+
+def test_spring_arm_camera_stays_over_a_40_degree_slope_walking_down(
+    display: str, tmp_path: Path
+) -> None:
+    # A 40° plane falling towards +x (the walker starts in the middle facing +x, downhill). The
+    # lecture's eye, 6 m back and 2.5 m over the object, would be under it in every frame.
+    slope = math.tan(math.radians(40.0))
+    cols, rows = 121, 41
+    z = np.tile(slope * (cols - 1 - np.arange(cols, dtype=float)), (rows, 1))
+    terrain = tmp_path / "slope40.npy"
+    np.save(terrain, z)
+    record = tmp_path / "slope.jsonl"
+    proc = run_viewer(
+        ["--terrain", str(terrain), "--cell-size", "1", "--script", "w 2.5s",
+         "--exit-after-script", "--record", str(record), "--size", "320x180", "--fps-cap", "30"],
+        display,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    recs = read_records(record)
+    surface = resolve_terrain(terrain, cell_size=1.0)
+    moved = np.subtract(recs[-1]["position"], recs[0]["position"])
+    assert moved[0] > 10.0 and moved[2] < -8.0  # it did walk down the slope
+    lecture_under = 0
+    for r in recs:
+        assert r["camera"] == "follow"
+        eye, obj = np.array(r["eye"]), np.array(r["position"])
+        hit = surface.ground(eye[0], eye[1])
+        assert hit is not None and eye[2] >= hit.z + 0.1
+        n = math.ceil(np.linalg.norm(obj - eye) / 0.25) + 1
+        pts = eye + np.linspace(0.0, 1.0, n)[:, None] * (obj - eye)
+        zg, _, face = surface.ground_batch(pts[:, :2])
+        assert np.all(pts[face >= 0, 2] >= zg[face >= 0])
+        heading = yaw(r["orientation"])
+        lecture_eye = obj + np.array([-6.0 * math.cos(heading), -6.0 * math.sin(heading), 2.5])
+        lecture_under += lecture_eye[2] < surface.ground(lecture_eye[0], lecture_eye[1]).z
+    assert lecture_under == len(recs)

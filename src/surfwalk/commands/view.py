@@ -87,23 +87,33 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--height",
         type=_number(float, 0.0, strict=False),
-        default=DEFAULT_HEIGHT_M,
+        default=None,
         metavar="M",
-        help=f"height over ground in m, also the sphere's radius (default {DEFAULT_HEIGHT_M:g})",
+        help="height over ground in m, also the sphere's radius (default: the terrain's "
+        f"suggested scale, {DEFAULT_HEIGHT_M:g} on hills)",
     )
     p.add_argument(
         "--step",
         type=_number(float, 0.0, strict=True),
-        default=DEFAULT_STEP_M,
+        default=None,
         metavar="M",
-        help=f"metres per forward/back event (default {DEFAULT_STEP_M:g})",
+        help="metres per forward/back event (default: the terrain's suggested scale, "
+        f"{DEFAULT_STEP_M:g} on hills)",
     )
     p.add_argument(
         "--turn-deg",
         type=_number(float, 0.0, strict=True),
-        default=math.degrees(DEFAULT_TURN_RAD),
+        default=None,
         metavar="DEG",
         help=f"degrees per turn event (default {math.degrees(DEFAULT_TURN_RAD):g})",
+    )
+    p.add_argument(
+        "--camera",
+        choices=("spring", "lecture"),
+        default="spring",
+        help="the follow camera: spring = a spring arm that the terrain shortens, with lag "
+        "(default); lecture = the lecture's fixed camera_delta · camera_transformation · "
+        "inverse(object_transformation)",
     )
     p.add_argument(
         "--size",
@@ -195,6 +205,7 @@ def run(args: argparse.Namespace) -> int:
         height=args.height,
         step=args.step,
         turn_deg=args.turn_deg,
+        camera=args.camera,
         size=args.size,
         vsync=args.vsync,
         fps_cap=args.fps_cap,

@@ -32,13 +32,21 @@ from numpy.typing import NDArray
 from PIL import Image
 
 from surfwalk import pose
-from surfwalk.camera import CameraRig, OrbitCamera
+from surfwalk.camera import (
+    ORBIT_CLEARANCE_M,
+    CameraRig,
+    FollowCamera,
+    OrbitCamera,
+    SpringArmCamera,
+)
 from surfwalk.errors import UsageError
 from surfwalk.motion import MODES, Clock, FpsMeter, Walker
 from surfwalk.motion import interpolation as interp
 from surfwalk.motion.crowd import Crowd
 from surfwalk.motion.script import Script, ScriptEvent
-from surfwalk.motion.walker import DEFAULT_HEIGHT_M
+from surfwalk.motion.walker import DEFAULT_HEIGHT_M, DEFAULT_STEP_HEIGHT_M
+from surfwalk.pose import look_at
+from surfwalk.scale import WalkerScale, suggested_scale
 from surfwalk.surface.terrains import DEFAULT_TERRAIN, resolve_terrain
 from surfwalk.viewer import gl
 from surfwalk.viewer import input as keys
@@ -85,9 +93,10 @@ class ViewOptions:
     mode: str = interp.MODE_LINEAR
     per_frame: bool = False
     event_rate: float = interp.LECTURE_EVENT_RATE_HZ
-    height: float = DEFAULT_HEIGHT_M
-    step: float = interp.DEFAULT_STEP_M
-    turn_deg: float = math.degrees(interp.DEFAULT_TURN_RAD)
+    height: float | None = None  # None: the terrain's suggested scale (surfwalk.scale)
+    step: float | None = None
+    turn_deg: float | None = None
+    camera: str = "spring"  # the follow camera: "spring" (SpringArmCamera) | "lecture"
     size: tuple[int, int] = DEFAULT_SIZE
     vsync: bool = True
     fps_cap: float = 0.0
@@ -195,21 +204,26 @@ class App:
         *,
         terrain_name: str,
         crowd: Crowd | None = None,
+        scale: WalkerScale | None = None,
     ) -> None:
         self.window, self.ctx, self.surface, self.walker = window, ctx, surface, walker
         self.options, self.terrain_name, self.crowd = options, terrain_name, crowd
+        self.scale = WalkerScale() if scale is None else scale
         self.clock = Clock()
         self.fps = FpsMeter()
         self.cap = FrameCap(options.fps_cap, self.clock)
         self.input = keys.Input(self.clock.now)
         window.set_handler(self.input)
         self.rig = CameraRig(
+            follow=follow_camera(options.camera, surface, self.scale),
             orbit=OrbitCamera(
                 walker.position,
-                ORBIT_START_DISTANCE_M,
+                self.scale.length(ORBIT_START_DISTANCE_M),
                 walker.heading - math.pi,
                 ORBIT_START_ELEVATION_RAD,
-            )
+                surface=surface,
+                clearance=self.scale.length(ORBIT_CLEARANCE_M),
+            ),
         )
         self.renderer = Renderer(ctx, surface, lod=options.lod)
         self.hud = Hud(ctx, scale=window.content_scale)
@@ -255,7 +269,7 @@ class App:
         self.fps.tick(t)
         self._extend_trail()
         size = self.window.framebuffer_size  # pixels (HiDPI-aware); 0 x 0 when minimised
-        view, proj, eye = self.camera(size)
+        view, proj, eye = self.camera(size, t)
         screenshot = None
         if size[0] > 0 and size[1] > 0:
             self.draw(view, proj, eye)
@@ -313,6 +327,8 @@ class App:
             elif ev.command == keys.TOGGLE_CAMERA:
                 if self.rig.toggle() == "orbit":
                     self.rig.orbit.target = w.position
+                else:
+                    self._reset_follow()
             elif ev.command == keys.TOGGLE_VSYNC:
                 self.window.vsync = not self.window.vsync
             elif ev.command == keys.TOGGLE_HELP:
@@ -322,11 +338,17 @@ class App:
             elif ev.command == keys.RESET:
                 for member in self._walkers():
                     member.reset()
+                self._reset_follow()
                 self.trail.clear()
             elif ev.command == keys.QUIT:
                 self.window.request_close()
         self._mouse(got)
         return bool(events)
+
+    def _reset_follow(self) -> None:
+        """A spring arm starts afresh (no swoop from where it was)."""
+        if isinstance(self.rig.follow, SpringArmCamera):
+            self.rig.follow.reset()
 
     def _walkers(self) -> list[Any]:
         """The walker, and the crowd when there is one (all driven by the same keys)."""
@@ -356,12 +378,12 @@ class App:
         w, h = self._fb_size if self._fb_size[1] > 0 else self.options.size
         return np.asarray(self.renderer.projection(w, h), dtype=np.float64)
 
-    def camera(self, size: tuple[int, int]) -> tuple[Mat, Mat, Mat]:
+    def camera(self, size: tuple[int, int], t: float) -> tuple[Mat, Mat, Mat]:
         """(view, projection, eye) for a framebuffer of ``size`` pixels (its aspect is kept)."""
         if size != self._fb_size and size[0] > 0 and size[1] > 0:
             self._fb_size = size
             self.renderer.resize(*size)
-        view = self.rig.view_matrix(self.walker.model_matrix)
+        view = self.rig.view_matrix(self.walker.model_matrix, t)
         eye = pose.invert_rigid(view)[:3, 3]
         return view, self._projection(), eye
 
@@ -402,7 +424,7 @@ class App:
             f"mode      {mode_label(w.mode, w.per_frame)}",
             f"interp    {'on' if w.interpolating else 'off'}",
             f"vsync     {'on' if self.window.vsync else 'off'}{cap}",
-            f"camera    {self.rig.active}",
+            f"camera    {self._camera_label()}",
             f"position  {x:8.2f} {y:8.2f} {z:8.2f} m",
             f"heading   {math.degrees(w.heading):6.1f} deg",
         ]
@@ -415,6 +437,11 @@ class App:
         lines.append(f"status    {w.status}")
         lines.append("H / F1    help")
         return lines
+
+    def _camera_label(self) -> str:
+        if self.rig.active == "orbit":
+            return "orbit"
+        return f"follow ({self.options.camera})"
 
     def _triangles_label(self) -> str:
         return f", {self.renderer.stats.triangles:,} triangles drawn"
@@ -520,7 +547,40 @@ def crowd_starts(surface: Any, centre: tuple[float, float], heading: float, n: i
     return np.column_stack((xy, np.full(len(xy), heading)))
 
 
-def make_crowd(surface: Any, walker: Walker, options: ViewOptions) -> Crowd | None:
+def walker_options(options: ViewOptions, scale: WalkerScale) -> dict[str, Any]:
+    """Walker / Crowd keywords: the user's values, else the terrain's suggested scale."""
+    return {
+        "height": scale.length(DEFAULT_HEIGHT_M) if options.height is None else options.height,
+        "step": scale.length(interp.DEFAULT_STEP_M) if options.step is None else options.step,
+        "turn": interp.DEFAULT_TURN_RAD
+        if options.turn_deg is None
+        else math.radians(options.turn_deg),
+        "step_height": scale.length(DEFAULT_STEP_HEIGHT_M),
+        "event_rate": options.event_rate,
+        "mode": options.mode,
+        "per_frame": options.per_frame,
+    }
+
+
+def follow_camera(kind: str, surface: Any, scale: WalkerScale) -> FollowCamera | SpringArmCamera:
+    """The follow camera ``kind`` ("spring" | "lecture") at this walker scale."""
+    lengths = scale.camera()
+    if kind == "lecture":
+        return FollowCamera(
+            look_at(
+                (-lengths["arm"], 0.0, lengths["height"]),
+                (lengths["look_ahead"], 0.0, 0.0),
+                (0.0, 0.0, 1.0),
+            )
+        )
+    if kind != "spring":
+        raise UsageError(f"--camera: expected spring or lecture, got {kind!r}")
+    return SpringArmCamera(surface, **lengths)
+
+
+def make_crowd(
+    surface: Any, walker: Walker, options: ViewOptions, walker_kw: dict[str, Any]
+) -> Crowd | None:
     """``options.crowd`` walkers in a Crowd around the walker's start (None for 0)."""
     if options.crowd <= 0:
         return None
@@ -528,33 +588,20 @@ def make_crowd(surface: Any, walker: Walker, options: ViewOptions) -> Crowd | No
     starts = crowd_starts(surface, (x, y), walker.heading, options.crowd)
     if len(starts) == 0:
         raise UsageError(f"--crowd {options.crowd}: no ground around the start for a crowd")
-    return Crowd(
-        surface,
-        starts,
-        height=options.height,
-        step=options.step,
-        turn=math.radians(options.turn_deg),
-        event_rate=options.event_rate,
-        mode=options.mode,
-        per_frame=options.per_frame,
-    )
+    return Crowd(surface, starts, **walker_kw)
 
 
 def run_view(options: ViewOptions) -> int:
     """Open the window on ``options.terrain`` and run until Esc; the exit status (0)."""
     surface = resolve_terrain(options.terrain, **options.terrain_options)
-    walker = Walker(
-        surface,
-        height=options.height,
-        step=options.step,
-        turn=math.radians(options.turn_deg),
-        event_rate=options.event_rate,
-        mode=options.mode,
-        per_frame=options.per_frame,
-    )
-    crowd = make_crowd(surface, walker, options)
+    scale = suggested_scale(surface, options.terrain)
+    walker_kw = walker_options(options, scale)
+    walker = Walker(surface, **walker_kw)
+    crowd = make_crowd(surface, walker, options, walker_kw)
     name = terrain_label(options.terrain)
     with Window(f"surfwalk — {name}", options.size, vsync=options.vsync) as window:
         ctx = gl.window_context()
-        app = App(window, ctx, surface, walker, options, terrain_name=name, crowd=crowd)
+        app = App(
+            window, ctx, surface, walker, options, terrain_name=name, crowd=crowd, scale=scale
+        )
         return app.run()
