@@ -6,14 +6,18 @@ terrain everything of length scales by ``factor`` = extent / 1 km (the walker cr
 terrain in the same ~2.8 minutes and the camera sees its relief); on a smaller one by
 extent / 40 m. ``extent`` is the larger horizontal side of the surface's bounds. A built-in
 terrain may carry its own suggestion (``BUILT_IN``); a mesh file gets one from its size.
-Turn angles and times never scale.
+Turn angles and times never scale: ``scaled_params`` multiplies every MotionParams field in
+metres (height, step, step heights, radius) by the factor.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any
+
+from surfwalk.motion.params import MotionParams
 
 #: Terrains this wide or narrower (m) keep the default walker ...
 DEFAULT_SCALE_MAX_EXTENT_M = 1000.0
@@ -75,3 +79,16 @@ def suggested_scale(surface: Any, name: str | None = None) -> WalkerScale:
         return WalkerScale(*BUILT_IN[name])
     (x0, y0, _), (x1, y1, _) = surface.bounds
     return WalkerScale(factor_from_extent(max(x1 - x0, y1 - y0)))
+
+
+def scaled_params(base: MotionParams, walker_scale: WalkerScale) -> MotionParams:
+    """``base`` with every finite length field (unit "m") times the scale's factor."""
+    k = walker_scale.factor
+    changes = {
+        f.name: getattr(base, f.name) * k
+        for f in dataclasses.fields(base)
+        if f.metadata.get("unit") == "m"
+        and isinstance(getattr(base, f.name), float)
+        and math.isfinite(getattr(base, f.name))
+    }
+    return base.replace(**changes)

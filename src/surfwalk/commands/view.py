@@ -182,6 +182,21 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=run)
 
 
+def _motion_from_args(args: argparse.Namespace, base: Any) -> Any:
+    """``base`` (the terrain's scaled MotionParams) with the options the user gave."""
+    changes: dict[str, Any] = {
+        "mode": args.mode,
+        "per_frame": args.per_frame,
+        "event_rate": args.event_rate,
+    }
+    for name in ("height", "step"):
+        if getattr(args, name) is not None:
+            changes[name] = getattr(args, name)
+    if args.turn_deg is not None:
+        changes["turn"] = math.radians(args.turn_deg)
+    return base.replace(**changes)
+
+
 def run(args: argparse.Namespace) -> int:
     """Open the window; 0 on a clean exit (Esc, close button, --max-*, script end)."""
     from surfwalk.motion.script import load_script
@@ -199,12 +214,7 @@ def run(args: argparse.Namespace) -> int:
     options = ViewOptions(
         terrain=args.terrain,
         terrain_options=file_options(args),
-        mode=args.mode,
-        per_frame=args.per_frame,
-        event_rate=args.event_rate,
-        height=args.height,
-        step=args.step,
-        turn_deg=args.turn_deg,
+        motion=lambda base: _motion_from_args(args, base),
         camera=args.camera,
         size=args.size,
         vsync=args.vsync,

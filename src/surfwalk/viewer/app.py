@@ -41,12 +41,11 @@ from surfwalk.camera import (
 )
 from surfwalk.errors import UsageError
 from surfwalk.motion import MODES, Clock, FpsMeter, Walker
-from surfwalk.motion import interpolation as interp
 from surfwalk.motion.crowd import Crowd
+from surfwalk.motion.params import MotionParams
 from surfwalk.motion.script import Script, ScriptEvent
-from surfwalk.motion.walker import DEFAULT_HEIGHT_M, DEFAULT_STEP_HEIGHT_M
 from surfwalk.pose import look_at
-from surfwalk.scale import WalkerScale, suggested_scale
+from surfwalk.scale import WalkerScale, scaled_params, suggested_scale
 from surfwalk.surface.terrains import DEFAULT_TERRAIN, resolve_terrain
 from surfwalk.viewer import gl
 from surfwalk.viewer import input as keys
@@ -90,12 +89,8 @@ class ViewOptions:
 
     terrain: str = DEFAULT_TERRAIN
     terrain_options: dict[str, Any] = field(default_factory=dict)  # load_surface keywords
-    mode: str = interp.MODE_LINEAR
-    per_frame: bool = False
-    event_rate: float = interp.LECTURE_EVENT_RATE_HZ
-    height: float | None = None  # None: the terrain's suggested scale (surfwalk.scale)
-    step: float | None = None
-    turn_deg: float | None = None
+    # The user's motion options on top of a base (the terrain's scaled defaults); None: the base.
+    motion: Callable[[MotionParams], MotionParams] | None = None
     camera: str = "spring"  # the follow camera: "spring" (SpringArmCamera) | "lecture"
     size: tuple[int, int] = DEFAULT_SIZE
     vsync: bool = True
@@ -547,19 +542,10 @@ def crowd_starts(surface: Any, centre: tuple[float, float], heading: float, n: i
     return np.column_stack((xy, np.full(len(xy), heading)))
 
 
-def walker_options(options: ViewOptions, scale: WalkerScale) -> dict[str, Any]:
-    """Walker / Crowd keywords: the user's values, else the terrain's suggested scale."""
-    return {
-        "height": scale.length(DEFAULT_HEIGHT_M) if options.height is None else options.height,
-        "step": scale.length(interp.DEFAULT_STEP_M) if options.step is None else options.step,
-        "turn": interp.DEFAULT_TURN_RAD
-        if options.turn_deg is None
-        else math.radians(options.turn_deg),
-        "step_height": scale.length(DEFAULT_STEP_HEIGHT_M),
-        "event_rate": options.event_rate,
-        "mode": options.mode,
-        "per_frame": options.per_frame,
-    }
+def motion_params(options: ViewOptions, walker_scale: WalkerScale) -> MotionParams:
+    """The walker's options: the terrain's scaled defaults, then what the user asked for."""
+    base = scaled_params(MotionParams(), walker_scale)
+    return base if options.motion is None else options.motion(base)
 
 
 def follow_camera(kind: str, surface: Any, scale: WalkerScale) -> FollowCamera | SpringArmCamera:
@@ -579,7 +565,7 @@ def follow_camera(kind: str, surface: Any, scale: WalkerScale) -> FollowCamera |
 
 
 def make_crowd(
-    surface: Any, walker: Walker, options: ViewOptions, walker_kw: dict[str, Any]
+    surface: Any, walker: Walker, options: ViewOptions, params: MotionParams
 ) -> Crowd | None:
     """``options.crowd`` walkers in a Crowd around the walker's start (None for 0)."""
     if options.crowd <= 0:
@@ -588,16 +574,16 @@ def make_crowd(
     starts = crowd_starts(surface, (x, y), walker.heading, options.crowd)
     if len(starts) == 0:
         raise UsageError(f"--crowd {options.crowd}: no ground around the start for a crowd")
-    return Crowd(surface, starts, **walker_kw)
+    return Crowd(surface, starts, params=params)
 
 
 def run_view(options: ViewOptions) -> int:
     """Open the window on ``options.terrain`` and run until Esc; the exit status (0)."""
     surface = resolve_terrain(options.terrain, **options.terrain_options)
     scale = suggested_scale(surface, options.terrain)
-    walker_kw = walker_options(options, scale)
-    walker = Walker(surface, **walker_kw)
-    crowd = make_crowd(surface, walker, options, walker_kw)
+    params = motion_params(options, scale)
+    walker = Walker(surface, params=params)
+    crowd = make_crowd(surface, walker, options, params)
     name = terrain_label(options.terrain)
     with Window(f"surfwalk — {name}", options.size, vsync=options.vsync) as window:
         ctx = gl.window_context()
