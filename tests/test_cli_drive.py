@@ -118,8 +118,8 @@ BAD_ARGS = [
     (["--fps", "abc"], "--fps"),
     (["--fps", "inf"], "--fps"),
     (["--event-rate", "0"], "--event-rate"),
-    (["--step", "0"], "--step"),
-    (["--step", "-0.5"], "--step"),
+    (["--step", "inf"], "--step"),
+    (["--step", "nan"], "--step"),
     (["--height", "nan"], "--height"),
     (["--turn-deg", "x"], "--turn-deg"),
     (["--mode", "fast"], "--mode"),
@@ -136,6 +136,21 @@ BAD_ARGS = [
     (["--duration", "0"], "--duration"),
     (["--frame-every", "0"], "--frame-every"),
     (["--seed", "-1"], "--seed"),
+    # motion options, made from MotionParams: parsed here, ranges checked by MotionParams
+    (["--max-slope-deg", "95"], "--max-slope-deg"),
+    (["--max-slope-deg", "x"], "--max-slope-deg"),
+    (["--max-step-up", "-1"], "--max-step-up"),
+    (["--ledge", "jump"], "--ledge"),
+    (["--orient", "sideways"], "--orient"),
+    (["--assumed-fps", "fast"], "--assumed-fps"),
+    (["--radius", "-0.5"], "--radius"),
+    (["--max-events-per-update", "1.5"], "--max-events-per-update"),
+    # the lab's options
+    (["--compare", "--modes", "linear,fast"], "--modes"),
+    (["--sim-fps", "30,0"], "--sim-fps"),
+    (["--sim-fps", "30,x"], "--sim-fps"),
+    (["--mode", "all"], "--mode"),
+    (["--replay", "/nonexistent/rec.jsonl"], "rec.jsonl"),
 ]
 
 
@@ -165,7 +180,7 @@ def test_out_that_is_a_file_or_under_a_file(
 
 def test_bad_argument_in_subprocess_has_no_traceback(tmp_path: Path) -> None:
     proc = subprocess.run(
-        [sys.executable, "-m", "surfwalk", "drive", "--step", "-1", "--out", str(tmp_path / "o")],
+        [sys.executable, "-m", "surfwalk", "drive", "--step", "inf", "--out", str(tmp_path / "o")],
         capture_output=True, text=True, env=_env(), cwd=tmp_path, timeout=120,
     )  # fmt: skip
     assert proc.returncode == 2

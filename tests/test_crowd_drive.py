@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+import surfwalk as sw
 from surfwalk.cli import main
 from surfwalk.headless import run_crowd_drive, run_drive
 from surfwalk.motion.script import parse_script
@@ -53,7 +54,10 @@ def test_cli_writes_crowd_npz(tmp_path, capsys):
         # 12 steps of 0.5 m forward each (events at 0, 1/12, ..., 11/12 s; row 0 at t = 0 still
         # shows the start, v = 0), whatever the start and heading, unless the edge refused a step
         moved = np.linalg.norm(d["position"][-1, :, :2] - d["position"][0, :, :2], axis=1)
-        free = d["status"] == "ok"
+        # status: a code into surfwalk.STATUSES per kept frame and walker, the names beside it
+        assert d["status"].shape == d["position"].shape[:2] and d["status"].dtype == np.int8
+        assert tuple(d["statuses"]) == sw.STATUSES
+        free = d["statuses"][d["status"][-1]] == "ok"
         assert free.sum() >= 40
         np.testing.assert_allclose(moved[free], 6.0, atol=1e-3)
         assert np.all(moved[~free] < 6.0)

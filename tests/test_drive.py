@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+import surfwalk as sw
 from surfwalk.errors import UsageError
 from surfwalk.headless import CSV_COLUMNS, SETTLE_S, frame_times, run_drive
 from surfwalk.headless.plot import FIGURE_DPI, FIGURE_SIZE_IN, write_plot
@@ -192,7 +193,7 @@ def test_bad_arguments(plane: Surface) -> None:
         with pytest.raises(UsageError, match="fps"):
             run_drive(plane, s, **kw)
     with pytest.raises(UsageError, match="step"):
-        run_drive(plane, s, step=0.0)
+        run_drive(plane, s, step=math.nan)  # MotionParams checks the motion options
     with pytest.raises(UsageError, match="event_rate"):
         run_drive(plane, s, event_rate=-1.0)
 
@@ -236,6 +237,8 @@ def test_driving_off_the_edge_stops_on_the_boundary(plane: Surface, tmp_path: Pa
     with traj.write_csv(tmp_path / "t.csv").open(newline="", encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
     assert rows[-1]["status"] == traj.status[-1]
+    # the status column holds the names of the one enumeration shared with Crowd
+    assert {r["status"] for r in rows} <= set(sw.STATUSES) and rows[-1]["status"] == "no ground"
 
 
 def test_lecture_frame_counted_form_drifts_when_fps_differs_from_assumed(plane: Surface) -> None:

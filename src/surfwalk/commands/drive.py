@@ -1,8 +1,10 @@
 """``surfwalk drive``: drive a walker headless with a key script; write trajectory.csv and .png.
 
-This module parses the arguments and prints; the drive and its outputs are
-``surfwalk.headless.session``. Every argument is checked before anything is written; a bad value
-raises ``UsageError`` / ``ScriptError`` (the CLI prints one line and exits 2).
+This module parses the arguments and prints; the drives and their outputs are
+``surfwalk.headless`` (``session`` for a plain drive, ``compare``, ``study``, ``replay``). The motion
+options come from ``MotionParams`` (``commands._motion_options``); the ranges are checked by
+``MotionParams`` and ``headless.checks``. Every argument is checked before anything is written; a
+bad value raises ``UsageError`` / ``ScriptError`` (the CLI prints one line and exits 2).
 """
 
 from __future__ import annotations
@@ -13,12 +15,17 @@ import os
 from pathlib import Path
 from typing import Any
 
+from surfwalk.commands._motion_options import (
+    add_motion_arguments,
+    motion_changes_from_args,
+    motion_params_from_args,
+)
 from surfwalk.commands._terrain import add_file_options, file_options
 from surfwalk.errors import UsageError
+from surfwalk.headless.checks import check_count, check_jitter, check_positive
 from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY
 from surfwalk.headless.feed import SETTLE_S
-from surfwalk.headless.out_dir import check_out_dir
-from surfwalk.motion.walker import DEFAULT_STEP_HEIGHT_M
+from surfwalk.headless.modes import ALL, mode_labels
 
 #: The default tour of ``hills`` (19 s of keys, 20 s with the settle time), from the terrain's start
 #: (0, 0) facing east: forward down the slope, back up, a 180 degree turn left in place, forward
@@ -27,14 +34,11 @@ DEFAULT_SCRIPT = "w 2s, s 1s, a 1.5s, w 3s, d 0.25s, w+a 0.5s, w 1s, w+d 0.75s, 
 DEFAULT_TERRAIN = "hills"
 DEFAULT_OUT = "surfwalk-drive"
 DEFAULT_FPS = 60.0
-DEFAULT_EVENT_RATE_HZ = 12.0
-DEFAULT_HEIGHT_M = 1.0
-DEFAULT_STEP_M = 0.5
-DEFAULT_TURN_DEG = 10.0
+#: The frame rates of ``--sim-fps`` with no list: the lecture's 60 and two it warns about.
+DEFAULT_SIM_FPS = "30,60,144"
 #: Default size (pixels) of rendered frames, and every how many frames one is rendered.
 DEFAULT_FRAME_SIZE = "640x360"
 DEFAULT_FRAME_EVERY = 2
-MODES = ("none", "linear", "exponential")
 
 
 def register(subparsers: Any) -> None:
@@ -45,15 +49,16 @@ def register(subparsers: Any) -> None:
         description="Drive a walker over a surface with a key script, without a window, and write "
         "DIR/trajectory.csv (one row per frame) and DIR/trajectory.png (the path over a shaded "
         "height map; height over ground against time). With no options: a ~20 s tour of hills "
-        "into ./surfwalk-drive/.",
+        "into ./surfwalk-drive/. --compare, --sim-fps and --replay are the lecture's lab.",
     )
     d = " (default: %(default)s)"
     opt = p.add_argument
     opt(
         "--terrain",
-        default=DEFAULT_TERRAIN,
+        default=None,
         metavar="hills|jacksboro|PATH",
-        help="a built-in terrain name or a mesh / heightmap file" + d,
+        help="a built-in terrain name or a mesh / heightmap file (default: the --replay "
+        f"recording's, else {DEFAULT_TERRAIN})",
     )
     opt(
         "--script",
@@ -66,57 +71,11 @@ def register(subparsers: Any) -> None:
     )
     opt("--fps", default=f"{DEFAULT_FPS:g}", metavar="HZ", help="frames per second" + d)
     opt(
-        "--event-rate",
-        default=f"{DEFAULT_EVENT_RATE_HZ:g}",
-        metavar="HZ",
-        help="key events per second while a key is held" + d,
-    )
-    opt(
-        "--mode",
-        default="linear",
-        metavar="none|linear|exponential",
-        help="interpolation between key events" + d,
-    )
-    opt(
-        "--per-frame",
-        action="store_true",
-        help="the lecture's frame-counted interpolation (default: time-based, frame-rate "
-        "independent)",
-    )
-    opt(
-        "--assumed-fps",
-        default=f"{DEFAULT_FPS:g}",
-        metavar="HZ",
-        help="the frame rate the --per-frame forms assume (the lecture's constant); with a "
-        "different --fps they drift, as the lecture's code would" + d,
-    )
-    opt("--height", default=f"{DEFAULT_HEIGHT_M:g}", metavar="M", help="height over ground" + d)
-    opt(
-        "--step",
-        default=f"{DEFAULT_STEP_M:g}",
-        metavar="M",
-        help="forward/back step per key event" + d,
-    )
-    opt("--turn-deg", default=f"{DEFAULT_TURN_DEG:g}", metavar="DEG", help="turn per key event" + d)
-    opt(
-        "--step-height",
-        default=None,
-        metavar="M",
-        help="how far above the ground under the previous target a step may find ground; 'inf' "
-        f"is the lecture's ray from above (default: the walker's, {DEFAULT_STEP_HEIGHT_M:g} m)",
-    )
-    opt(
         "--start",
         default=None,
         metavar="X,Y[,HEADING_DEG]",
         help="start position (m) and heading (degrees counter-clockwise from +x; default: the "
         "terrain's start)",
-    )
-    opt(
-        "--no-on-ground",
-        action="store_true",
-        help="interpolate on the straight line between targets (the lecture) instead of keeping "
-        "every frame on the ground",
     )
     opt(
         "--duration",
@@ -136,10 +95,9 @@ def register(subparsers: Any) -> None:
         "--out",
         default=DEFAULT_OUT,
         metavar="DIR",
-        help="output directory, created if needed; only trajectory.csv, trajectory.png and "
-        "frames/ in it are written" + d,
+        help="output directory, created if needed; only the files named here are written in it" + d,
     )
-    opt("--no-plot", action="store_true", help="write the CSV only")
+    opt("--no-plot", action="store_true", help="write the CSV files only")
     opt(
         "--frames",
         action="store_true",
@@ -161,7 +119,8 @@ def register(subparsers: Any) -> None:
         "--crowd",
         default="0",
         metavar="N",
-        help="also drive N walkers (random starts, the same keys) and write DIR/crowd.npz" + d,
+        help="also drive N walkers (random starts, the same keys) and write DIR/crowd.npz "
+        "(positions, headings, status codes into surfwalk.STATUSES)" + d,
     )
     opt(
         "--crowd-every",
@@ -175,105 +134,247 @@ def register(subparsers: Any) -> None:
         help="show progress on stderr even when it is not a terminal",
     )
     opt("--quiet", action="store_true", help="print nothing but errors")
+    lab = p.add_argument_group(
+        "the lecture's lab", "compare the modes, measure the frame-rate dependence, replay"
+    )
+    one = lab.add_mutually_exclusive_group()
+    one.add_argument(
+        "--compare",
+        action="store_true",
+        help="drive one walker per mode with the same keys and write "
+        "DIR/trajectory-<mode>.csv each and DIR/compare.png (paths, speed, lag)",
+    )
+    one.add_argument(
+        "--sim-fps",
+        default=None,
+        metavar="HZ,HZ,...",
+        help="drive at each of these frame rates (the modes of --modes, or --mode all) and write "
+        f"DIR/study.csv (and print it): distance, mean speed, max lag, max height error; e.g. "
+        f"{DEFAULT_SIM_FPS}",
+    )
+    one.add_argument(
+        "--replay",
+        default=None,
+        metavar="REC.jsonl",
+        help="replay a `surfwalk view --record` file (its key events at their times, its frame "
+        "times) and write DIR/trajectory.csv",
+    )
+    lab.add_argument(
+        "--modes",
+        default=None,
+        metavar="LIST",
+        help=f"the modes of --compare / --sim-fps: {ALL} (the default for --compare) or some of "
+        f"{','.join(mode_labels())}; --mode {ALL} is the same as --modes {ALL}",
+    )
+    add_motion_arguments(p)
     add_file_options(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Parse every argument, run the session (``surfwalk.headless.session``), print the summary."""
-    from surfwalk.headless.session import DriveSession, FrameSpec, run_session
-    from surfwalk.headless.start import resolve_start
-    from surfwalk.headless.summary import drive_summary
+    """Parse every argument, drive (plain, compare, study or replay), print what was written."""
+    from surfwalk.headless.out_dir import check_out_dir
     from surfwalk.motion.script import load_script
-    from surfwalk.progress import Progress
 
-    fps = _number("--fps", args.fps, positive=True)
-    mode = args.mode.strip().lower()
-    if mode not in MODES:
-        raise UsageError(f"--mode {args.mode!r}: expected one of {', '.join(MODES)}")
-    motion: dict[str, Any] = dict(
-        height=_number("--height", args.height),
-        step=_number("--step", args.step, positive=True),
-        turn=math.radians(_number("--turn-deg", args.turn_deg)),
-        event_rate=_number("--event-rate", args.event_rate, positive=True),
-        mode=mode,
-        per_frame=args.per_frame,
-        assumed_fps=_number("--assumed-fps", args.assumed_fps, positive=True),
-        on_ground=not args.no_on_ground,
-        step_height=None if args.step_height is None else _step_height(args.step_height),
-    )
-    duration = (
-        None if args.duration is None else _number("--duration", args.duration, positive=True)
-    )
-    jitter = _number("--jitter", args.jitter)
-    if not 0.0 <= jitter < 1.0:
-        raise UsageError(f"--jitter {args.jitter!r}: must be in [0, 1) (a fraction of a frame)")
-    seed = _integer("--seed", args.seed, minimum=0)
+    modes = _modes(args)  # before the motion options: --mode all is not a MotionParams mode
+    fps = check_positive("--fps", _float("--fps", args.fps))
+    duration = None
+    if args.duration is not None:
+        duration = check_positive("--duration", _float("--duration", args.duration))
+    jitter = check_jitter("--jitter", _float("--jitter", args.jitter))
+    seed = check_count("--seed", _int("--seed", args.seed), 0)
     frame_size = _frame_size(args.frame_size) if args.frames else None
-    frame_every = _integer("--frame-every", args.frame_every, minimum=1)
-    crowd_n = _integer("--crowd", args.crowd, minimum=0)
-    crowd_every = _integer("--crowd-every", args.crowd_every, minimum=1)
-    script = load_script(args.script)
+    frame_every = check_count("--frame-every", _int("--frame-every", args.frame_every), 1)
+    crowd_n = check_count("--crowd", _int("--crowd", args.crowd), 0)
+    crowd_every = check_count("--crowd-every", _int("--crowd-every", args.crowd_every), 1)
+    sim_fps = None if args.sim_fps is None else _fps_list(args.sim_fps)
     start_arg = None if args.start is None else _start(args.start)
+    motion_params_from_args(args)  # every motion option checked before any loading
     check_out_dir(args.out)
-    surface, terrain_name = _terrain(args.terrain, file_options(args))
-    start = None if start_arg is None else resolve_start(surface, *start_arg, what="--start")
+    common: dict[str, Any] = dict(duration=duration, jitter=jitter, seed=seed)
+
+    if args.replay is not None:
+        return _run_replay(args, start_arg)
+    script = load_script(args.script)
+    surface, terrain_name = _terrain(args.terrain or DEFAULT_TERRAIN, file_options(args))
+    start = _start_on(surface, start_arg)
+    params = motion_params_from_args(args)
+    if args.compare:
+        return _run_compare(args, surface, terrain_name, script, fps, modes, params, start, common)
+    if sim_fps is not None:
+        if modes is None:
+            modes = [(params.mode, params.per_frame)]
+        return _run_study(
+            args, surface, terrain_name, script, sim_fps, modes, params, start, common
+        )
+    if modes is not None:
+        raise UsageError(f"--modes / --mode {ALL}: only with --compare or --sim-fps")
+    from surfwalk.headless.session import DriveSession, FrameSpec, run_session
+    from surfwalk.headless.summary import drive_summary
+
     session = DriveSession(
         surface,
         terrain_name,
         script,
         Path(args.out),
         fps,
-        motion=motion,
-        duration=duration,
+        params=params,
         start=start,
-        jitter=jitter,
-        seed=seed,
         plot=not args.no_plot,
         crowd=crowd_n,
         crowd_every=crowd_every,
         frames=None if frame_size is None else FrameSpec(frame_size, frame_every),
+        **common,
     )
-    enabled = False if args.quiet else (args.progress or None)
-    result = run_session(session, lambda label: Progress(label, enabled=enabled))
-    if not args.quiet:
-        lines = drive_summary(
-            result.trajectory, terrain_name, result.written, result.frames, result.crowd
-        )
-        print("\n".join(lines))
+    result = run_session(session, _progress_factory(args))
+    _say(args, drive_summary(result.trajectory, terrain_name, result.written, result.frames,
+                             result.crowd))  # fmt: skip
     return 0
 
 
-def _number(name: str, text: str, positive: bool = False) -> float:
+def _run_compare(
+    args: argparse.Namespace,
+    surface: Any,
+    terrain: str,
+    script: Any,
+    fps: float,
+    modes: list[tuple[str, bool]] | None,
+    params: Any,
+    start: Any,
+    common: dict[str, Any],
+) -> int:
+    from surfwalk.headless.compare import run_compare, write_compare
+    from surfwalk.headless.modes import parse_modes
+    from surfwalk.headless.out_dir import prepare_out_dir
+
+    pairs = parse_modes(ALL) if modes is None else modes
+    with _progress_factory(args)("comparing") as progress:
+        runs = run_compare(
+            surface, script, fps, pairs, params=params, start=start, progress=progress, **common
+        )
+    out = prepare_out_dir(args.out)
+    written = write_compare(runs, surface, out, title=terrain, plot=not args.no_plot)
+    lines = [f"surfwalk drive --compare: {terrain}, {len(runs)} modes at {fps:g} fps"]
+    lines += [f"  wrote {p}" for p in written]
+    for label, traj in runs.items():
+        lines.append(
+            f"  {label:22s} distance {traj.distance_travelled:8.2f} m, "
+            f"max lag {float(traj.lag.max()):6.3f} m"
+        )
+    _say(args, lines)
+    return 0
+
+
+def _run_study(
+    args: argparse.Namespace,
+    surface: Any,
+    terrain: str,
+    script: Any,
+    fps_list: list[float],
+    modes: list[tuple[str, bool]],
+    params: Any,
+    start: Any,
+    common: dict[str, Any],
+) -> int:
+    from surfwalk.headless.out_dir import prepare_out_dir
+    from surfwalk.headless.study import CSV_NAME, run_study, study_table, write_study_csv
+
+    with _progress_factory(args)("study") as progress:
+        rows = run_study(
+            surface, script, fps_list, modes, params=params, start=start, progress=progress,
+            **common,
+        )  # fmt: skip
+    out = prepare_out_dir(args.out)
+    path = write_study_csv(rows, out / CSV_NAME)
+    _say(
+        args,
+        [
+            f"surfwalk drive --sim-fps: {terrain}, {len(modes)} modes × {len(fps_list)} frame "
+            f"rates (distance and mean speed up to the end of the keys)",
+            *study_table(rows),
+            f"  wrote {path}",
+        ],
+    )
+    return 0
+
+
+def _run_replay(args: argparse.Namespace, start_arg: Any) -> int:
+    from surfwalk.headless.out_dir import prepare_out_dir
+    from surfwalk.headless.replay import load_recording, max_replay_error, recorded_params, replay
+    from surfwalk.headless.session import CSV_NAME, PNG_NAME
+    from surfwalk.headless.summary import drive_summary
+
+    if start_arg is not None:
+        raise UsageError("--start: not with --replay (the recording has its start)")
+    recording = load_recording(args.replay)
+    terrain_arg = args.terrain or recording.terrain or DEFAULT_TERRAIN
+    surface, terrain_name = _terrain(terrain_arg, file_options(args))
+    params = motion_params_from_args(args, recorded_params(recording))
+    changed = sorted(motion_changes_from_args(args))
+    keep_mode = bool({"mode", "per_frame"} & set(changed))
+    with _progress_factory(args)("replaying") as progress:
+        traj = replay(surface, recording, params, progress, keep_mode=keep_mode)
+    traj.info["terrain"] = terrain_name
+    out = prepare_out_dir(args.out)
+    written = [traj.write_csv(out / CSV_NAME)]
+    if not args.no_plot:
+        from surfwalk.headless.plot import write_plot
+
+        written.append(write_plot(traj, surface, out / PNG_NAME, title_terrain=terrain_name))
+    lines = drive_summary(traj, terrain_name, written)
+    lines[0] = f"surfwalk drive --replay {args.replay}: {terrain_name}, {len(traj)} frames"
+    lines.append(
+        f"  largest distance from the recorded positions {max_replay_error(traj, recording):.3g} m"
+        + (f" (with {', '.join(changed)} changed)" if changed else "")
+    )
+    _say(args, lines)
+    return 0
+
+
+def _say(args: argparse.Namespace, lines: list[str]) -> None:
+    if not args.quiet:
+        print("\n".join(lines))
+
+
+def _progress_factory(args: argparse.Namespace) -> Any:
+    from surfwalk.progress import Progress
+
+    enabled = False if args.quiet else (args.progress or None)
+    return lambda label: Progress(label, enabled=enabled)
+
+
+def _modes(args: argparse.Namespace) -> list[tuple[str, bool]] | None:
+    """--modes LIST, or --mode all (taken out of the motion options); None if neither."""
+    from surfwalk.headless.modes import parse_modes
+
+    mode = getattr(args, "motion_mode", None)
+    if mode is not None and mode.strip().lower() == ALL:
+        if args.modes is not None:
+            raise UsageError(f"--mode {ALL}: give either --mode {ALL} or --modes, not both")
+        args.motion_mode = None
+        return parse_modes(ALL, "--mode")
+    return None if args.modes is None else parse_modes(args.modes)
+
+
+def _float(name: str, text: str) -> float:
     try:
-        v = float(text)
+        return float(text)
     except (TypeError, ValueError):
         raise UsageError(f"{name} {text!r}: not a number") from None
-    if not math.isfinite(v):
-        raise UsageError(f"{name} {text!r}: must be finite")
-    if positive and v <= 0.0:
-        raise UsageError(f"{name} {text!r}: must be > 0")
-    return v
 
 
-def _step_height(text: str) -> float:
+def _int(name: str, text: str) -> int:
     try:
-        v = float(text)
-    except ValueError:
-        raise UsageError(f"--step-height {text!r}: not a number") from None
-    if math.isnan(v) or v < 0.0:
-        raise UsageError(f"--step-height {text!r}: must be >= 0 (or inf)")
-    return v
-
-
-def _integer(name: str, text: str, minimum: int) -> int:
-    try:
-        v = int(text)
+        return int(text)
     except (TypeError, ValueError):
         raise UsageError(f"{name} {text!r}: not an integer") from None
-    if v < minimum:
-        raise UsageError(f"{name} {text!r}: must be >= {minimum}")
-    return v
+
+
+def _fps_list(text: str) -> list[float]:
+    words = [w for w in text.replace(" ", "").split(",") if w]
+    if not words:
+        raise UsageError(f"--sim-fps {text!r}: give frame rates, e.g. {DEFAULT_SIM_FPS}")
+    return [check_positive("--sim-fps", _float("--sim-fps", w)) for w in words]
 
 
 def _frame_size(text: str) -> tuple[int, int]:
@@ -299,6 +400,12 @@ def _start(text: str) -> tuple[float, float, float | None]:
         raise UsageError(f"--start {text!r}: values must be finite")
     heading = math.radians(vals[2]) if len(vals) == 3 else None
     return vals[0], vals[1], heading
+
+
+def _start_on(surface: Any, start: tuple[float, float, float | None] | None) -> Any:
+    from surfwalk.headless.start import resolve_start
+
+    return None if start is None else resolve_start(surface, *start, what="--start")
 
 
 def _terrain(arg: str, load_options: dict[str, Any]) -> tuple[Any, str]:

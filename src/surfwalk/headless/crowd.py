@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from surfwalk.headless.checks import check_count
 from surfwalk.headless.feed import feed_events, script_events
 from surfwalk.headless.frame_times import frame_times
+from surfwalk.motion.params import STATUSES, MotionParams, params_from
 from surfwalk.motion.script import Script, ScriptEvent
 
 #: Keep every this many frames by default (10 samples per second at 60 fps).
@@ -32,13 +33,14 @@ ProgressFn = Callable[[int, int], None]
 @dataclass
 class CrowdTrajectory:
     """Kept frames of a crowd drive: ``t`` (S,), ``position`` (S, N, 3) float32 metres,
-    ``heading`` (S, N) float32 radians (walkers of a crowd stay upright), ``status`` (N,) at the
-    end, ``tick_ms`` (F,) wall time of each ``update`` call (every frame, kept or not)."""
+    ``heading`` (S, N) float32 radians (yaw of the body's x axis), ``status`` (S, N) int8 codes
+    into ``surfwalk.STATUSES`` (``statuses`` in the .npz), ``tick_ms`` (F,) wall time of each
+    ``update`` call (every frame, kept or not)."""
 
     t: NDArray[np.float64]
     position: NDArray[np.float32]
     heading: NDArray[np.float32]
-    status: NDArray[np.str_]
+    status: NDArray[np.int8]
     tick_ms: NDArray[np.float64]
     info: dict[str, Any] = field(default_factory=dict)
 
@@ -50,6 +52,7 @@ class CrowdTrajectory:
             "position": self.position,
             "heading": self.heading,
             "status": self.status,
+            "statuses": np.asarray(STATUSES),
             "tick_ms": self.tick_ms,
         }
         arrays.update({f"info_{k}": np.asarray(v) for k, v in self.info.items()})
@@ -58,8 +61,10 @@ class CrowdTrajectory:
 
 
 def _heading_of(q: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Yaw (rad) of upright orientations (n, 4) w,x,y,z: the rotation about +Z."""
-    return 2.0 * np.arctan2(q[:, 3], q[:, 0])
+    """Yaw (rad) of orientations (n, 4) w,x,y,z: the direction of the rotated body x axis in XY
+    (for an upright one, its rotation about +Z)."""
+    w, x, y, z = q.T
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def run_crowd_drive(
@@ -68,14 +73,16 @@ def run_crowd_drive(
     starts: int | ArrayLike,
     fps: float = 60.0,
     *,
+    params: MotionParams | None = None,
     every: int = DEFAULT_SAMPLE_EVERY,
     duration: float | None = None,
     progress: ProgressFn | None = None,
     clock: Callable[[], float] | None = None,
-    **crowd_options: Any,
+    **options: Any,
 ) -> CrowdTrajectory:
-    """Drive ``Crowd(surface, starts, **crowd_options)`` with ``script`` at ``fps``; keep every
-    ``every``-th frame. ``clock`` (seconds, default ``time.perf_counter``) only times the ticks."""
+    """Drive ``Crowd(surface, starts, params)`` (``options``: MotionParams fields on top) with
+    ``script`` at ``fps``; keep every ``every``-th frame. ``clock`` (seconds, default
+    ``time.perf_counter``) only times the ticks."""
     from surfwalk.motion.crowd import Crowd
     from surfwalk.motion.timing import Clock
 
@@ -88,10 +95,11 @@ def run_crowd_drive(
     keep[::every] = True
     keep[-1] = True
     s = int(np.count_nonzero(keep))
-    crowd = Crowd(surface, starts, **crowd_options)
+    crowd = Crowd(surface, starts, params=params_from(params, options, "run_crowd_drive"))
     n = len(crowd)
     position = np.empty((s, n, 3), dtype=np.float32)
     heading = np.empty((s, n), dtype=np.float32)
+    status = np.empty((s, n), dtype=np.int8)
     tick_ms = np.empty(times.shape[0])
     now = clock if clock is not None else Clock().now
     k = j = 0
@@ -103,6 +111,7 @@ def run_crowd_drive(
         if keep[i]:
             position[j] = crowd.positions
             heading[j] = _heading_of(crowd.orientations)
+            status[j] = crowd.status_codes
             j += 1
         if progress is not None:
             progress(i + 1, times.shape[0])
@@ -111,7 +120,7 @@ def run_crowd_drive(
         times[keep].copy(),
         position,
         heading,
-        np.asarray(crowd.status),
+        status,
         tick_ms,
         info=info,
     )

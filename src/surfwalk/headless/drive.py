@@ -8,7 +8,7 @@ time-based modes give the same pose at the same time whatever the frame rate or 
 
 from __future__ import annotations
 
-import math
+import dataclasses
 from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
@@ -19,7 +19,7 @@ from surfwalk.headless.checks import check_frame_times, check_positive
 from surfwalk.headless.feed import event_order, feed_events, script_events
 from surfwalk.headless.frame_times import frame_times
 from surfwalk.headless.trajectory import Trajectory
-from surfwalk.motion.interpolation import LECTURE_FPS
+from surfwalk.motion.params import MotionParams, params_from
 from surfwalk.motion.script import Script, ScriptEvent
 
 Vec = NDArray[np.float64]
@@ -53,17 +53,21 @@ class WalkerLike(Protocol):
     def actions_down(self) -> frozenset[str]: ...
 
 
-def drive_walker(
+Feed = Callable[[Any, int, float], None]
+"""feed(walker, frame_index, t): hand the walker its input for the frame at time t (s)."""
+
+
+def record_drive(
     walker: WalkerLike,
-    events: Sequence[ScriptEvent],
     times: ArrayLike,
+    feed: Feed,
     height: float,
     progress: ProgressFn | None = None,
 ) -> Trajectory:
-    """Run ``walker`` through the frames at ``times`` (increasing), feeding it ``events``."""
+    """Run ``walker`` through the frames at ``times`` (increasing): each frame ``feed`` it, then
+    ``walker.update(t)``, then record a row."""
     ts = check_frame_times(times)
     n = int(ts.shape[0])
-    queue = sorted(events, key=event_order)
     pos = np.empty((n, 3))
     quat = np.empty((n, 4))
     target = np.empty((n, 3))
@@ -74,13 +78,9 @@ def drive_walker(
     keys: list[str] = []
     status: list[str] = []
     start = np.array(walker.position, dtype=np.float64)
-    k = 0
     for i, t in enumerate(ts):
-        # 1. the script's key events up to this frame, each at its own time
-        k = feed_events(walker, queue, k, float(t))
-        # 2. advance the walker to the frame time
+        feed(walker, i, float(t))
         walker.update(float(t))
-        # 3. record
         pos[i] = walker.position
         quat[i] = walker.orientation
         target[i] = walker.target_position
@@ -110,75 +110,55 @@ def drive_walker(
     )
 
 
+def drive_walker(
+    walker: WalkerLike,
+    events: Sequence[ScriptEvent],
+    times: ArrayLike,
+    height: float,
+    progress: ProgressFn | None = None,
+) -> Trajectory:
+    """Run ``walker`` through the frames at ``times`` (increasing), feeding it ``events``: before
+    each frame's update, every event up to the frame time, each with its own time."""
+    queue = sorted(events, key=event_order)
+    k = 0
+
+    def feed(w: Any, i: int, t: float) -> None:
+        nonlocal k
+        k = feed_events(w, queue, k, t)
+
+    return record_drive(walker, times, feed, height, progress)
+
+
 def run_drive(
     surface: Any,
     script: Script | Sequence[ScriptEvent],
     fps: float = 60.0,
     *,
+    params: MotionParams | None = None,
     duration: float | None = None,
     start: tuple[float, float, float] | None = None,
-    height: float = 1.0,
-    step: float = 0.5,
-    turn: float = math.radians(10.0),
-    event_rate: float = 12.0,
-    mode: str = "linear",
-    per_frame: bool = False,
-    assumed_fps: float = LECTURE_FPS,
-    on_ground: bool = True,
-    step_height: float | None = None,
     jitter: float = 0.0,
     seed: int = 0,
     progress: ProgressFn | None = None,
+    **options: Any,
 ) -> Trajectory:
-    """Drive a new ``Walker`` on ``surface`` with ``script`` at ``fps`` frames per second.
+    """Drive a new ``Walker(surface, start, params)`` with ``script`` at ``fps`` frames/s.
 
-    ``duration`` (s) defaults to the script's length plus ``SETTLE_S``; ``step_height`` (m) None
-    keeps the walker's default. ``assumed_fps`` is the frame rate the frame-counted forms
-    (``per_frame=True``) believe in, the lecture's 60 by default: drive at another ``fps`` to see
-    the lecture's frame-rate dependence. ``start`` is
-    (x, y, heading rad) or None for the walker's default. The walker options mean what they mean
-    for ``surfwalk.motion.walker.Walker``. Returns the trajectory, one row per frame
-    (``frame_times``).
+    ``params`` (None: the defaults) with any ``MotionParams`` field in ``options`` on top
+    (``mode="exponential"``, ``step=1.0``, ...). ``duration`` (s) defaults to the script's length
+    plus ``SETTLE_S``; ``start`` is (x, y, heading rad) or None for the surface's default. The
+    frame-counted forms (``per_frame=True``) believe in ``assumed_fps``: drive at another ``fps``
+    to see the lecture's frame-rate dependence. Returns one row per frame (``frame_times``).
     """
     from surfwalk.motion.walker import Walker
 
-    checks = (
-        ("fps", fps),
-        ("event_rate", event_rate),
-        ("step", step),
-        ("assumed_fps", assumed_fps),
-    )
-    for name, value in checks:
-        check_positive(name, value)
+    fps = check_positive("fps", fps)
+    p = params_from(params, options, "run_drive")
     events, duration = script_events(script, duration)
     times = frame_times(duration, fps, jitter, seed)
-    extra: dict[str, Any] = {} if step_height is None else {"step_height": step_height}
-    walker = Walker(
-        surface,
-        start=start,
-        height=height,
-        step=step,
-        turn=turn,
-        event_rate=event_rate,
-        mode=mode,
-        per_frame=per_frame,
-        assumed_fps=assumed_fps,
-        on_ground=on_ground,
-        **extra,
-    )
-    traj = drive_walker(walker, events, times, height, progress)
+    walker = Walker(surface, start=start, params=p)
+    traj = drive_walker(walker, events, times, p.height, progress)
     traj.info.update(
-        fps=fps,
-        event_rate=event_rate,
-        mode=mode,
-        per_frame=per_frame,
-        assumed_fps=assumed_fps,
-        duration=float(times[-1]),
-        height=height,
-        step=step,
-        turn=turn,
-        on_ground=on_ground,
-        step_height=walker.step_height,
-        jitter=jitter,
+        dataclasses.asdict(p), fps=fps, duration=float(times[-1]), jitter=jitter, seed=seed
     )
     return traj

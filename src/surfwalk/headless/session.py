@@ -6,7 +6,7 @@ just before the drive); the files written are trajectory.csv, trajectory.png, cr
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,6 +17,7 @@ from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY, CrowdTrajectory, run_c
 from surfwalk.headless.drive import ProgressFn, run_drive
 from surfwalk.headless.out_dir import check_out_dir, prepare_out_dir
 from surfwalk.headless.trajectory import Trajectory
+from surfwalk.motion.params import MotionParams
 from surfwalk.motion.script import Script
 
 CSV_NAME = "trajectory.csv"
@@ -38,14 +39,14 @@ class FrameSpec:
 
 @dataclass(frozen=True)
 class DriveSession:
-    """A drive and its outputs. ``motion`` are the walker's options (``Walker`` keywords)."""
+    """A drive and its outputs: ``params`` the walker's options, the rest the drive's."""
 
     surface: Any
     terrain: str
     script: Script
     out: Path
     fps: float = 60.0
-    motion: Mapping[str, Any] = field(default_factory=dict)
+    params: MotionParams = field(default_factory=MotionParams)
     duration: float | None = None
     start: tuple[float, float, float] | None = None
     jitter: float = 0.0
@@ -85,19 +86,20 @@ def run_session(session: DriveSession, progress: ProgressFactory = _no_progress)
     check_out_dir(s.out)
     out = prepare_out_dir(s.out)  # the first change on disk: everything above is checked
     drive_options: dict[str, Any] = dict(
-        s.motion, duration=s.duration, start=s.start, jitter=s.jitter, seed=s.seed
+        duration=s.duration, start=s.start, jitter=s.jitter, seed=s.seed
     )
     with progress("driving") as p:
-        traj = run_drive(s.surface, s.script, s.fps, progress=p, **drive_options)
+        traj = run_drive(s.surface, s.script, s.fps, params=s.params, progress=p, **drive_options)
     traj.info["terrain"] = s.terrain
     written = [traj.write_csv(out / CSV_NAME)]
     if s.plot:
         from surfwalk.headless.plot import write_plot
 
         compare = None
-        if drive_options.get("on_ground", True):
+        if s.params.on_ground:
             # the same drive on the lecture's straight lines, to show what on-ground changes
-            compare = run_drive(s.surface, s.script, s.fps, **{**drive_options, "on_ground": False})
+            straight = s.params.replace(on_ground=False)
+            compare = run_drive(s.surface, s.script, s.fps, params=straight, **drive_options)
         written.append(
             write_plot(
                 traj,
@@ -110,17 +112,16 @@ def run_session(session: DriveSession, progress: ProgressFactory = _no_progress)
         )
     crowd = None
     if s.crowd:
-        crowd_options = {k: v for k, v in s.motion.items() if v is not None}
         with progress("crowd") as p:
             crowd = run_crowd_drive(
                 s.surface,
                 s.script,
                 s.crowd,
                 s.fps,
+                params=s.params,
                 every=s.crowd_every,
                 duration=s.duration,
                 progress=p,
-                **crowd_options,
             )
         crowd.info["terrain"] = s.terrain
         written.append(crowd.write_npz(out / CROWD_NAME))

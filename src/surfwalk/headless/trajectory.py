@@ -13,6 +13,9 @@ from numpy.typing import NDArray
 
 Vec = NDArray[np.float64]
 
+#: A frame within this of a time (s) counts as at that time (frame times are i / fps in float64).
+FRAME_TIME_TOLERANCE_S = 1e-9
+
 #: Columns of trajectory.csv, in order.
 CSV_COLUMNS = (
     "t",
@@ -71,12 +74,34 @@ class Trajectory:
     @property
     def distance_travelled(self) -> float:
         """Length of the path (m): 3-D segments from the start position through every frame."""
-        pts = self.position
+        return self.distance_until(math.inf)
+
+    def distance_until(self, t_end: float) -> float:
+        """Length of the path (m) from the start position through the frames with t <= t_end
+        (within ``FRAME_TIME_TOLERANCE_S``)."""
+        n = int(np.searchsorted(self.t, t_end + FRAME_TIME_TOLERANCE_S, side="right"))
+        pts = self.position[:n]
         if self.start_position is not None:
             pts = np.vstack((self.start_position, pts))
         if len(pts) < 2:
             return 0.0
         return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+
+    @property
+    def speed(self) -> Vec:
+        """(N,) speed (m/s) over the frame ending at each row: |p_i - p_(i-1)| / (t_i - t_(i-1));
+        NaN on the first row (no frame before it)."""
+        v = np.full(len(self), np.nan)
+        if len(self) > 1:
+            step = np.linalg.norm(np.diff(self.position, axis=0), axis=1)
+            v[1:] = step / np.diff(self.t)
+        return v
+
+    @property
+    def lag(self) -> Vec:
+        """(N,) distance (m) from the shown position to the target: how far it trails the keys."""
+        lag: Vec = np.linalg.norm(self.target_position - self.position, axis=1)
+        return lag
 
     @property
     def frames_without_ground(self) -> int:

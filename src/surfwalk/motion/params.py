@@ -2,7 +2,8 @@
 
 Units: metres, seconds, radians, hertz (docs/CONVENTIONS.md). Every field is declared with
 ``field(default=..., metadata={"unit": ..., "help": ..., "cli"?: "deg"})``; the command line builds
-its options from these (``metadata["cli"] == "deg"``: the CLI takes degrees, as ``--NAME-deg``).
+its options from these (``metadata["cli"] == "deg"``: the CLI takes degrees, as ``--NAME-deg``;
+``metadata["choices"]``: the words a string field takes).
 A default is written here and nowhere else.
 
 The character-controller rules (issue 7 §2) are fields too, each with the value that switches it
@@ -56,7 +57,7 @@ ORIENT_POLICIES: tuple[str, ...] = ("upright", "surface")
 MEASURED = "measured"
 
 
-def _f(default: Any, unit: str, help: str, **extra: str) -> Any:
+def _f(default: Any, unit: str, help: str, **extra: Any) -> Any:
     return field(default=default, metadata={"unit": unit, "help": help, **extra})
 
 
@@ -68,7 +69,12 @@ class MotionParams:
     step: float = _f(0.5, "m", "distance moved per forward/back key event")
     turn: float = _f(math.radians(10.0), "rad", "turn per left/right key event", cli="deg")
     event_rate: float = _f(12.0, "Hz", "key events per second while a key is held")
-    mode: str = _f("linear", "", "interpolation between key events: none, linear, exponential")
+    mode: str = _f(
+        "linear",
+        "",
+        "interpolation between key events: none, linear, exponential",
+        choices=MODE_NAMES,
+    )
     per_frame: bool = _f(False, "", "the lecture's frame-counted interpolation (else time-based)")
     assumed_fps: float | str = _f(
         60.0, "Hz", "frame rate the frame-counted linear split assumes, or 'measured'"
@@ -82,7 +88,7 @@ class MotionParams:
     )
     max_step_up: float = _f(0.45, "m", "highest discontinuous rise climbed (inf: no limit)")
     max_step_down: float = _f(0.45, "m", "largest drop followed; larger is a ledge (inf: none)")
-    ledge: str = _f("fall", "", "at a ledge: fall (under gravity) or block")
+    ledge: str = _f("fall", "", "at a ledge: fall (under gravity) or block", choices=LEDGE_POLICIES)
     gravity: float = _f(9.81, "m/s^2", "acceleration of a fall")
     z_smoothing: float = _f(0.1, "s", "time constant of vertical pops (0: shown at once)")
     radius: float | None = _f(
@@ -90,7 +96,12 @@ class MotionParams:
     )
     slide: bool = _f(True, "", "a refused step slides along the blocking boundary")
     collide: bool = _f(True, "", "non-walkable faces block the walker's sphere")
-    orient: str = _f("upright", "", "body up axis: upright, or surface (the ground normal)")
+    orient: str = _f(
+        "upright",
+        "",
+        "body up axis: upright, or surface (the ground normal)",
+        choices=ORIENT_POLICIES,
+    )
     orient_smoothing: float = _f(0.1, "s", "time constant of the tilt to the surface")
     constant_speed: bool = _f(False, "", "a step's length is measured along the surface")
     max_events_per_update: int = _f(

@@ -43,7 +43,7 @@ from surfwalk.surface.terrains import DEFAULT_TERRAIN, resolve_terrain
 from surfwalk.viewer import gl
 from surfwalk.viewer import input as keys
 from surfwalk.viewer.hud import Hud
-from surfwalk.viewer.record import Recorder
+from surfwalk.viewer.record import Recorder, session_fields
 from surfwalk.viewer.renderer import Renderer
 from surfwalk.viewer.window import Window
 
@@ -488,6 +488,7 @@ class App:
                 "crowd_mean_position": (
                     None if self.crowd is None else self.crowd.positions.mean(axis=0)
                 ),
+                **(session_fields(self.options.terrain, w.params) if self.frame_index == 0 else {}),
             }
         )
 

@@ -13,10 +13,15 @@ clip_from_camera, row-major nested lists: ``p_clip = proj @ view @ p_world``), `
 ``viewport`` ([width, height] framebuffer pixels), ``sphere_radius`` (m), ``help`` (overlay shown),
 ``screenshot`` (path of the PNG saved from this frame, or null), ``crowd`` (walkers in the crowd),
 ``crowd_mean_position`` ((3,) mean of the crowd's current positions, or null).
+
+The first line also has the session (``session_fields``): ``terrain`` (the --terrain argument) and
+``params`` (the walker's MotionParams as a dict; non-finite numbers as the strings "inf", "-inf"),
+so that ``surfwalk drive --replay`` can replay the key events with the same walker.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Mapping
@@ -86,6 +91,15 @@ class Recorder:
         tb: TracebackType | None,
     ) -> None:
         self.close()
+
+
+def session_fields(terrain: str, params: Any) -> dict[str, Any]:
+    """The first line's extra fields: the terrain argument and the walker's params (a dataclass)."""
+    values = {
+        k: (repr(v) if isinstance(v, float) and not math.isfinite(v) else v)
+        for k, v in dataclasses.asdict(params).items()
+    }
+    return {"terrain": terrain, "params": values}
 
 
 def read_records(path: str | Path) -> list[dict[str, Any]]:

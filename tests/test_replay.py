@@ -1,0 +1,128 @@
+"""`surfwalk drive --replay`: a record file's key events at their times, checked input."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import surfwalk as sw
+from surfwalk.cli import main
+from surfwalk.errors import UsageError
+from surfwalk.headless.replay import (
+    RESET_COMMAND,
+    load_recording,
+    max_replay_error,
+    recorded_params,
+    replay,
+)
+from surfwalk.viewer.record import Recorder, session_fields
+
+FPS = 50.0
+
+
+def _record(path: Path, params: sw.MotionParams, presses: list[tuple[float, str, str]]) -> None:
+    """A record file as the viewer writes it: a walker stepped at 1/FPS s, the key events of each
+    frame handed to it with their own times, the first line with the session."""
+    surface = sw.terrain("hills")
+    walker = sw.Walker(surface, params=params)
+    pending = sorted(presses)
+    with Recorder(path) as rec:
+        for i in range(60):
+            t = 0.1 + i / FPS
+            events = [e for e in pending if e[0] <= t]
+            pending = [e for e in pending if e[0] > t]
+            for te, kind, command in events:
+                if command == RESET_COMMAND:
+                    walker.reset()
+                else:
+                    (walker.press if kind == "press" else walker.release)(command, te)
+            walker.update(t)
+            rec.write(
+                {
+                    "frame": i, "t": t, "position": walker.position, "mode": walker.mode,
+                    "per_frame": walker.per_frame, "interpolating": walker.interpolating,
+                    "events": [{"t": te, "command": c, "kind": k, "key": "x"}
+                               for te, k, c in events],
+                    **(session_fields("hills", walker.params) if i == 0 else {}),
+                }
+            )  # fmt: skip
+
+
+KEYS = [(0.12, "press", "forward"), (0.5, "press", "left"), (0.7, "release", "left"),
+        (0.83, "release", "forward"), (0.9, "press", RESET_COMMAND), (0.95, "press", "back"),
+        (1.2, "release", "back")]  # fmt: skip
+
+
+def test_replay_reproduces_the_recording_and_its_params(tmp_path: Path) -> None:
+    params = sw.MotionParams(step=0.7, mode="exponential", step_height=math.inf)
+    _record(tmp_path / "r.jsonl", params, KEYS)
+    recording = load_recording(tmp_path / "r.jsonl")
+    assert recording.terrain == "hills"
+    assert recorded_params(recording) == params  # inf survives the JSON (as "inf")
+    traj = replay(sw.terrain("hills"), recording, recorded_params(recording))
+    assert max_replay_error(traj, recording) <= 1e-9
+    assert np.ptp(traj.position[:, 0]) > 1.0
+
+
+def test_reset_event_is_the_viewers_reset() -> None:
+    from surfwalk.viewer.input import RESET
+
+    assert RESET_COMMAND == RESET
+
+
+def test_cli_replay_writes_the_recorded_positions(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    _record(tmp_path / "r.jsonl", sw.MotionParams(), KEYS)
+    rc = main(["drive", "--replay", str(tmp_path / "r.jsonl"), "--out", str(tmp_path / "o"),
+               "--no-plot"])  # fmt: skip
+    assert rc == 0
+    assert "largest distance from the recorded positions 0 m" in capsys.readouterr().out
+    lines = (tmp_path / "o" / "trajectory.csv").read_text(encoding="utf-8").splitlines()
+    assert len(lines) == 1 + 60
+
+
+@pytest.mark.parametrize(
+    ("text", "named"),
+    [
+        ("", "no frames recorded"),
+        ("{not json\n", "line 1: not JSON"),
+        ('{"t": 0.1}\n', "line 1: no events"),
+        (
+            '{"t": 0.2, "events": [], "mode": "linear", "per_frame": false, '
+            '"interpolating": true, "position": [0, 0, 1]}\n'
+            '{"t": 0.1, "events": [], "mode": "linear", "per_frame": false, '
+            '"interpolating": true, "position": [0, 0, 1]}\n',
+            "line 2: frame times must increase",
+        ),
+    ],
+)
+def test_bad_recording_is_one_line_exit_2(
+    text: str, named: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    rec = tmp_path / "bad.jsonl"
+    rec.write_text(text, encoding="utf-8")
+    with pytest.raises(UsageError, match=named):
+        load_recording(rec)
+    assert main(["drive", "--replay", str(rec), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "bad.jsonl" in err and named in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_replay_with_start_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    _record(tmp_path / "r.jsonl", sw.MotionParams(), KEYS[:2])
+    assert main(["drive", "--replay", str(tmp_path / "r.jsonl"), "--start", "0,0",
+                 "--out", str(tmp_path / "o")]) == 2  # fmt: skip
+    assert "--start" in capsys.readouterr().err
+
+
+def test_recorded_json_is_strict(tmp_path: Path) -> None:
+    _record(tmp_path / "r.jsonl", sw.MotionParams.lecture(), KEYS[:2])
+    first = (tmp_path / "r.jsonl").read_text(encoding="utf-8").splitlines()[0]
+    data = json.loads(first)  # valid JSON: no Infinity literals
+    assert data["params"]["step_height"] == "inf" and data["params"]["max_step_up"] == "inf"
