@@ -87,23 +87,33 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--height",
         type=_number(float, 0.0, strict=False),
-        default=DEFAULT_HEIGHT_M,
+        default=None,
         metavar="M",
-        help=f"height over ground in m, also the sphere's radius (default {DEFAULT_HEIGHT_M:g})",
+        help="height over ground in m, also the sphere's radius (default: the terrain's "
+        f"suggested scale, {DEFAULT_HEIGHT_M:g} on hills)",
     )
     p.add_argument(
         "--step",
         type=_number(float, 0.0, strict=True),
-        default=DEFAULT_STEP_M,
+        default=None,
         metavar="M",
-        help=f"metres per forward/back event (default {DEFAULT_STEP_M:g})",
+        help="metres per forward/back event (default: the terrain's suggested scale, "
+        f"{DEFAULT_STEP_M:g} on hills)",
     )
     p.add_argument(
         "--turn-deg",
         type=_number(float, 0.0, strict=True),
-        default=math.degrees(DEFAULT_TURN_RAD),
+        default=None,
         metavar="DEG",
         help=f"degrees per turn event (default {math.degrees(DEFAULT_TURN_RAD):g})",
+    )
+    p.add_argument(
+        "--camera",
+        choices=("spring", "lecture"),
+        default="spring",
+        help="the follow camera: spring = a spring arm that the terrain shortens, with lag "
+        "(default); lecture = the lecture's fixed camera_delta · camera_transformation · "
+        "inverse(object_transformation)",
     )
     p.add_argument(
         "--size",
@@ -172,6 +182,21 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=run)
 
 
+def _motion_from_args(args: argparse.Namespace, base: Any) -> Any:
+    """``base`` (the terrain's scaled MotionParams) with the options the user gave."""
+    changes: dict[str, Any] = {
+        "mode": args.mode,
+        "per_frame": args.per_frame,
+        "event_rate": args.event_rate,
+    }
+    for name in ("height", "step"):
+        if getattr(args, name) is not None:
+            changes[name] = getattr(args, name)
+    if args.turn_deg is not None:
+        changes["turn"] = math.radians(args.turn_deg)
+    return base.replace(**changes)
+
+
 def run(args: argparse.Namespace) -> int:
     """Open the window; 0 on a clean exit (Esc, close button, --max-*, script end)."""
     from surfwalk.motion.script import load_script
@@ -189,12 +214,8 @@ def run(args: argparse.Namespace) -> int:
     options = ViewOptions(
         terrain=args.terrain,
         terrain_options=file_options(args),
-        mode=args.mode,
-        per_frame=args.per_frame,
-        event_rate=args.event_rate,
-        height=args.height,
-        step=args.step,
-        turn_deg=args.turn_deg,
+        motion=lambda base: _motion_from_args(args, base),
+        camera=args.camera,
         size=args.size,
         vsync=args.vsync,
         fps_cap=args.fps_cap,
