@@ -12,16 +12,9 @@ import re
 from pathlib import Path
 from typing import Any
 
+from surfwalk.commands._motion_options import add_motion_arguments, motion_params_from_args
 from surfwalk.commands._terrain import add_file_options, file_options
 from surfwalk.errors import UsageError
-from surfwalk.motion.interpolation import (
-    DEFAULT_STEP_M,
-    DEFAULT_TURN_RAD,
-    LECTURE_EVENT_RATE_HZ,
-    MODE_LINEAR,
-    MODE_NAMES,
-)
-from surfwalk.motion.walker import DEFAULT_HEIGHT_M
 
 #: The terrain opened by default (surfwalk.surface.terrains.DEFAULT_TERRAIN; spelled out here so
 #: building the CLI parser does not import the surface package).
@@ -70,42 +63,6 @@ def register(subparsers: Any) -> None:
         default=DEFAULT_TERRAIN,
         metavar="NAME|PATH",
         help=f"hills | jacksboro | PATH (default {DEFAULT_TERRAIN})",
-    )
-    p.add_argument("--mode", choices=MODE_NAMES, default=MODE_LINEAR, help="interpolation mode")
-    p.add_argument(
-        "--per-frame",
-        action="store_true",
-        help="the lecture's frame-counted interpolation (default: time-based)",
-    )
-    p.add_argument(
-        "--event-rate",
-        type=_number(float, 0.0, strict=True),
-        default=LECTURE_EVENT_RATE_HZ,
-        metavar="HZ",
-        help=f"key events per second while a key is held (default {LECTURE_EVENT_RATE_HZ:g})",
-    )
-    p.add_argument(
-        "--height",
-        type=_number(float, 0.0, strict=False),
-        default=None,
-        metavar="M",
-        help="height over ground in m, also the sphere's radius (default: the terrain's "
-        f"suggested scale, {DEFAULT_HEIGHT_M:g} on hills)",
-    )
-    p.add_argument(
-        "--step",
-        type=_number(float, 0.0, strict=True),
-        default=None,
-        metavar="M",
-        help="metres per forward/back event (default: the terrain's suggested scale, "
-        f"{DEFAULT_STEP_M:g} on hills)",
-    )
-    p.add_argument(
-        "--turn-deg",
-        type=_number(float, 0.0, strict=True),
-        default=None,
-        metavar="DEG",
-        help=f"degrees per turn event (default {math.degrees(DEFAULT_TURN_RAD):g})",
     )
     p.add_argument(
         "--camera",
@@ -179,22 +136,8 @@ def register(subparsers: Any) -> None:
         "--no-lod", dest="lod", action="store_false", help="draw the terrain at full detail"
     )
     add_file_options(p)
+    add_motion_arguments(p)
     p.set_defaults(func=run)
-
-
-def _motion_from_args(args: argparse.Namespace, base: Any) -> Any:
-    """``base`` (the terrain's scaled MotionParams) with the options the user gave."""
-    changes: dict[str, Any] = {
-        "mode": args.mode,
-        "per_frame": args.per_frame,
-        "event_rate": args.event_rate,
-    }
-    for name in ("height", "step"):
-        if getattr(args, name) is not None:
-            changes[name] = getattr(args, name)
-    if args.turn_deg is not None:
-        changes["turn"] = math.radians(args.turn_deg)
-    return base.replace(**changes)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -208,13 +151,14 @@ def run(args: argparse.Namespace) -> int:
     if args.record is not None and not args.record.absolute().parent.is_dir():
         raise UsageError(f"--record {args.record}: no such directory {args.record.parent}")
     script = load_script(args.script) if args.script is not None else None
+    motion_params_from_args(args)  # every motion option checked before the window opens
 
     from surfwalk.viewer.app import ViewOptions, run_view  # imports moderngl and glfw
 
     options = ViewOptions(
         terrain=args.terrain,
         terrain_options=file_options(args),
-        motion=lambda base: _motion_from_args(args, base),
+        motion=lambda base: motion_params_from_args(args, base),
         camera=args.camera,
         size=args.size,
         vsync=args.vsync,

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from surfwalk.headless.modes import PER_FRAME_SUFFIX, mode_labels
 from surfwalk.headless.relief import draw_relief, map_window
 from surfwalk.headless.trajectory import Trajectory
+from surfwalk.outputs import atomic_write
 
 Vec = NDArray[np.float64]
 
@@ -159,6 +160,4 @@ def write_compare_plot(
         "dashed: frame-counted (the lecture's), solid: time-based; grey dotted: key events",
         fontsize=13,
     )
-    out = Path(path)
-    fig.savefig(out, dpi=FIGURE_DPI)
-    return out
+    return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=FIGURE_DPI))

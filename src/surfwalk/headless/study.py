@@ -24,6 +24,7 @@ from surfwalk.headless.feed import script_events
 from surfwalk.headless.modes import ModePair
 from surfwalk.motion.params import MotionParams
 from surfwalk.motion.script import Script, ScriptEvent
+from surfwalk.outputs import atomic_open
 
 CSV_NAME = "study.csv"
 
@@ -83,9 +84,10 @@ def run_study(
 
 
 def write_study_csv(rows: Sequence[StudyRow], path: str | Path) -> Path:
-    """Write study.csv (columns ``STUDY_COLUMNS``; floats round-trip, per_frame as 0/1)."""
+    """Write study.csv (columns ``STUDY_COLUMNS``; floats round-trip, per_frame as 0/1;
+    atomically)."""
     p = Path(path)
-    with p.open("w", newline="", encoding="utf-8") as f:
+    with atomic_open(p, newline="") as f:
         w = csv.writer(f)
         w.writerow(STUDY_COLUMNS)
         for row in rows:
