@@ -267,4 +267,4 @@ def test_cli_drive_gltf_says_how_much_of_the_crowd_it_holds(
     gltf = pygltflib.GLTF2().load(str(out / "drive.glb"))
     assert sum(n.name.startswith("crowd_") for n in gltf.nodes) == 5
     assert main([*argv, "--gltf-crowd-cap", "-1"]) == 2
-    assert "--gltf-crowd-cap '-1': must be >= 0" in capsys.readouterr().err
+    assert "--gltf-crowd-cap: must be an integer >= 0, got -1" in capsys.readouterr().err
