@@ -268,3 +268,8 @@ def test_cli_drive_gltf_says_how_much_of_the_crowd_it_holds(
     assert sum(n.name.startswith("crowd_") for n in gltf.nodes) == 5
     assert main([*argv, "--gltf-crowd-cap", "-1"]) == 2
     assert "--gltf-crowd-cap: must be an integer >= 0, got -1" in capsys.readouterr().err
+    assert main(["drive", "--gltf-crowd-cap", "5", "--out", str(tmp_path / "no")]) == 2
+    assert "--gltf-crowd-cap: only with --gltf" in capsys.readouterr().err
+    assert main(["drive", "--gltf", "--compare", "--out", str(tmp_path / "no")]) == 2
+    assert "--gltf: only for a plain drive" in capsys.readouterr().err
+    assert not (tmp_path / "no").exists()

@@ -138,9 +138,10 @@ def register(subparsers: Any) -> None:
     )
     opt(
         "--gltf-crowd-cap",
-        default=str(DEFAULT_CROWD_CAP),
+        default=None,
         metavar="N",
-        help="at most N crowd walkers in drive.glb, sampled evenly (one node each)" + d,
+        help="at most N crowd walkers in drive.glb, sampled evenly (one node each; default: "
+        f"{DEFAULT_CROWD_CAP})",
     )
     opt(
         "--progress",
@@ -202,7 +203,7 @@ def run(args: argparse.Namespace) -> int:
     crowd_n = check_count("--crowd", _int("--crowd", args.crowd), 0)
     crowd_every = check_count("--crowd-every", _int("--crowd-every", args.crowd_every), 1)
     sim_fps = None if args.sim_fps is None else _fps_list(args.sim_fps)
-    gltf_cap = check_count("--gltf-crowd-cap", _int("--gltf-crowd-cap", args.gltf_crowd_cap), 0)
+    gltf_cap = _gltf_crowd_cap(args)
     start_arg = None if args.start is None else _start(args.start)
     motion_params_from_args(args)  # every motion option checked before any loading
     check_out_dir(args.out)
@@ -429,6 +430,19 @@ def _start(text: str) -> tuple[float, float, float | None]:
         raise UsageError(f"--start {text!r}: values must be finite")
     heading = math.radians(vals[2]) if len(vals) == 3 else None
     return vals[0], vals[1], heading
+
+
+def _gltf_crowd_cap(args: argparse.Namespace) -> int:
+    """--gltf-crowd-cap (only with --gltf, which only a plain drive writes)."""
+    if args.gltf and (args.compare or args.sim_fps is not None or args.replay is not None):
+        raise UsageError(
+            "--gltf: only for a plain drive, not with --compare, --sim-fps or --replay"
+        )
+    if args.gltf_crowd_cap is None:
+        return DEFAULT_CROWD_CAP
+    if not args.gltf:
+        raise UsageError("--gltf-crowd-cap: only with --gltf")
+    return check_count("--gltf-crowd-cap", _int("--gltf-crowd-cap", args.gltf_crowd_cap), 0)
 
 
 def _start_on(surface: Any, start: tuple[float, float, float | None] | None) -> Any:
