@@ -126,3 +126,24 @@ def test_recorded_json_is_strict(tmp_path: Path) -> None:
     first = (tmp_path / "r.jsonl").read_text(encoding="utf-8").splitlines()[0]
     data = json.loads(first)  # valid JSON: no Infinity literals
     assert data["params"]["step_height"] == "inf" and data["params"]["max_step_up"] == "inf"
+
+
+def test_replay_in_every_mode(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    _record(tmp_path / "r.jsonl", sw.MotionParams(), KEYS)
+    out = tmp_path / "modes"
+    rc = main(["drive", "--replay", str(tmp_path / "r.jsonl"), "--compare",
+               "--modes", "exponential-per-frame,none", "--out", str(out)])  # fmt: skip
+    assert rc == 0
+    assert "replayed in 2 modes" in capsys.readouterr().out
+    names = {"trajectory-exponential-per-frame.csv", "trajectory-none.csv", "compare.png"}
+    assert {p.name for p in out.iterdir()} == names
+    recording = load_recording(tmp_path / "r.jsonl")
+    for name, mode, per_frame in (("exponential-per-frame", "exponential", True),
+                                  ("none", "none", False)):  # fmt: skip
+        lines = (out / f"trajectory-{name}.csv").read_text(encoding="utf-8").splitlines()[1:]
+        xyz = np.array([[float(v) for v in line.split(",")[1:4]] for line in lines])
+        p = recorded_params(recording).replace(mode=mode, per_frame=per_frame)
+        expected = replay(sw.terrain("hills"), recording, p, keep_mode=True)
+        np.testing.assert_array_equal(xyz, expected.position)
+        # the recorded keys, another path: the modes differ from the recorded linear drive
+        assert max_replay_error(expected, recording) > 0.05

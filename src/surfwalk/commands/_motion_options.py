@@ -131,12 +131,13 @@ def _types_of(hint: Any) -> tuple[type, ...]:
     return (hint,)
 
 
-def add_motion_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--lecture`` and one option per ``MotionParams`` field to ``parser`` (a group)."""
+def add_motion_arguments(parser: argparse.ArgumentParser, note: str = "") -> None:
+    """Add ``--lecture`` and one option per ``MotionParams`` field to ``parser`` (a group whose
+    description ends with ``note``)."""
     group = parser.add_argument_group(
         "motion options",
         "the walker's options (MotionParams); an option not given keeps the default shown, or "
-        "the lecture's with --lecture",
+        "the lecture's with --lecture" + (f"; {note}" if note else ""),
     )
     group.add_argument(
         "--lecture",

@@ -152,12 +152,12 @@ def register(subparsers: Any) -> None:
         f"DIR/study.csv (and print it): distance, mean speed, max lag, max height error; e.g. "
         f"{DEFAULT_SIM_FPS}",
     )
-    one.add_argument(
+    lab.add_argument(
         "--replay",
         default=None,
         metavar="REC.jsonl",
         help="replay a `surfwalk view --record` file (its key events at their times, its frame "
-        "times) and write DIR/trajectory.csv",
+        "times) and write DIR/trajectory.csv; with --compare, in every mode",
     )
     lab.add_argument(
         "--modes",
@@ -166,7 +166,7 @@ def register(subparsers: Any) -> None:
         help=f"the modes of --compare / --sim-fps: {ALL} (the default for --compare) or some of "
         f"{','.join(mode_labels())}; --mode {ALL} is the same as --modes {ALL}",
     )
-    add_motion_arguments(p)
+    add_motion_arguments(p, note="with --replay, the recording's options")
     add_file_options(p)
     p.set_defaults(func=run)
 
@@ -194,7 +194,9 @@ def run(args: argparse.Namespace) -> int:
     common: dict[str, Any] = dict(duration=duration, jitter=jitter, seed=seed)
 
     if args.replay is not None:
-        return _run_replay(args, start_arg)
+        if sim_fps is not None:
+            raise UsageError("--sim-fps: not with --replay (a recording has its own frame times)")
+        return _run_replay(args, start_arg, modes)
     script = load_script(args.script)
     surface, terrain_name = _terrain(args.terrain or DEFAULT_TERRAIN, file_options(args))
     start = _start_on(surface, start_arg)
@@ -243,18 +245,27 @@ def _run_compare(
     start: Any,
     common: dict[str, Any],
 ) -> int:
-    from surfwalk.headless.compare import run_compare, write_compare
+    from surfwalk.headless.compare import run_compare
     from surfwalk.headless.modes import parse_modes
-    from surfwalk.headless.out_dir import prepare_out_dir
 
     pairs = parse_modes(ALL) if modes is None else modes
     with _progress_factory(args)("comparing") as progress:
         runs = run_compare(
             surface, script, fps, pairs, params=params, start=start, progress=progress, **common
         )
+    _write_compare(args, runs, surface, f"{terrain}, {len(runs)} modes at {fps:g} fps", terrain)
+    return 0
+
+
+def _write_compare(
+    args: argparse.Namespace, runs: dict[str, Any], surface: Any, what: str, title: str
+) -> None:
+    from surfwalk.headless.compare import write_compare
+    from surfwalk.headless.out_dir import prepare_out_dir
+
     out = prepare_out_dir(args.out)
-    written = write_compare(runs, surface, out, title=terrain, plot=not args.no_plot)
-    lines = [f"surfwalk drive --compare: {terrain}, {len(runs)} modes at {fps:g} fps"]
+    written = write_compare(runs, surface, out, title=title, plot=not args.no_plot)
+    lines = [f"surfwalk drive --compare: {what}"]
     lines += [f"  wrote {p}" for p in written]
     for label, traj in runs.items():
         lines.append(
@@ -262,7 +273,6 @@ def _run_compare(
             f"max lag {float(traj.lag.max()):6.3f} m"
         )
     _say(args, lines)
-    return 0
 
 
 def _run_study(
@@ -298,7 +308,9 @@ def _run_study(
     return 0
 
 
-def _run_replay(args: argparse.Namespace, start_arg: Any) -> int:
+def _run_replay(
+    args: argparse.Namespace, start_arg: Any, modes: list[tuple[str, bool]] | None
+) -> int:
     from surfwalk.headless.out_dir import prepare_out_dir
     from surfwalk.headless.replay import load_recording, max_replay_error, recorded_params, replay
     from surfwalk.headless.session import CSV_NAME, PNG_NAME
@@ -311,6 +323,24 @@ def _run_replay(args: argparse.Namespace, start_arg: Any) -> int:
     surface, terrain_name = _terrain(terrain_arg, file_options(args))
     params = motion_params_from_args(args, recorded_params(recording))
     changed = sorted(motion_changes_from_args(args))
+    if args.compare:
+        from surfwalk.headless.compare import compare_modes
+        from surfwalk.headless.modes import parse_modes
+
+        def one(p: Any) -> Any:
+            return replay(surface, recording, p, keep_mode=True)
+
+        with _progress_factory(args)("comparing") as progress:
+            runs = compare_modes(
+                one, parse_modes(ALL) if modes is None else modes, params, progress
+            )
+        what = f"{args.replay} replayed in {len(runs)} modes"
+        _write_compare(
+            args, runs, surface, what, f"{terrain_name}, replay of {recording.path.name}"
+        )
+        return 0
+    if modes is not None:
+        raise UsageError(f"--modes / --mode {ALL}: only with --compare or --sim-fps")
     keep_mode = bool({"mode", "per_frame"} & set(changed))
     with _progress_factory(args)("replaying") as progress:
         traj = replay(surface, recording, params, progress, keep_mode=keep_mode)

@@ -136,7 +136,10 @@ def register(subparsers: Any) -> None:
         "--no-lod", dest="lod", action="store_false", help="draw the terrain at full detail"
     )
     add_file_options(p)
-    add_motion_arguments(p)
+    add_motion_arguments(
+        p, note="lengths not given follow the terrain's suggested scale (the defaults shown are "
+        "those of hills)"
+    )
     p.set_defaults(func=run)
 
 

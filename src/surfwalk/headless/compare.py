@@ -1,4 +1,4 @@
-"""The comparison drive: one key script, one walker per mode, the same frames for all.
+"""The comparison drive: one key script (or a recording), one walker per mode, the same frames.
 
 ``surfwalk drive --compare`` writes ``trajectory-<mode>[-per-frame].csv`` per mode (the columns of
 trajectory.csv) and ``compare.png`` (``compare_plot``).
@@ -6,7 +6,7 @@ trajectory.csv) and ``compare.png`` (``compare_plot``).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +24,22 @@ def csv_name(label: str) -> str:
     return f"trajectory-{label}.csv"
 
 
+def compare_modes(
+    drive: Callable[[MotionParams], Trajectory],
+    modes: Sequence[ModePair],
+    params: MotionParams | None = None,
+    progress: ProgressFn | None = None,
+) -> dict[str, Trajectory]:
+    """``drive(params with each (mode, per_frame))``: {mode label: trajectory}, in order."""
+    base = MotionParams() if params is None else params
+    out: dict[str, Trajectory] = {}
+    for i, (mode, per_frame) in enumerate(modes):
+        out[mode_label(mode, per_frame)] = drive(base.replace(mode=mode, per_frame=per_frame))
+        if progress is not None:
+            progress(i + 1, len(modes))
+    return out
+
+
 def run_compare(
     surface: Any,
     script: Script | Sequence[ScriptEvent],
@@ -34,18 +50,13 @@ def run_compare(
     progress: ProgressFn | None = None,
     **drive_options: Any,
 ) -> dict[str, Trajectory]:
-    """One ``run_drive`` per (mode, per_frame) with ``params`` otherwise: {label: trajectory}."""
-    base = MotionParams() if params is None else params
-    out: dict[str, Trajectory] = {}
-    for i, (mode, per_frame) in enumerate(modes):
-        traj = run_drive(
-            surface, script, fps, params=base.replace(mode=mode, per_frame=per_frame),
-            **drive_options,
-        )  # fmt: skip
-        out[mode_label(mode, per_frame)] = traj
-        if progress is not None:
-            progress(i + 1, len(modes))
-    return out
+    """One ``run_drive`` of ``script`` per (mode, per_frame), ``params`` otherwise."""
+    return compare_modes(
+        lambda p: run_drive(surface, script, fps, params=p, **drive_options),
+        modes,
+        params,
+        progress,
+    )
 
 
 def write_compare(

@@ -31,7 +31,7 @@ MODE_COLOURS = ("black", "tab:orange", "tab:blue", "tab:red", "tab:green")
 #: Path widths on the map: the first mode widest, so lines drawn over it leave it visible.
 PATH_WIDTH_MAX = 5.0
 PATH_WIDTH_MIN = 1.5
-#: The speed axes top out at this factor times the fastest speed of the modes other than none
+#: The speed axes top out at this factor times the fastest speed shown of the modes other than none
 #: (none's one-frame jumps run off the top).
 SPEED_HEADROOM = 1.25
 #: The whole-drive panels show means over this long (s): several key-event periods, so the
@@ -124,19 +124,24 @@ def write_compare_plot(
     ax_map.set_title("paths, one colour per mode", fontsize=11)
 
     z0, z1 = zoom_window(first, period)
-    fastest = 0.0
+    fastest = fastest_zoomed = 0.0
     for label, traj in reversed(runs.items()):  # the first mode's lines on top
         colour, style = mode_colour(label), _style(label)
         speed, lag = traj.speed, traj.lag
-        ax_v.plot(traj.t, windowed_mean(traj.t, speed, MEAN_WINDOW_S), style, color=colour, lw=1.4)
+        mean_speed = windowed_mean(traj.t, speed, MEAN_WINDOW_S)
+        ax_v.plot(traj.t, mean_speed, style, color=colour, lw=1.4)
         ax_lag.plot(traj.t, windowed_mean(traj.t, lag, MEAN_WINDOW_S), style, color=colour, lw=1.4)
         ax_zv.step(traj.t, speed, style, where="pre", color=colour, lw=1.3)
         ax_zlag.plot(traj.t, lag, style, color=colour, lw=1.3, marker=".", ms=3)
-        if label != "none" and np.any(np.isfinite(speed)):
-            fastest = max(fastest, float(np.nanmax(speed)))
+        zoomed = speed[(traj.t >= z0) & (traj.t <= z1)]
+        if label != "none" and np.any(np.isfinite(mean_speed)):
+            fastest = max(fastest, float(np.nanmax(mean_speed)))
+        if label != "none" and np.any(np.isfinite(zoomed)):
+            fastest_zoomed = max(fastest_zoomed, float(np.nanmax(zoomed)))
     if fastest > 0.0:
         ax_v.set_ylim(0.0, SPEED_HEADROOM * fastest)
-        ax_zv.set_ylim(0.0, SPEED_HEADROOM * fastest)
+    if fastest_zoomed > 0.0:
+        ax_zv.set_ylim(0.0, SPEED_HEADROOM * fastest_zoomed)
     ax_v.set_ylabel("speed (m/s)")
     ax_v.set_title(f"speed, mean over the last {MEAN_WINDOW_S:g} s", fontsize=11)
     ax_lag.set_ylabel("lag (m)")
@@ -153,9 +158,14 @@ def write_compare_plot(
     ax_zlag.set_title("lag frame by frame", fontsize=10)
     for ax in (ax_v, ax_lag, ax_zv, ax_zlag):
         ax.grid(alpha=0.3)
+    frames = (
+        f"{info['fps']:g} fps"
+        if "fps" in info
+        else f"recorded frames (mean {(len(first) - 1) / (first.t[-1] - first.t[0]):.1f} fps)"
+    )
     fig.suptitle(
         f"surfwalk drive --compare — {title + ', ' if title else ''}"
-        f"{info.get('fps', float('nan')):g} fps, step {info.get('step', float('nan')):g} m × "
+        f"{frames}, step {info.get('step', float('nan')):g} m × "
         f"{info.get('event_rate', float('nan')):g} events/s\n"
         "dashed: frame-counted (the lecture's), solid: time-based; grey dotted: key events",
         fontsize=13,
