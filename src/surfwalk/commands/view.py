@@ -137,8 +137,9 @@ def register(subparsers: Any) -> None:
     )
     add_file_options(p)
     add_motion_arguments(
-        p, note="lengths not given follow the terrain's suggested scale (the defaults shown are "
-        "those of hills)"
+        p,
+        note="lengths not given follow the terrain's suggested scale (the defaults shown are "
+        "those of hills)",
     )
     p.set_defaults(func=run)
 
