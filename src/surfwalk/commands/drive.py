@@ -22,6 +22,7 @@ from surfwalk.commands._motion_options import (
 )
 from surfwalk.commands._terrain import add_file_options, file_options
 from surfwalk.errors import UsageError
+from surfwalk.export.gltf import DEFAULT_CROWD_CAP
 from surfwalk.headless.checks import check_count, check_jitter, check_positive
 from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY
 from surfwalk.headless.feed import SETTLE_S
@@ -129,6 +130,19 @@ def register(subparsers: Any) -> None:
         help="keep every K-th frame of the crowd in crowd.npz" + d,
     )
     opt(
+        "--gltf",
+        action="store_true",
+        help="also write DIR/drive.glb (binary glTF 2.0 for Blender, three.js, ...): the terrain "
+        "with its height colours, the walker and its target animated, one keyframe per frame; "
+        "with --crowd, up to --gltf-crowd-cap of the walkers",
+    )
+    opt(
+        "--gltf-crowd-cap",
+        default=str(DEFAULT_CROWD_CAP),
+        metavar="N",
+        help="at most N crowd walkers in drive.glb, sampled evenly (one node each)" + d,
+    )
+    opt(
         "--progress",
         action="store_true",
         help="show progress on stderr even when it is not a terminal",
@@ -188,6 +202,7 @@ def run(args: argparse.Namespace) -> int:
     crowd_n = check_count("--crowd", _int("--crowd", args.crowd), 0)
     crowd_every = check_count("--crowd-every", _int("--crowd-every", args.crowd_every), 1)
     sim_fps = None if args.sim_fps is None else _fps_list(args.sim_fps)
+    gltf_cap = check_count("--gltf-crowd-cap", _int("--gltf-crowd-cap", args.gltf_crowd_cap), 0)
     start_arg = None if args.start is None else _start(args.start)
     motion_params_from_args(args)  # every motion option checked before any loading
     check_out_dir(args.out)
@@ -198,7 +213,9 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError("--sim-fps: not with --replay (a recording has its own frame times)")
         return _run_replay(args, start_arg, modes)
     script = load_script(args.script)
-    surface, terrain_name = _terrain(args.terrain or DEFAULT_TERRAIN, file_options(args))
+    surface, terrain_name = _terrain(
+        args.terrain or DEFAULT_TERRAIN, file_options(args), _progress_enabled(args)
+    )
     start = _start_on(surface, start_arg)
     params = motion_params_from_args(args)
     if args.compare:
@@ -226,11 +243,18 @@ def run(args: argparse.Namespace) -> int:
         crowd=crowd_n,
         crowd_every=crowd_every,
         frames=None if frame_size is None else FrameSpec(frame_size, frame_every),
+        gltf=args.gltf,
+        gltf_crowd_cap=gltf_cap,
         **common,
     )
     result = run_session(session, _progress_factory(args))
     _say(args, drive_summary(result.trajectory, terrain_name, result.written, result.frames,
                              result.crowd))  # fmt: skip
+    if args.gltf and crowd_n > gltf_cap:
+        _say(
+            args,
+            [f"  drive.glb holds {gltf_cap:,} of the {crowd_n:,} crowd walkers (sampled evenly)"],
+        )
     return 0
 
 
@@ -320,7 +344,7 @@ def _run_replay(
         raise UsageError("--start: not with --replay (the recording has its start)")
     recording = load_recording(args.replay)
     terrain_arg = args.terrain or recording.terrain or DEFAULT_TERRAIN
-    surface, terrain_name = _terrain(terrain_arg, file_options(args))
+    surface, terrain_name = _terrain(terrain_arg, file_options(args), _progress_enabled(args))
     params = motion_params_from_args(args, recorded_params(recording))
     changed = sorted(motion_changes_from_args(args))
     if args.compare:
@@ -366,10 +390,15 @@ def _say(args: argparse.Namespace, lines: list[str]) -> None:
         print("\n".join(lines))
 
 
+def _progress_enabled(args: argparse.Namespace) -> bool | None:
+    """False with --quiet, True with --progress, else None (only on a terminal)."""
+    return False if args.quiet else (args.progress or None)
+
+
 def _progress_factory(args: argparse.Namespace) -> Any:
     from surfwalk.progress import Progress
 
-    enabled = False if args.quiet else (args.progress or None)
+    enabled = _progress_enabled(args)
     return lambda label: Progress(label, enabled=enabled)
 
 
@@ -438,9 +467,16 @@ def _start_on(surface: Any, start: tuple[float, float, float | None] | None) -> 
     return None if start is None else resolve_start(surface, *start, what="--start")
 
 
-def _terrain(arg: str, load_options: dict[str, Any]) -> tuple[Any, str]:
+def _terrain(
+    arg: str, load_options: dict[str, Any], progress: bool | None = None
+) -> tuple[Any, str]:
+    from surfwalk.progress import stage
     from surfwalk.surface.terrains import resolve_terrain
 
-    surface = resolve_terrain(arg, **load_options)
     name = arg if not (os.sep in arg or Path(arg).suffix) else Path(arg).name
+    with stage(f"loading {name}", enabled=progress):
+        surface = resolve_terrain(arg, **load_options)
+    with stage("ground index", enabled=progress):
+        (x_lo, y_lo, _), (x_hi, y_hi, _) = surface.bounds
+        surface.ground(0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi))  # the first query builds it
     return surface, name
