@@ -40,7 +40,7 @@ if [ ! -d tools/gltf-validator/node_modules/gltf-validator ]; then
   npm ci --prefix tools/gltf-validator --no-audit --no-fund --loglevel=error
 fi
 
-echo "== ruff check";  "$PYTHON" -m ruff check src tests benchmarks examples
-echo "== ruff format"; "$PYTHON" -m ruff format --check src tests benchmarks examples
+echo "== ruff check";  "$PYTHON" -m ruff check src tests benchmarks examples tools
+echo "== ruff format"; "$PYTHON" -m ruff format --check src tests benchmarks examples tools
 echo "== mypy";        "$PYTHON" -m mypy
 echo "== pytest";      "$PYTHON" -m pytest "$@"
