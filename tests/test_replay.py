@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -24,12 +25,20 @@ from surfwalk.viewer.record import Recorder, session_fields
 FPS = 50.0
 
 
-def _record(path: Path, params: sw.MotionParams, presses: list[tuple[float, str, str]]) -> None:
-    """A record file as the viewer writes it: a walker stepped at 1/FPS s, the key events of each
-    frame handed to it with their own times, the first line with the session."""
+def _record(
+    path: Path,
+    params: sw.MotionParams,
+    presses: list[tuple[float, str, str]],
+    sim_fps: float | None = None,
+) -> None:
+    """A record file as the viewer writes it: frames 1/FPS s apart, the key events of each frame
+    handed to the walker with their own times, then its update at the frame time (or, with
+    ``sim_fps``, at the simulated frame times due by then, listed as ``updates``); the first line
+    with the session."""
     surface = sw.terrain("hills")
     walker = sw.Walker(surface, params=params)
     pending = sorted(presses)
+    sim_next = 0.1
     with Recorder(path) as rec:
         for i in range(60):
             t = 0.1 + i / FPS
@@ -40,13 +49,21 @@ def _record(path: Path, params: sw.MotionParams, presses: list[tuple[float, str,
                     walker.reset()
                 else:
                     (walker.press if kind == "press" else walker.release)(command, te)
-            walker.update(t)
+            updates = [t]
+            if sim_fps is not None:
+                updates = []
+                while sim_next <= t:
+                    updates.append(sim_next)
+                    sim_next += 1.0 / sim_fps
+            for tu in updates:
+                walker.update(tu)
             rec.write(
                 {
                     "frame": i, "t": t, "position": walker.position, "mode": walker.mode,
                     "per_frame": walker.per_frame, "interpolating": walker.interpolating,
                     "events": [{"t": te, "command": c, "kind": k, "key": "x"}
                                for te, k, c in events],
+                    **({"updates": updates} if sim_fps is not None else {}),
                     **(session_fields("hills", walker.params) if i == 0 else {}),
                 }
             )  # fmt: skip
@@ -66,6 +83,40 @@ def test_replay_reproduces_the_recording_and_its_params(tmp_path: Path) -> None:
     traj = replay(sw.terrain("hills"), recording, recorded_params(recording))
     assert max_replay_error(traj, recording) <= 1e-9
     assert np.ptp(traj.position[:, 0]) > 1.0
+
+
+@pytest.mark.parametrize("sim_fps", [20.0, 144.0])
+def test_replay_of_a_simulated_frame_rate_updates_at_the_recorded_times(
+    tmp_path: Path, sim_fps: float
+) -> None:
+    # frames at 50 fps, the walker stepped at 20 fps (some frames without an update) or 144 fps
+    # (two or three per frame), frame-counted: the number of updates decides the path
+    params = sw.MotionParams(mode="exponential", per_frame=True)
+    _record(tmp_path / "r.jsonl", params, KEYS, sim_fps=sim_fps)
+    recording = load_recording(tmp_path / "r.jsonl")
+    counts = {len(f["updates"]) for f in recording.frames}
+    assert counts == {0, 1} if sim_fps < FPS else {2, 3} <= counts
+    traj = replay(sw.terrain("hills"), recording, recorded_params(recording))
+    assert max_replay_error(traj, recording) <= 1e-9
+    np.testing.assert_array_equal(traj.t, recording.times)  # one row per recorded frame
+    # the updates matter: once per frame at its time is another path
+    plain = dataclasses.replace(
+        recording, frames=[{k: v for k, v in f.items() if k != "updates"} for f in recording.frames]
+    )
+    assert (
+        max_replay_error(replay(sw.terrain("hills"), plain, recorded_params(plain)), recording)
+        > 0.01
+    )
+
+
+def test_recorded_null_for_infinity_is_read_as_infinity(tmp_path: Path) -> None:
+    _record(tmp_path / "r.jsonl", sw.MotionParams.lecture(), KEYS[:2])
+    lines = (tmp_path / "r.jsonl").read_text(encoding="utf-8").splitlines()
+    first = json.loads(lines[0])
+    first["params"] = {k: (None if v == "inf" else v) for k, v in first["params"].items()}
+    lines[0] = json.dumps(first)
+    (tmp_path / "n.jsonl").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    assert recorded_params(load_recording(tmp_path / "n.jsonl")) == sw.MotionParams.lecture()
 
 
 def test_reset_event_is_the_viewers_reset() -> None:

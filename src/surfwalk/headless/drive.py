@@ -53,19 +53,19 @@ class WalkerLike(Protocol):
     def actions_down(self) -> frozenset[str]: ...
 
 
-Feed = Callable[[Any, int, float], None]
-"""feed(walker, frame_index, t): hand the walker its input for the frame at time t (s)."""
+Advance = Callable[[Any, int, float], None]
+"""advance(walker, frame_index, t): the frame's input to the walker, then its update(s)."""
 
 
 def record_drive(
     walker: WalkerLike,
     times: ArrayLike,
-    feed: Feed,
+    advance: Advance,
     height: float,
     progress: ProgressFn | None = None,
 ) -> Trajectory:
-    """Run ``walker`` through the frames at ``times`` (increasing): each frame ``feed`` it, then
-    ``walker.update(t)``, then record a row."""
+    """Run ``walker`` through the frames at ``times`` (increasing): each frame ``advance`` it, then
+    record a row."""
     ts = check_frame_times(times)
     n = int(ts.shape[0])
     pos = np.empty((n, 3))
@@ -79,8 +79,7 @@ def record_drive(
     status: list[str] = []
     start = np.array(walker.position, dtype=np.float64)
     for i, t in enumerate(ts):
-        feed(walker, i, float(t))
-        walker.update(float(t))
+        advance(walker, i, float(t))
         pos[i] = walker.position
         quat[i] = walker.orientation
         target[i] = walker.target_position
@@ -122,11 +121,12 @@ def drive_walker(
     queue = sorted(events, key=event_order)
     k = 0
 
-    def feed(w: Any, i: int, t: float) -> None:
+    def advance(w: Any, i: int, t: float) -> None:
         nonlocal k
-        k = feed_events(w, queue, k, t)
+        k = feed_events(w, queue, k, t)  # the script's key events up to t, each at its own time
+        w.update(t)
 
-    return record_drive(walker, times, feed, height, progress)
+    return record_drive(walker, times, advance, height, progress)
 
 
 def run_drive(

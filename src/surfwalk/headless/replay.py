@@ -1,11 +1,13 @@
 """Replay a ``surfwalk view --record`` file headless: the recorded key events at their own times,
 the walker updated at the recorded frame times, so the trajectory equals the recorded one.
 
-Each record line (``surfwalk.viewer.record``) has the frame time ``t`` the walker was updated at,
-the ``events`` that arrived for that frame (``{"t", "command", "kind", "key"}``) and the switches
-after it (``mode``, ``per_frame``, ``interpolating``). The first line also carries the session:
-``terrain``, ``start`` and ``params`` (the walker's MotionParams); without them the caller's
-terrain, the surface's default start and the caller's params are used.
+Each record line (``surfwalk.viewer.record``) has the frame time ``t``, the ``events`` that arrived
+for that frame (``{"t", "command", "kind", "key"}``), the switches after it (``mode``,
+``per_frame``, ``interpolating``) and the times the walker was updated at after the events
+(``updates``: several or none at a simulated frame rate; without it, once at ``t``). The first
+line also carries the session: ``terrain``, ``start`` and ``params`` (the walker's MotionParams;
+an infinite number as "inf" or as null); without them the caller's terrain, the surface's default
+start and the caller's params are used.
 """
 
 from __future__ import annotations
@@ -69,6 +71,11 @@ def load_recording(path: str | Path, what: str = "--replay") -> Recording:
             raise UsageError(f"{what} {p}: line {number}: frame time {t!r} is not a number")
         if frames and t <= frames[-1]["t"]:
             raise UsageError(f"{what} {p}: line {number}: frame times must increase")
+        updates = record.get("updates", [t])
+        if not isinstance(updates, list) or not all(
+            isinstance(u, int | float) and math.isfinite(u) for u in updates
+        ):
+            raise UsageError(f"{what} {p}: line {number}: updates must be a list of times (s)")
         frames.append(record)
     if not frames:
         raise UsageError(f"{what} {p}: no frames recorded")
@@ -84,8 +91,17 @@ def load_recording(path: str | Path, what: str = "--replay") -> Recording:
 
 
 def _params_values(recording: Recording) -> dict[str, Any]:
-    """The recording's params (non-finite floats are recorded as the strings "inf", "-inf")."""
-    return {k: float(v) if v in ("inf", "-inf") else v for k, v in recording.params.items()}
+    """The recording's params: an infinite number is recorded as "inf" / "-inf", or as null (JSON
+    has no infinity) where the field's default is a number."""
+    defaults = {f.name: f.default for f in dataclasses.fields(MotionParams)}
+    out: dict[str, Any] = {}
+    for k, v in recording.params.items():
+        if v in ("inf", "-inf"):
+            v = float(v)
+        elif v is None and isinstance(defaults.get(k), float):
+            v = math.inf
+        out[k] = v
+    return out
 
 
 def recorded_params(recording: Recording, base: MotionParams | None = None) -> MotionParams:
@@ -104,7 +120,7 @@ def replay(
     """Replay ``recording`` with a new ``Walker(surface, recording.start, params)``: each frame
     its events (held keys with their own times, resets), then the switches that changed in the
     recording (the M and 1 keys; mode and per_frame not if ``keep_mode``: a replay in another
-    mode), then the update at the recorded frame time."""
+    mode), then the updates at the recorded times. One row per recorded frame, at its ``t``."""
     from surfwalk.motion.walker import Walker
 
     frames = recording.frames
@@ -114,7 +130,7 @@ def replay(
             "interpolating": True}  # fmt: skip
     switches = ("interpolating",) if keep_mode else ("mode", "per_frame", "interpolating")
 
-    def feed(w: Any, i: int, t: float) -> None:
+    def advance(w: Any, i: int, t: float) -> None:
         record = frames[i]
         for e in record["events"]:
             command = e.get("command")
@@ -126,8 +142,10 @@ def replay(
             if record[name] != last[name]:
                 setattr(w, name, record[name])
                 last[name] = record[name]
+        for tu in record.get("updates", [t]):
+            w.update(float(tu))
 
-    traj = record_drive(walker, recording.times, feed, params.height, progress)
+    traj = record_drive(walker, recording.times, advance, params.height, progress)
     traj.info.update(dataclasses.asdict(params), replay=str(recording.path))
     return traj
 
