@@ -1,7 +1,8 @@
 """Render benchmark: frames offscreen (EGL) along a follow-camera path; median frame time.
 
     python benchmarks/render.py [--frames 150] [--rounds 2] [--size 1280x720] [--no-panda]
-                                [--terrains hills,jacksboro] [--out PATH]
+                                [--terrains hills,jacksboro] [--parts terrain,crowd,window]
+                                [--crowds 0,2000,20000,100000] [--out PATH]
 
 For each terrain (hills, jacksboro, and Roaming Ralph's ``data/ralph/ralph_world_all.ply``
 when present) a walker drives a fixed key script (``PATH_SCRIPT``); the follow camera's views along
@@ -25,6 +26,18 @@ and also shows the CPU time of all threads per frame and the minor page faults p
 barely change with the machine's load, unlike wall time on a shared 2-core machine). Prints a
 table and writes ``benchmarks/results/render.json`` (every run, and the machine's description).
 Set ``SURFWALK_BENCH_DUMP=DIR`` to save each case's last frame as a PNG.
+
+Crowd rows (``--parts crowd``): on ``CROWD_TERRAIN`` the same drive with a Crowd of each size in
+``--crowds`` around the walker's start (placed as ``surfwalk view --crowd N`` places it, driven by
+the same keys), all sizes interleaved frame by frame in one process, so the ratio to the row
+without a crowd is measured side by side. Per frame: the crowd's tick (``Crowd.update``) and the
+frame (draw + read back), and inside the frame the crowd's upload (classification, gather and the
+one buffer write), timed separately.
+
+Window rows (``--parts window``): ``surfwalk view --terrain CROWD_TERRAIN --crowd N --no-vsync``
+in a real window on a virtual screen (Xvfb), driven by ``WINDOW_SCRIPT``; the frame time is the
+median interval between the frames of its ``--record`` file (the whole loop: input, tick, draw,
+HUD, swap). The crowd sizes alternate run by run, ``--rounds`` times.
 """
 
 from __future__ import annotations
@@ -66,6 +79,16 @@ CONFIGS = {
     "plain": {"lod": False, "cull": False},
 }
 RESULTS = REPO / "benchmarks" / "results" / "render.json"
+#: Crowd rows: the terrain, and the crowd sizes (walkers; 0 is the row the others are compared to).
+CROWD_TERRAIN = "jacksboro"
+DEFAULT_CROWDS = (0, 2000, 20000, 100000)
+#: Window rows: the key script the viewer plays (walking forward with turns), and frames at the
+#: start of each run left out of the median (the window appearing, first uploads).
+WINDOW_SCRIPT = "w 3s, a 1s, w 3s, d 1s, w 2s"
+WINDOW_SKIP_FRAMES = 10
+#: Window rows: the longest a viewer run may take (s) before it is stopped and reported failed.
+WINDOW_TIMEOUT_S = 600.0
+PARTS = ("terrain", "crowd", "window")
 #: When set, each child saves its last frame as PNG into this directory (to check the views match).
 DUMP_ENV = "SURFWALK_BENCH_DUMP"
 
@@ -98,8 +121,9 @@ def load(terrain: str) -> Any:
     return Surface.load(terrain) if terrain.endswith(".ply") else builtin(terrain)
 
 
-def camera_path(surface: Any, frames: int) -> tuple[np.ndarray, np.ndarray, float]:
-    """(views (frames, 4, 4), models (frames, 4, 4), sphere radius) along the scripted drive."""
+def camera_path(surface: Any, frames: int) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+    """(views (frames, 4, 4), models (frames, 4, 4), sphere radius, times (frames,) s) along the
+    scripted drive."""
     from surfwalk.camera import FollowCamera
     from surfwalk.drive import run_drive
     from surfwalk.motion.script import parse_script
@@ -110,7 +134,7 @@ def camera_path(surface: Any, frames: int) -> tuple[np.ndarray, np.ndarray, floa
     cam = FollowCamera()
     models = np.array([pose_to_matrix(traj.position[i], traj.orientation[i]) for i in rows])
     views = np.array([cam.view_matrix(m) for m in models])
-    return views, models, float(traj.height)
+    return views, models, float(traj.height), np.asarray(traj.t, np.float64)[rows]
 
 
 # ------------------------------------------------------------------------- children
@@ -121,7 +145,7 @@ def child_surfwalk(terrain: str, frames: int, size: tuple[int, int]) -> list[dic
     from surfwalk.viewer.renderer import Renderer
 
     surface = load(terrain)
-    views, models, radius = camera_path(surface, frames)
+    views, models, radius, _times = camera_path(surface, frames)
     ctx = offscreen_context()
     r = Renderer(ctx, surface, offscreen=True, size=size)
     proj = r.projection()
@@ -163,6 +187,143 @@ def child_surfwalk(terrain: str, frames: int, size: tuple[int, int]) -> list[dic
     ]
 
 
+def _crowds(surface: Any, model: np.ndarray, radius: float, sizes: list[int]) -> list[Any]:
+    """One Crowd per size (None for 0) around the walker's start, as ``surfwalk view`` places it."""
+    from surfwalk.motion.crowd import Crowd
+    from surfwalk.viewer.app import crowd_starts
+
+    x, y = model[0, 3], model[1, 3]
+    heading = math.atan2(model[1, 0], model[0, 0])
+    return [
+        None if n == 0 else Crowd(surface, crowd_starts(surface, (x, y), heading, n), height=radius)
+        for n in sizes
+    ]
+
+
+class _Timed:
+    """Wraps a method and adds up the wall time spent in it (the crowd's upload in a frame)."""
+
+    def __init__(self, owner: Any, name: str) -> None:
+        self.fn = getattr(owner, name)
+        self.seconds = 0.0
+        setattr(owner, name, self)
+
+    def __call__(self, *args: Any, **kw: Any) -> Any:
+        t0 = time.perf_counter()
+        try:
+            return self.fn(*args, **kw)
+        finally:
+            self.seconds += time.perf_counter() - t0
+
+
+def child_crowd(terrain: str, frames: int, size: tuple[int, int], sizes: list[int]) -> list[Any]:
+    """Frames with a crowd of each size, interleaved frame by frame (see the module's docstring)."""
+    from surfwalk.motion.script import parse_script
+    from surfwalk.viewer.gl import offscreen_context
+    from surfwalk.viewer.renderer import Renderer
+
+    surface = load(terrain)
+    views, models, radius, times = camera_path(surface, frames)
+    crowds = _crowds(surface, models[0], radius, sizes)
+    events = parse_script(PATH_SCRIPT).events
+    ctx = offscreen_context()
+    r = Renderer(ctx, surface, offscreen=True, size=size)
+    upload = _Timed(r.crowd, "upload")
+    proj = r.projection()
+    keys = ("tick", "draw", "upload", "frame")
+    rec: dict[int, dict[str, list[float]]] = {n: {k: [] for k in keys} for n in sizes}
+    levels: dict[int, list[dict[str, int]]] = {n: [] for n in sizes}
+    pixels = np.empty((size[1], size[0], 3), dtype=np.uint8)
+    done = 0  # script events handed to the crowds so far
+    for i in range(-WARMUP_FRAMES, frames):
+        k = max(i, 0)
+        t = float(times[k])
+        due = [ev for ev in events[done:] if ev.t <= t]
+        done += len(due)
+        trail = models[max(0, k - 60) : k + 1, :3, 3]
+        for n, crowd in zip(sizes, crowds, strict=True):
+            t0 = time.perf_counter()
+            if crowd is not None:
+                for ev in due:
+                    (crowd.press if ev.kind == "press" else crowd.release)(ev.action, ev.t)
+                crowd.update(t)
+            t1 = time.perf_counter()
+            upload.seconds = 0.0
+            r.draw(
+                views[k],
+                proj,
+                model=models[k],
+                trail=trail,
+                sphere_radius=radius,
+                crowd_positions=None if crowd is None else crowd.positions,
+                crowd_orientations=None if crowd is None else crowd.orientations,
+            )
+            r.read_pixels(out=pixels)
+            t2 = time.perf_counter()
+            if i >= 0:
+                for key, v in zip(keys, (t1 - t0, t2 - t1, upload.seconds, t2 - t0), strict=True):
+                    rec[n][key].append(v)
+                levels[n].append(dict(r.stats.crowd_levels))
+            if i == frames - 1:
+                dump(pixels, f"{short_name(terrain)}_crowd_{n}")
+    info = {"gl_renderer": ctx.info["GL_RENDERER"], "gl_version": ctx.info["GL_VERSION"]}
+    r.release()
+    ctx.release()
+    rows = []
+    for n in sizes:
+        ms = {key: 1000.0 * np.asarray(v) for key, v in rec[n].items()}
+        names = sorted({name for d in levels[n] for name in d})
+        rows.append(
+            {
+                "terrain": short_name(terrain),
+                "renderer": "surfwalk crowd",
+                "walkers": n,
+                "frames": frames,
+                "frame_median_ms": float(np.median(ms["frame"])),
+                "frame_p90_ms": float(np.percentile(ms["frame"], 90)),
+                "fps_at_median": float(1000.0 / np.median(ms["frame"])),
+                "draw_median_ms": float(np.median(ms["draw"])),
+                "tick_median_ms": float(np.median(ms["tick"])),
+                "upload_median_ms": float(np.median(ms["upload"])),
+                "tick_upload_share": float(np.median((ms["tick"] + ms["upload"]) / ms["frame"])),
+                "levels_median": {
+                    name: int(np.median([d.get(name, 0) for d in levels[n]])) for name in names
+                },
+                **info,
+            }
+        )
+    return rows
+
+
+def child_window(terrain: str, walkers: int, size: str) -> dict[str, Any]:
+    """One ``surfwalk view`` run in a real window on Xvfb: its frame intervals from --record."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        record = Path(tmp) / "record.jsonl"
+        cmd = ["xvfb-run", "-a", "-s", f"-screen 0 {size}x24", sys.executable, "-m", "surfwalk"]
+        cmd += ["view", "--terrain", terrain, "--crowd", str(walkers), "--no-vsync"]
+        cmd += ["--size", size, "--record", str(record), "--script", WINDOW_SCRIPT]
+        cmd += ["--exit-after-script"]
+        env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
+        subprocess.run(
+            cmd, env=env, capture_output=True, check=True, timeout=WINDOW_TIMEOUT_S, cwd=tmp
+        )
+        lines = record.read_text(encoding="utf-8").splitlines()
+    t = np.array([json.loads(line)["t"] for line in lines])
+    skip = min(WINDOW_SKIP_FRAMES, len(t) // 4)
+    dt = 1000.0 * np.diff(t[skip:])
+    return {
+        "terrain": terrain,
+        "renderer": "surfwalk view (Xvfb window)",
+        "walkers": walkers,
+        "frames": len(dt),
+        "frame_median_ms": float(np.median(dt)),
+        "frame_p90_ms": float(np.percentile(dt, 90)),
+        "fps_at_median": float(1000.0 / np.median(dt)),
+    }
+
+
 def _faults() -> int:
     """Minor page faults of this process so far (a heap given back and taken again faults)."""
     return resource.getrusage(resource.RUSAGE_SELF).ru_minflt
@@ -196,7 +357,7 @@ def child_panda(terrain: str, frames: int, size: tuple[int, int]) -> list[dict[s
     from direct.showbase.ShowBase import ShowBase
 
     surface = load(terrain)
-    views, _models, _radius = camera_path(surface, frames)
+    views, _models, _radius, _times = camera_path(surface, frames)
     base = ShowBase()
     v = np.asarray(surface.vertices, dtype=np.float64)
     centre = 0.5 * (v.min(axis=0) + v.max(axis=0))
@@ -302,13 +463,15 @@ def _row(
 # ------------------------------------------------------------------------- parent
 
 
-def run_child(kind: str, terrain: str, frames: int, size: str, tunable: bool) -> list[Any]:
+def run_child(
+    kind: str, terrain: str, frames: int, size: str, tunable: bool, crowds: str = ""
+) -> list[Any]:
     env = dict(os.environ)
     env.pop("GLIBC_TUNABLES", None)
     if tunable:
         env["GLIBC_TUNABLES"] = TUNABLE
     cmd = [sys.executable, __file__, "--child", kind, "--terrain", terrain]
-    cmd += ["--frames", str(frames), "--size", size]
+    cmd += ["--frames", str(frames), "--size", size, "--crowds", crowds]
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
     if done.returncode != 0:
         tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
@@ -352,6 +515,65 @@ def machine() -> dict[str, Any]:
     }
 
 
+def parse_sizes(text: str) -> list[int]:
+    """'0,2000,20000' -> [0, 2000, 20000] (crowd sizes, walkers)."""
+    try:
+        sizes = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise SystemExit(f"--crowds: comma-separated whole numbers, got {text!r}") from None
+    if any(n < 0 for n in sizes):
+        raise SystemExit(f"--crowds: sizes must be >= 0, got {text!r}")
+    return sizes
+
+
+def median_of_rounds(runs: list[dict[str, Any]], ratio_keys: tuple[str, ...]) -> list[Any]:
+    """Per crowd size, the median over rounds of each number, and of each run's ratio to the run's
+    own row without a crowd (``frame_ratio``; a window run's peer is the crowd-0 run of the same
+    round)."""
+    by_round: dict[int, dict[int, dict[str, Any]]] = {}
+    for r in runs:
+        by_round.setdefault(r["round"], {})[r["walkers"]] = r
+    for rows in by_round.values():
+        base = rows.get(0)
+        for r in rows.values():
+            r["frame_ratio"] = (
+                None if base is None else r["frame_median_ms"] / base["frame_median_ms"]
+            )
+    out = []
+    for n in sorted({r["walkers"] for r in runs}):
+        mine = [r for r in runs if r["walkers"] == n]
+        row = dict(mine[0])
+        for key in (*ratio_keys, "frame_ratio"):
+            vals = [r[key] for r in mine if r.get(key) is not None]
+            row[key] = float(np.median(vals)) if vals else None
+        row["round_frame_median_ms"] = [r["frame_median_ms"] for r in mine]
+        row["round_frame_ratio"] = [r["frame_ratio"] for r in mine]
+        out.append(row)
+    return out
+
+
+def print_crowd_table(title: str, rows: list[dict[str, Any]], offscreen: bool) -> None:
+    print(f"\n{title}")
+    header = f"{'walkers':>8}{'frame ms':>10}{'p90 ms':>8}{'fps':>7}{'ratio':>7}"
+    if offscreen:
+        header += f"{'draw ms':>9}{'tick ms':>9}{'upload ms':>11}{'tick+up':>9}  drawn per level"
+    print(header)
+    print("-" * max(len(header), 60))
+    for r in rows:
+        ratio = "-" if r["frame_ratio"] is None else f"{r['frame_ratio']:.2f}"
+        line = (
+            f"{r['walkers']:>8}{r['frame_median_ms']:>10.2f}{r['frame_p90_ms']:>8.2f}"
+            f"{r['fps_at_median']:>7.1f}{ratio:>7}"
+        )
+        if offscreen:
+            lv = ", ".join(f"{k} {v}" for k, v in r.get("levels_median", {}).items())
+            line += (
+                f"{r['draw_median_ms']:>9.2f}{r['tick_median_ms']:>9.2f}"
+                f"{r['upload_median_ms']:>11.2f}{100 * r['tick_upload_share']:>8.0f}%  {lv}"
+            )
+        print(line)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=DEFAULT_FRAMES)
@@ -359,17 +581,100 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=DEFAULT_ROUNDS)
     ap.add_argument("--no-panda", action="store_true", help="skip the Panda3D rows")
     ap.add_argument("--terrains", default=None, help="comma-separated (default: all)")
+    ap.add_argument(
+        "--parts", default=",".join(PARTS), help=f"comma-separated of {', '.join(PARTS)}"
+    )
+    ap.add_argument(
+        "--crowds",
+        default=",".join(str(n) for n in DEFAULT_CROWDS),
+        help="crowd sizes of the crowd and window rows (walkers, comma-separated)",
+    )
     ap.add_argument("--out", default=str(RESULTS))
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--terrain", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
     w, h = (int(s) for s in args.size.lower().split("x"))
+    sizes = parse_sizes(args.crowds)
 
     if args.child:
+        if args.child == "crowd":
+            print(json.dumps(child_crowd(args.terrain, args.frames, (w, h), sizes)))
+            return
         fn = child_surfwalk if args.child == "surfwalk" else child_panda
         print(json.dumps(fn(args.terrain, args.frames, (w, h))))
         return
 
+    parts = [p.strip() for p in args.parts.split(",") if p.strip()]
+    unknown = sorted(set(parts) - set(PARTS))
+    if unknown:
+        raise SystemExit(f"--parts: unknown {', '.join(unknown)}; choose from {', '.join(PARTS)}")
+    info = machine()
+    out = Path(args.out)
+    # The parts not run this time keep their earlier results in the file.
+    payload: dict[str, Any] = {}
+    if out.exists():
+        try:
+            payload = json.loads(out.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            payload = {}
+    payload.update({"size": [w, h], "frames": args.frames, "path_script": PATH_SCRIPT})
+    payload[f"machine_{'_'.join(parts)}"] = info
+    if "terrain" in parts:
+        payload.update(terrain_part(args, w, h, info))
+    if "crowd" in parts:
+        runs = []
+        for round_ in range(args.rounds):
+            print(f"running crowd rows on {CROWD_TERRAIN}, round {round_ + 1} ...", flush=True)
+            for row in run_child(
+                "crowd", CROWD_TERRAIN, args.frames, args.size, False, args.crowds
+            ):
+                runs.append({**row, "round": round_})
+        rows = median_of_rounds(
+            runs,
+            (
+                "frame_median_ms",
+                "frame_p90_ms",
+                "fps_at_median",
+                "draw_median_ms",
+                "tick_median_ms",
+                "upload_median_ms",
+                "tick_upload_share",
+            ),
+        )
+        payload["crowd_rows"], payload["crowd_runs"] = rows, runs
+        print_crowd_table(
+            f"crowd on {CROWD_TERRAIN}, offscreen {w}x{h}, {args.frames} frames per size "
+            f"interleaved, median of {args.rounds} rounds; ratio: frame / frame without a crowd, "
+            f"same run; load {os.getloadavg()[0]:.1f}",
+            rows,
+            offscreen=True,
+        )
+    if "window" in parts:
+        runs = []
+        for round_ in range(args.rounds):
+            for n in sizes:
+                print(f"running the window with --crowd {n}, round {round_ + 1} ...", flush=True)
+                try:
+                    runs.append({**child_window(CROWD_TERRAIN, n, args.size), "round": round_})
+                except (subprocess.SubprocessError, OSError) as exc:
+                    print(f"  window --crowd {n} failed: {exc}", file=sys.stderr)
+        rows = median_of_rounds(runs, ("frame_median_ms", "frame_p90_ms", "fps_at_median"))
+        payload["window_rows"], payload["window_runs"] = rows, runs
+        print_crowd_table(
+            f"crowd on {CROWD_TERRAIN} in the real window (Xvfb, --no-vsync, {args.size}), frame "
+            f"= interval between --record lines, median of {args.rounds} rounds; "
+            f"load {os.getloadavg()[0]:.1f}",
+            rows,
+            offscreen=False,
+        )
+    info["load_average_end"] = os.getloadavg()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(payload, indent=2) + "\n")
+    print(f"\nwrote {out}")
+
+
+def terrain_part(args: argparse.Namespace, w: int, h: int, info: dict[str, Any]) -> dict[str, Any]:
+    """The terrain rows (surfwalk's three configurations and Panda3D): run, print, return."""
     kinds = ["surfwalk"]
     if not args.no_panda:
         try:
@@ -379,7 +684,6 @@ def main() -> None:
         except ImportError:
             print("panda3d is not installed: no Panda3D rows (pip install panda3d)")
     names = args.terrains.split(",") if args.terrains else terrains()
-    info = machine()
     runs: list[dict[str, Any]] = []
     for terrain in names:
         for round_ in range(args.rounds):
@@ -388,9 +692,8 @@ def main() -> None:
                     label = f"{kind} on {short_name(terrain)}, tunable {'on' if tunable else 'off'}"
                     print(f"running {label}, round {round_ + 1} ...", flush=True)
                     runs += run_child(kind, terrain, args.frames, args.size, tunable)
-    info["load_average_end"] = os.getloadavg()
     rows = best_runs(runs)
-
+    load_end = os.getloadavg()
     header = (
         f"{'terrain':<18}{'triangles':>10}  {'renderer':<20}{'trim tunable':<13}"
         f"{'median ms':>10}{'p90 ms':>8}{'fps':>7}{'cpu ms':>8}{'faults':>8}{'drawn tris':>11}"
@@ -398,7 +701,7 @@ def main() -> None:
     print(
         f"\n{w}x{h}, {args.frames} frames per case, render + read back, best of {args.rounds} "
         f"rounds; {info['cpu']}, {info['cores']} cores, load average "
-        f"{info['load_average_start'][0]:.1f} at start, {info['load_average_end'][0]:.1f} at end"
+        f"{info['load_average_start'][0]:.1f} at start, {load_end[0]:.1f} at end"
     )
     print("cpu ms: all threads' CPU time per frame; faults: minor page faults per frame")
     print(header)
@@ -410,14 +713,7 @@ def main() -> None:
             f"{r['fps_at_median']:>7.1f}{r['cpu_ms_median']:>8.2f}"
             f"{r['minor_faults_per_frame']:>8.0f}{r['drawn_triangles_median']:>11}"
         )
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    payload = {"size": [w, h], "frames": args.frames, "tunable": TUNABLE, "machine": info}
-    payload["path_script"] = PATH_SCRIPT
-    payload["rows"] = rows
-    payload["runs"] = runs
-    out.write_text(json.dumps(payload, indent=2) + "\n")
-    print(f"\nwrote {out}")
+    return {"tunable": TUNABLE, "rows": rows, "runs": runs}
 
 
 if __name__ == "__main__":

@@ -212,6 +212,8 @@ class App:
             )
         )
         self.renderer = Renderer(ctx, surface, lod=options.lod)
+        if crowd is not None:  # compile the crowd's culling now, not in the first frame
+            self.renderer.crowd.lod.warm_up()
         self.hud = Hud(ctx, scale=window.content_scale)
         self.recorder = Recorder(options.record) if options.record else None
         self.script: ScriptPlayer | None = None
@@ -411,7 +413,8 @@ class App:
         else:
             lines.append(f"ground    {w.height_over_ground:5.2f} m over triangle {ground.face}")
         if self.crowd is not None:
-            lines.append(f"crowd     {len(self.crowd)} walkers")
+            lines.append(f"crowd     {len(self.crowd):,} walkers")
+            lines.append(f"drawn     {self.renderer.stats.crowd_text()}")
         lines.append(f"status    {w.status}")
         lines.append("H / F1    help")
         return lines
@@ -485,6 +488,7 @@ class App:
                 "help": self.show_help,
                 "screenshot": None if screenshot is None else str(screenshot),
                 "crowd": 0 if self.crowd is None else len(self.crowd),
+                "crowd_levels": self.renderer.stats.crowd_levels,
                 "crowd_mean_position": (
                     None if self.crowd is None else self.crowd.positions.mean(axis=0)
                 ),

@@ -7,7 +7,9 @@
 
 from __future__ import annotations
 
+import re
 from importlib import resources
+from typing import Any
 
 import moderngl
 import numpy as np
@@ -33,9 +35,29 @@ def matrix_bytes(m: ArrayLike) -> bytes:
     return np.ascontiguousarray(a.T, dtype=np.float32).tobytes()
 
 
+#: A shader line ``#include "file.glsl"``: replaced by that file of ``viewer/shaders/`` (GLSL has
+#: no include of its own; shared functions live in one file so the programs cannot drift apart).
+_INCLUDE = re.compile(r'^#include "([\w.]+)"[ \t]*$', re.MULTILINE)
+
+
 def shader_source(name: str) -> str:
-    """The text of ``viewer/shaders/<name>`` (a package resource)."""
-    return resources.files("surfwalk.viewer").joinpath("shaders", name).read_text("utf-8")
+    """The text of ``viewer/shaders/<name>`` (a package resource), its ``#include`` lines replaced
+    by the files they name."""
+    text = resources.files("surfwalk.viewer").joinpath("shaders", name).read_text("utf-8")
+    return _INCLUDE.sub(lambda m: shader_source(m.group(1)), text)
+
+
+def set_uniform(prog: moderngl.Program, name: str, value: Any) -> None:
+    """Set a uniform the compiler kept (unused uniforms are optimized away); bytes are written
+    as they are (a ``matrix_bytes`` matrix)."""
+    try:
+        uniform = prog[name]
+    except KeyError:
+        return
+    if isinstance(value, bytes):
+        uniform.write(value)  # type: ignore[union-attr]
+    else:
+        uniform.value = value  # type: ignore[union-attr]
 
 
 def program(ctx: moderngl.Context, vertex: str, fragment: str) -> moderngl.Program:

@@ -14,9 +14,10 @@ from numpy.typing import ArrayLike, NDArray
 #: Sphere tessellation: segments around the z axis (longitude) and rings pole to pole (latitude).
 SPHERE_SEGMENTS = 32
 SPHERE_RINGS = 16
-#: The crowd's spheres are many and small on screen: coarser.
-CROWD_SEGMENTS = 12
-CROWD_RINGS = 8
+#: The crowd's two mesh levels of detail (viewer/crowd_lod.py): (sphere segments, sphere rings,
+#: nose segments) of the full one, drawn near, and of the coarse one, drawn farther away.
+CROWD_SPHERE_MESH = (20, 10, 12)
+CROWD_LOW_MESH = (10, 5, 6)
 #: Heading nose: a cone along body +x, from inside the sphere (base at this x, unit radii) ...
 NOSE_BASE_X = 0.75
 #: ... with this base radius ...
@@ -51,9 +52,9 @@ def uv_sphere(segments: int, rings: int) -> tuple[NDArray[np.float32], NDArray[n
     return pos.astype(np.float32), tris.astype(np.uint32)
 
 
-def _nose_cone() -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+def _nose_cone(segments: int = NOSE_SEGMENTS) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
     """The heading nose as unindexed triangles: positions (3k, 3) and normals (3k, 3)."""
-    ang = np.linspace(0.0, 2.0 * np.pi, NOSE_SEGMENTS + 1)
+    ang = np.linspace(0.0, 2.0 * np.pi, segments + 1)
     ring = np.stack(
         [
             np.full_like(ang, NOSE_BASE_X),
@@ -75,7 +76,7 @@ def _nose_cone() -> tuple[NDArray[np.float32], NDArray[np.float32]]:
         axis=1,
     )
     pos, nrm = [], []
-    for i in range(NOSE_SEGMENTS):
+    for i in range(segments):
         # Counter-clockwise seen from outside: ring[i], ring[i+1] then the tip.
         pos += [ring[i], ring[i + 1], tip]
         mid = normal[i] + normal[i + 1]
@@ -96,16 +97,19 @@ def walker_mesh() -> NDArray[np.float32]:
     return np.ascontiguousarray(np.concatenate([sphere, nose]), dtype=np.float32)
 
 
-def crowd_mesh() -> NDArray[np.float32]:
-    """A coarse unit sphere with its nose, same layout as ``walker_mesh`` (for instancing)."""
-    sp, st = uv_sphere(CROWD_SEGMENTS, CROWD_RINGS)
-    sphere_pos = sp[st.reshape(-1)]
-    sphere = np.concatenate(
-        [sphere_pos, sphere_pos, np.zeros((len(sphere_pos), 1), np.float32)], axis=1
-    )
-    npos, nnrm = _nose_cone()
+def indexed_walker_mesh(
+    segments: int, rings: int, nose_segments: int
+) -> tuple[NDArray[np.float32], NDArray[np.uint32]]:
+    """The walker as an indexed mesh for instancing: vertices (n, ``WALKER_VERTEX_FLOATS``) float32
+    in ``walker_mesh``'s layout (a sphere of ``segments`` x ``rings`` and a nose cone of
+    ``nose_segments``), and triangle indices (3m,) uint32, counter-clockwise from outside."""
+    sp, st = uv_sphere(segments, rings)
+    sphere = np.concatenate([sp, sp, np.zeros((len(sp), 1), np.float32)], axis=1)
+    npos, nnrm = _nose_cone(nose_segments)
     nose = np.concatenate([npos, nnrm, np.ones((len(npos), 1), np.float32)], axis=1)
-    return np.ascontiguousarray(np.concatenate([sphere, nose]), dtype=np.float32)
+    indices = np.concatenate([st.reshape(-1), len(sp) + np.arange(len(npos))])
+    vertices = np.ascontiguousarray(np.concatenate([sphere, nose]), dtype=np.float32)
+    return vertices, indices.astype(np.uint32)
 
 
 def trail_ribbon(points: ArrayLike, half_width: float) -> NDArray[np.float32]:

@@ -12,6 +12,8 @@ under the walker or null), ``status``, ``view`` / ``proj`` (4 x 4 camera_from_wo
 clip_from_camera, row-major nested lists: ``p_clip = proj @ view @ p_world``), ``eye`` (3,),
 ``viewport`` ([width, height] framebuffer pixels), ``sphere_radius`` (m), ``help`` (overlay shown),
 ``screenshot`` (path of the PNG saved from this frame, or null), ``crowd`` (walkers in the crowd),
+``crowd_levels`` (crowd walkers drawn per level of detail and culled in this frame, e.g.
+``{"sphere": 11, "low": 106, "sprite": 420, "culled": 1463}``; {} without a crowd),
 ``crowd_mean_position`` ((3,) mean of the crowd's current positions, or null).
 """
 

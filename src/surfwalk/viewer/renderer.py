@@ -10,6 +10,7 @@ Interface (viewer/app.py and viewer/frames.py use it so):
     rgb = r.read_pixels()                 # (H, W, 3) uint8, top row first (or read_pixels(out=a))
     r.lod = False                         # settable at any time
     r.stats.triangles                     # terrain triangles drawn in the last frame
+    r.stats.crowd_levels                  # crowd walkers drawn per level, and culled (crowd_draw)
 
 All matrices are float64 (4, 4) column-vector matrices (camera_from_world for ``view``,
 world_from_body for ``model`` / ``target``); they reach the GPU only through ``gl.matrix_bytes``.
@@ -18,8 +19,8 @@ world_from_body for ``model`` / ``target``); they reach the GPU only through ``g
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import moderngl
 import numpy as np
@@ -27,7 +28,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from surfwalk.pose import perspective
 from surfwalk.viewer import meshes
+from surfwalk.viewer.crowd_draw import CrowdDrawer
 from surfwalk.viewer.gl import matrix_bytes, program
+from surfwalk.viewer.gl import set_uniform as _set
 from surfwalk.viewer.terrain_mesh import (
     LOD_MAX_ERROR_PX,
     GpuTerrain,
@@ -117,8 +120,6 @@ TRAIL_ALPHA_RANGE = (0.05, 0.85)
 #: Terrain chunks within this many sphere radii of the walker are always drawn at full detail
 #: (its shadow, its next step and the ground it touches are then the surface's own triangles).
 FULL_DETAIL_RADII = 8.0
-#: Floats per crowd instance: position 3, quaternion 4.
-CROWD_INSTANCE_FLOATS = 7
 
 
 @dataclass
@@ -128,6 +129,12 @@ class FrameStats:
     triangles: int = 0  #: terrain triangles submitted (skirts included)
     chunks: int = 0  #: terrain chunks drawn (after frustum culling)
     chunks_total: int = 0  #: terrain chunks in the mesh
+    #: crowd walkers drawn per level of detail (crowd_lod.LEVELS) and "culled"; empty: no crowd
+    crowd_levels: dict[str, int] = field(default_factory=dict)
+
+    def crowd_text(self) -> str:
+        """'12 sphere, 340 low, 5,120 sprite, 2,000 culled' (the HUD's crowd line)."""
+        return ", ".join(f"{n:,} {name}" for name, n in self.crowd_levels.items())
 
 
 def _sun_direction() -> tuple[float, float, float]:
@@ -177,18 +184,6 @@ def _translation(v: ArrayLike) -> Mat:
     return m
 
 
-def _set(prog: moderngl.Program, name: str, value: Any) -> None:
-    """Set a uniform the compiler kept (unused uniforms are optimized away)."""
-    try:
-        uniform = prog[name]
-    except KeyError:
-        return
-    if isinstance(value, bytes):
-        uniform.write(value)  # type: ignore[union-attr]
-    else:
-        uniform.value = value  # type: ignore[union-attr]
-
-
 class Renderer:
     """Draws a Surface and the walker(s) into the context's screen or into its own framebuffer.
 
@@ -228,7 +223,6 @@ class Renderer:
 
         self._terrain_prog = program(ctx, "terrain.vert.glsl", "terrain.frag.glsl")
         self._object_prog = program(ctx, "object.vert.glsl", "object.frag.glsl")
-        self._crowd_prog = program(ctx, "crowd.vert.glsl", "object.frag.glsl")
         self._trail_prog = program(ctx, "trail.vert.glsl", "trail.frag.glsl")
         self._shadow_prog = program(ctx, "shadow.vert.glsl", "shadow.frag.glsl")
         colors = terrain_colors(
@@ -251,12 +245,7 @@ class Renderer:
             self._object_prog,
             [(self._walker_vbo, "3f 3f 1f", "in_position", "in_normal", "in_mark")],
         )
-        crowd = meshes.crowd_mesh()
-        self._crowd_vbo = ctx.buffer(crowd.tobytes())
-        self._crowd_vertices = len(crowd)
-        self._crowd_capacity = 0
-        self._crowd_ibo: moderngl.Buffer | None = None
-        self._crowd_vao: moderngl.VertexArray | None = None
+        self.crowd = CrowdDrawer(ctx)
         self._trail_capacity = 0
         self._trail_vbo: moderngl.Buffer | None = None
         self._trail_vao: moderngl.VertexArray | None = None
@@ -269,7 +258,7 @@ class Renderer:
     def _set_common_uniforms(self) -> None:
         sun = _sun_direction()
         fog_distance = max(FOG_DIAGONALS * self._diagonal, 1.0)
-        for prog in (self._terrain_prog, self._object_prog, self._crowd_prog):
+        for prog in (self._terrain_prog, self._object_prog, *self.crowd.programs):
             _set(prog, "u_sun", sun)
             _set(prog, "u_sky", SKY_RGB)
             _set(prog, "u_fog_distance", fog_distance)
@@ -280,7 +269,7 @@ class Renderer:
         _set(t, "u_grid_spacing", GRID_SPACING_M)
         _set(t, "u_grid_strength", GRID_STRENGTH)
         _set(self._shadow_prog, "u_shadow_strength", SHADOW_STRENGTH)
-        for prog in (self._object_prog, self._crowd_prog):
+        for prog in (self._object_prog, *self.crowd.programs):
             _set(prog, "u_mark_color", MARK_RGB)
             _set(prog, "u_stripe_half_width", STRIPE_HALF_WIDTH)
         _set(self._trail_prog, "u_color", TRAIL_RGB)
@@ -350,9 +339,9 @@ class Renderer:
         world_from_body of the walker and of its target pose (the ghost; None: no ghost);
         trail: (N, 3) past centre positions (a ribbon on the ground; None or N < 2: none);
         sphere_radius (m): the sphere's centre is ``model``'s origin; crowd_positions (N, 3) /
-        crowd_orientations (N, 4) (w, x, y, z): instanced small spheres of ``crowd_radius``
-        (default: sphere_radius); eye (3,): camera position in world (default: from ``view``), for
-        level of detail and fog.
+        crowd_orientations (N, 4) (w, x, y, z): spheres with heading noses of ``crowd_radius``
+        (default: sphere_radius), culled and drawn at a level of detail each (crowd_draw); eye
+        (3,): camera position in world (default: from ``view``), for level of detail and fog.
         """
         width, height = self._size
         if width == 0 or height == 0:
@@ -413,13 +402,12 @@ class Renderer:
         ctx.enable(moderngl.CULL_FACE)
         self._draw_walker(local_from_world @ model @ scale, WALKER_RGB, 1.0)
         if crowd_positions is not None and len(crowd_positions) > 0:
-            self._draw_crowd(
-                clip_bytes,
-                eye_local,
-                crowd_positions,
-                crowd_orientations,
-                radius if crowd_radius is None else float(crowd_radius),
+            r_crowd = radius if crowd_radius is None else float(crowd_radius)
+            self.crowd.upload(
+                crowd_positions, crowd_orientations, self._centre, proj @ view, focal_px, r_crowd
             )
+            self.crowd.draw(view @ world_from_local, proj, focal_px, r_crowd, eye_local)
+            self.stats.crowd_levels = self.crowd.level_counts()
 
         # Translucent: the trail, then the ghost; they test depth but do not write it.
         ctx.enable(moderngl.BLEND)
@@ -530,46 +518,6 @@ class Renderer:
         _set(o, "u_alpha", alpha)
         self._walker_vao.render(moderngl.TRIANGLES, vertices=self._walker_vertices)
 
-    def _draw_crowd(
-        self,
-        clip_bytes: bytes,
-        eye_local: tuple[float, ...],
-        positions: ArrayLike,
-        orientations: ArrayLike | None,
-        radius: float,
-    ) -> None:
-        pos = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
-        n = len(pos)
-        quat = (
-            np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
-            if orientations is None
-            else np.asarray(orientations, dtype=np.float64).reshape(n, 4)
-        )
-        data = np.concatenate([pos - self._centre, quat], axis=1).astype(np.float32)
-        if n > self._crowd_capacity:
-            if self._crowd_vao is not None and self._crowd_ibo is not None:
-                self._crowd_vao.release()
-                self._crowd_ibo.release()
-            self._crowd_capacity = max(n, 2 * self._crowd_capacity)
-            self._crowd_ibo = self.ctx.buffer(
-                reserve=self._crowd_capacity * CROWD_INSTANCE_FLOATS * 4, dynamic=True
-            )
-            self._crowd_vao = self.ctx.vertex_array(
-                self._crowd_prog,
-                [
-                    (self._crowd_vbo, "3f 3f 1f", "in_position", "in_normal", "in_mark"),
-                    (self._crowd_ibo, "3f 4f/i", "in_offset", "in_quat"),
-                ],
-            )
-        assert self._crowd_ibo is not None and self._crowd_vao is not None
-        self._crowd_ibo.write(data.tobytes())
-        c = self._crowd_prog
-        _set(c, "u_clip_from_local", clip_bytes)
-        _set(c, "u_eye", eye_local)
-        _set(c, "u_radius", radius)
-        _set(c, "u_alpha", 1.0)
-        self._crowd_vao.render(moderngl.TRIANGLES, vertices=self._crowd_vertices, instances=n)
-
     def _draw_trail(self, clip_bytes: bytes, trail: NDArray[np.float64], radius: float) -> None:
         # The centres are one radius above the ground: lay the ribbon just above the ground.
         ground = trail - np.array([0.0, 0.0, radius * (1.0 - TRAIL_LIFT_RADII)]) - self._centre
@@ -616,12 +564,10 @@ class Renderer:
     def release(self) -> None:
         """Free the GPU objects (the context stays)."""
         self._terrain.release()
+        self.crowd.release()
         for obj in (
             self._walker_vao,
             self._walker_vbo,
-            self._crowd_vao,
-            self._crowd_ibo,
-            self._crowd_vbo,
             self._trail_vao,
             self._trail_vbo,
             self._shadow_vao,
@@ -632,7 +578,6 @@ class Renderer:
         for prog in (
             self._terrain_prog,
             self._object_prog,
-            self._crowd_prog,
             self._trail_prog,
             self._shadow_prog,
         ):

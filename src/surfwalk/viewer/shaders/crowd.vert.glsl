@@ -1,5 +1,9 @@
 #version 330 core
-// Crowd: the unit walker mesh, instanced; per instance a position and a quaternion (w, x, y, z).
+// Crowd walkers near and at middle distance: a unit walker mesh (full or coarse), instanced; per
+// instance a position, a quaternion (w, x, y, z) and the walker's index (for its colour). Lit per
+// vertex (object_light), the stripe and nose marked per fragment (crowd.frag.glsl).
+#include "object_shading.glsl"
+#include "crowd_common.glsl"
 uniform mat4 u_clip_from_local;
 uniform float u_radius;
 
@@ -8,32 +12,23 @@ in vec3 in_normal;
 in float in_mark;
 in vec3 in_offset;   // instance centre, local frame
 in vec4 in_quat;     // instance orientation (w, x, y, z), world_from_body
+in float in_index;   // the walker's index in the crowd
 
-out vec3 v_local;
-out vec3 v_normal;
 out vec3 v_body;
-out vec3 v_color;
+out vec4 v_light;
 out float v_mark;
-
-vec3 rotate(vec4 q, vec3 v) {
-    // v' = v + 2w (u x v) + 2 u x (u x v), u = (x, y, z): the rotation of a unit quaternion.
-    vec3 u = q.yzw;
-    vec3 t = 2.0 * cross(u, v);
-    return v + q.x * t + cross(u, t);
-}
-
-vec3 hue(float h) {
-    return clamp(abs(mod(h * 6.0 + vec3(0.0, 4.0, 2.0), 6.0) - 3.0) - 1.0, 0.0, 1.0);
-}
+out float v_fog;
+flat out vec3 v_color;
 
 void main() {
     vec4 q = normalize(in_quat);
     vec3 p = in_offset + u_radius * rotate(q, in_position);
-    v_local = p;
-    v_normal = rotate(q, in_normal);
+    vec4 view_fog = object_view_fog(p);
+    vec3 view = view_fog.xyz;
+    v_light = object_light(rotate(q, in_normal), view, object_half(view));
+    v_fog = view_fog.w;
     v_body = in_position;
-    // A stable colour per instance: golden-ratio steps around the hue circle, muted.
-    v_color = mix(vec3(0.85), hue(fract(float(gl_InstanceID) * 0.618034)), 0.65);
+    v_color = crowd_color(in_index);
     v_mark = in_mark;
     gl_Position = u_clip_from_local * vec4(p, 1.0);
 }

@@ -1,0 +1,181 @@
+"""The crowd on the GPU: one float32 buffer per frame, three draw calls, a level of detail each.
+
+Per frame (``upload``): :class:`~surfwalk.viewer.crowd_lod.CrowdLod` culls the walkers to the view
+and gives each a level by its size on screen; the drawn walkers are gathered, grouped by level, into
+one float32 array of ``INSTANCE_FLOATS`` per walker (centre in the renderer's local frame,
+quaternion w, x, y, z, the walker's index for its colour) and written to one buffer. ``draw`` then
+makes one draw call per level, each reading its group of that buffer: the full walker mesh
+instanced, the coarse one instanced, and one point sprite per far walker (shaded as the sphere).
+No Python runs per walker.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import moderngl
+import numpy as np
+from numpy.typing import NDArray
+
+from surfwalk.viewer import meshes
+from surfwalk.viewer.crowd_lod import INSTANCE_FLOATS, LEVELS, CrowdLod
+from surfwalk.viewer.gl import matrix_bytes, program, set_uniform
+
+_STRIDE = 4 * INSTANCE_FLOATS
+#: The per-walker attributes in a buffer row: (name, format, byte offset).
+_INSTANCE_ATTRIBUTES = (("in_offset", "3f", 0), ("in_quat", "4f", 12), ("in_index", "1f", 28))
+#: The buffer starts with room for this many walkers and doubles when a frame needs more.
+MIN_CAPACITY = 1024
+
+
+class CrowdDrawer:
+    """Draws a crowd of spheres with heading noses at three levels of detail (see the module).
+
+    ``upload(...)`` once per frame, then ``draw(...)``; ``counts`` holds the walkers drawn per level
+    (``LEVELS`` order) and ``culled`` those outside the view, for the last upload.
+    """
+
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self.lod = CrowdLod()
+        self.counts = np.zeros(len(LEVELS), dtype=np.int64)
+        self.culled = 0
+        self._mesh_prog = program(ctx, "crowd.vert.glsl", "crowd.frag.glsl")
+        self._sprite_prog = program(ctx, "crowd_sprite.vert.glsl", "crowd_sprite.frag.glsl")
+        nose = (meshes.NOSE_BASE_X, meshes.NOSE_BASE_RADIUS, meshes.NOSE_TIP_X)
+        set_uniform(self._sprite_prog, "u_nose", nose)
+        self._locations = {
+            name: _location(self._mesh_prog, name) for name, _, _ in _INSTANCE_ATTRIBUTES
+        }
+        self._meshes: list[tuple[moderngl.Buffer, moderngl.Buffer, moderngl.VertexArray, int]] = []
+        for shape in (meshes.CROWD_SPHERE_MESH, meshes.CROWD_LOW_MESH):
+            vertices, indices = meshes.indexed_walker_mesh(*shape)
+            vbo, ibo = ctx.buffer(vertices.tobytes()), ctx.buffer(indices.tobytes())
+            vao = ctx.vertex_array(
+                self._mesh_prog,
+                [(vbo, "3f 3f 1f", "in_position", "in_normal", "in_mark")],
+                ibo,
+                index_element_size=4,
+            )
+            self._meshes.append((vbo, ibo, vao, len(indices)))
+        self._data = np.empty((0, INSTANCE_FLOATS), dtype=np.float32)
+        self._buffer: moderngl.Buffer | None = None
+        self._sprite_vao: moderngl.VertexArray | None = None
+        self._drawn = 0
+
+    @property
+    def programs(self) -> tuple[moderngl.Program, ...]:
+        """The shader programs (the renderer sets the shared lighting uniforms on them)."""
+        return (self._mesh_prog, self._sprite_prog)
+
+    def level_counts(self) -> dict[str, int]:
+        """Walkers drawn per level in the last upload, and the culled ones: {name: count}."""
+        return {**dict(zip(LEVELS, self.counts.tolist(), strict=True)), "culled": self.culled}
+
+    def _reserve(self, n: int) -> None:
+        """Room for n walkers in the array and the buffer (grown by doubling)."""
+        if n <= len(self._data):
+            return
+        capacity = max(n, MIN_CAPACITY, 2 * len(self._data))
+        self._data = np.empty((capacity, INSTANCE_FLOATS), dtype=np.float32)
+        if self._buffer is not None:
+            self._buffer.release()
+        if self._sprite_vao is not None:
+            self._sprite_vao.release()
+        self._buffer = self.ctx.buffer(reserve=capacity * _STRIDE, dynamic=True)
+        self._sprite_vao = self.ctx.vertex_array(
+            self._sprite_prog,
+            [(self._buffer, "3f 4f 1f", "in_offset", "in_quat", "in_index")],
+        )
+
+    def upload(
+        self,
+        positions: NDArray[np.float64],
+        orientations: NDArray[np.float64] | None,
+        centre: NDArray[np.float64],
+        clip_from_world: NDArray[np.float64],
+        focal_px: float,
+        radius: float,
+    ) -> None:
+        """Classify the walkers at ``positions`` (n, 3) world with ``orientations`` (n, 4)
+        (w, x, y, z; None: all facing +x) for this frame's ``clip_from_world`` (4, 4) and write the
+        drawn ones to the buffer, centres relative to ``centre`` (3,) (the renderer's local origin).
+        ``focal_px``: pixels per unit of y / distance; ``radius``: the spheres' radius (m)."""
+        levels = self.lod.classify(positions, clip_from_world, focal_px, radius)
+        self.counts = self.lod.counts.copy()
+        k = int(self.counts.sum())
+        self.culled = len(levels) - k
+        self._drawn = k
+        if k == 0:
+            return
+        self._reserve(k)
+        self.lod.gather(positions, orientations, centre, self._data)
+        assert self._buffer is not None
+        self._buffer.write(self._data[:k])
+
+    def draw(
+        self,
+        view_from_local: NDArray[np.float64],
+        clip_from_view: NDArray[np.float64],
+        focal_px: float,
+        radius: float,
+        eye_local: tuple[float, ...],
+    ) -> None:
+        """The walkers of the last upload (``view_from_local`` / ``clip_from_view``: (4, 4), the
+        local frame being the upload's ``centre``; ``eye_local``: the eye in that frame): one
+        draw call per level that has any."""
+        if self._drawn == 0 or self._buffer is None or self._sprite_vao is None:
+            return
+        clip_from_local = np.asarray(clip_from_view) @ np.asarray(view_from_local)
+        for prog in self.programs:
+            set_uniform(prog, "u_eye", eye_local)
+        m = self._mesh_prog
+        set_uniform(m, "u_clip_from_local", matrix_bytes(clip_from_local))
+        set_uniform(m, "u_radius", float(radius))
+        first = 0
+        for (_, _, vao, indices), count in zip(self._meshes, self.counts[:2].tolist(), strict=True):
+            if count:
+                self._bind_instances(vao, first)
+                vao.render(moderngl.TRIANGLES, vertices=indices, instances=count)
+            first += count
+        sprites = int(self.counts[2])
+        if sprites:
+            s = self._sprite_prog
+            set_uniform(s, "u_view_from_local", matrix_bytes(view_from_local))
+            local_from_view = np.asarray(view_from_local, np.float64)[:3, :3].T
+            # A mat3 is column-major too: the rows of the transpose are its columns.
+            set_uniform(s, "u_local_from_view", local_from_view.T.astype(np.float32).tobytes())
+            set_uniform(s, "u_clip_from_view", matrix_bytes(clip_from_view))
+            set_uniform(s, "u_radius", float(radius))
+            set_uniform(s, "u_focal_px", float(focal_px))
+            self.ctx.enable(moderngl.PROGRAM_POINT_SIZE)
+            self._sprite_vao.render(moderngl.POINTS, vertices=sprites, first=first)
+            self.ctx.disable(moderngl.PROGRAM_POINT_SIZE)
+
+    def _bind_instances(self, vao: moderngl.VertexArray, first: int) -> None:
+        """Point ``vao``'s per-instance attributes at the buffer's walkers from row ``first`` on."""
+        base = first * _STRIDE
+        assert self._buffer is not None
+        for name, fmt, offset in _INSTANCE_ATTRIBUTES:
+            location = self._locations[name]
+            vao.bind(
+                location, "f", self._buffer, fmt, offset=base + offset, stride=_STRIDE, divisor=1
+            )
+
+    def release(self) -> None:
+        """Free the GPU objects."""
+        objects: list[Any] = [self._buffer, self._sprite_vao]
+        for vbo, ibo, vao, _ in self._meshes:
+            objects += [vao, vbo, ibo]
+        for obj in objects:
+            if obj is not None:
+                obj.release()
+        for prog in self.programs:
+            prog.release()
+
+
+def _location(prog: moderngl.Program, name: str) -> int:
+    """The location of vertex attribute ``name`` of ``prog``."""
+    attribute = prog[name]
+    assert isinstance(attribute, moderngl.Attribute)
+    return int(attribute.location)
