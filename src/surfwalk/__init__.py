@@ -10,9 +10,18 @@ import os
 # effect only if set before numba's first parallel kernel runs, so it is set here, on import.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-from surfwalk.camera import CameraRig, FollowCamera, OrbitCamera
+from surfwalk.camera import CameraRig, FollowCamera, OrbitCamera, SpringArmCamera
 from surfwalk.errors import DisplayError, ScriptError, SurfaceError, SurfwalkError, UsageError
-from surfwalk.motion import ACTIONS, MODES, Clock, FpsMeter, KeyRepeat, Walker
+from surfwalk.motion import (
+    ACTIONS,
+    MODES,
+    STATUSES,
+    Clock,
+    FpsMeter,
+    KeyRepeat,
+    MotionParams,
+    Walker,
+)
 from surfwalk.motion.script import Script, load_script, parse_script
 from surfwalk.pose import (
     lerp,
@@ -43,6 +52,7 @@ def __getattr__(name: str) -> object:
 __all__ = [
     "ACTIONS",
     "MODES",
+    "STATUSES",
     "TERRAINS",
     "CameraRig",
     "Clock",
@@ -52,9 +62,11 @@ __all__ = [
     "FpsMeter",
     "GroundHit",
     "KeyRepeat",
+    "MotionParams",
     "OrbitCamera",
     "Script",
     "ScriptError",
+    "SpringArmCamera",
     "Surface",
     "SurfaceError",
     "SurfwalkError",

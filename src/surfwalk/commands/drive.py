@@ -1,7 +1,10 @@
 """``surfwalk drive``: drive a walker headless with a key script; write trajectory.csv and .png.
 
-Every argument is checked, and the output directory prepared, before any driving starts; a bad
-value raises ``UsageError`` / ``ScriptError`` (the CLI prints one line and exits 2).
+This module parses the arguments and prints; the drives and their outputs are
+``surfwalk.headless`` (``session`` for a plain drive, ``compare``, ``study``, ``replay``). The motion
+options come from ``MotionParams`` (``commands._motion_options``); the ranges are checked by
+``MotionParams`` and ``headless.checks``. Every argument is checked before anything is written; a
+bad value raises ``UsageError`` / ``ScriptError`` (the CLI prints one line and exits 2).
 """
 
 from __future__ import annotations
@@ -9,14 +12,20 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
+from surfwalk.commands._motion_options import (
+    add_motion_arguments,
+    motion_changes_from_args,
+    motion_params_from_args,
+)
 from surfwalk.commands._terrain import add_file_options, file_options
-from surfwalk.drive import SETTLE_S
-from surfwalk.errors import SurfwalkError, UsageError
-from surfwalk.motion.walker import DEFAULT_STEP_HEIGHT_M
+from surfwalk.errors import UsageError
+from surfwalk.headless.checks import check_count, check_jitter, check_positive
+from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY
+from surfwalk.headless.feed import SETTLE_S
+from surfwalk.headless.modes import ALL, mode_labels
 
 #: The default tour of ``hills`` (19 s of keys, 20 s with the settle time), from the terrain's start
 #: (0, 0) facing east: forward down the slope, back up, a 180 degree turn left in place, forward
@@ -25,21 +34,11 @@ DEFAULT_SCRIPT = "w 2s, s 1s, a 1.5s, w 3s, d 0.25s, w+a 0.5s, w 1s, w+d 0.75s, 
 DEFAULT_TERRAIN = "hills"
 DEFAULT_OUT = "surfwalk-drive"
 DEFAULT_FPS = 60.0
-DEFAULT_EVENT_RATE_HZ = 12.0
-DEFAULT_HEIGHT_M = 1.0
-DEFAULT_STEP_M = 0.5
-DEFAULT_TURN_DEG = 10.0
+#: The frame rates of ``--sim-fps`` with no list: the lecture's 60 and two it warns about.
+DEFAULT_SIM_FPS = "30,60,144"
 #: Default size (pixels) of rendered frames, and every how many frames one is rendered.
 DEFAULT_FRAME_SIZE = "640x360"
 DEFAULT_FRAME_EVERY = 2
-MODES = ("none", "linear", "exponential")
-CSV_NAME = "trajectory.csv"
-PNG_NAME = "trajectory.png"
-FRAMES_DIR = "frames"
-CROWD_NAME = "crowd.npz"
-#: Keep every this many frames of a crowd (10 per second at 60 fps): 100,000 walkers cost 1.6 MB
-#: per kept frame.
-DEFAULT_CROWD_EVERY = 6
 
 
 def register(subparsers: Any) -> None:
@@ -50,15 +49,16 @@ def register(subparsers: Any) -> None:
         description="Drive a walker over a surface with a key script, without a window, and write "
         "DIR/trajectory.csv (one row per frame) and DIR/trajectory.png (the path over a shaded "
         "height map; height over ground against time). With no options: a ~20 s tour of hills "
-        "into ./surfwalk-drive/.",
+        "into ./surfwalk-drive/. --compare, --sim-fps and --replay are the lecture's lab.",
     )
     d = " (default: %(default)s)"
     opt = p.add_argument
     opt(
         "--terrain",
-        default=DEFAULT_TERRAIN,
+        default=None,
         metavar="hills|jacksboro|PATH",
-        help="a built-in terrain name or a mesh / heightmap file" + d,
+        help="a built-in terrain name or a mesh / heightmap file (default: the --replay "
+        f"recording's, else {DEFAULT_TERRAIN})",
     )
     opt(
         "--script",
@@ -71,57 +71,11 @@ def register(subparsers: Any) -> None:
     )
     opt("--fps", default=f"{DEFAULT_FPS:g}", metavar="HZ", help="frames per second" + d)
     opt(
-        "--event-rate",
-        default=f"{DEFAULT_EVENT_RATE_HZ:g}",
-        metavar="HZ",
-        help="key events per second while a key is held" + d,
-    )
-    opt(
-        "--mode",
-        default="linear",
-        metavar="none|linear|exponential",
-        help="interpolation between key events" + d,
-    )
-    opt(
-        "--per-frame",
-        action="store_true",
-        help="the lecture's frame-counted interpolation (default: time-based, frame-rate "
-        "independent)",
-    )
-    opt(
-        "--assumed-fps",
-        default=f"{DEFAULT_FPS:g}",
-        metavar="HZ",
-        help="the frame rate the --per-frame forms assume (the lecture's constant); with a "
-        "different --fps they drift, as the lecture's code would" + d,
-    )
-    opt("--height", default=f"{DEFAULT_HEIGHT_M:g}", metavar="M", help="height over ground" + d)
-    opt(
-        "--step",
-        default=f"{DEFAULT_STEP_M:g}",
-        metavar="M",
-        help="forward/back step per key event" + d,
-    )
-    opt("--turn-deg", default=f"{DEFAULT_TURN_DEG:g}", metavar="DEG", help="turn per key event" + d)
-    opt(
-        "--step-height",
-        default=None,
-        metavar="M",
-        help="how far above the ground under the previous target a step may find ground; 'inf' "
-        f"is the lecture's ray from above (default: the walker's, {DEFAULT_STEP_HEIGHT_M:g} m)",
-    )
-    opt(
         "--start",
         default=None,
         metavar="X,Y[,HEADING_DEG]",
         help="start position (m) and heading (degrees counter-clockwise from +x; default: the "
         "terrain's start)",
-    )
-    opt(
-        "--no-on-ground",
-        action="store_true",
-        help="interpolate on the straight line between targets (the lecture) instead of keeping "
-        "every frame on the ground",
     )
     opt(
         "--duration",
@@ -141,10 +95,9 @@ def register(subparsers: Any) -> None:
         "--out",
         default=DEFAULT_OUT,
         metavar="DIR",
-        help="output directory, created if needed; only trajectory.csv, trajectory.png and "
-        "frames/ in it are written" + d,
+        help="output directory, created if needed; only the files named here are written in it" + d,
     )
-    opt("--no-plot", action="store_true", help="write the CSV only")
+    opt("--no-plot", action="store_true", help="write the CSV files only")
     opt(
         "--frames",
         action="store_true",
@@ -166,11 +119,12 @@ def register(subparsers: Any) -> None:
         "--crowd",
         default="0",
         metavar="N",
-        help="also drive N walkers (random starts, the same keys) and write DIR/crowd.npz" + d,
+        help="also drive N walkers (random starts, the same keys) and write DIR/crowd.npz "
+        "(positions, headings, status codes into surfwalk.STATUSES)" + d,
     )
     opt(
         "--crowd-every",
-        default=str(DEFAULT_CROWD_EVERY),
+        default=str(DEFAULT_SAMPLE_EVERY),
         metavar="K",
         help="keep every K-th frame of the crowd in crowd.npz" + d,
     )
@@ -180,197 +134,247 @@ def register(subparsers: Any) -> None:
         help="show progress on stderr even when it is not a terminal",
     )
     opt("--quiet", action="store_true", help="print nothing but errors")
+    lab = p.add_argument_group(
+        "the lecture's lab", "compare the modes, measure the frame-rate dependence, replay"
+    )
+    one = lab.add_mutually_exclusive_group()
+    one.add_argument(
+        "--compare",
+        action="store_true",
+        help="drive one walker per mode with the same keys and write "
+        "DIR/trajectory-<mode>.csv each and DIR/compare.png (paths, speed, lag)",
+    )
+    one.add_argument(
+        "--sim-fps",
+        default=None,
+        metavar="HZ,HZ,...",
+        help="drive at each of these frame rates (the modes of --modes, or --mode all) and write "
+        f"DIR/study.csv (and print it): distance, mean speed, max lag, max height error; e.g. "
+        f"{DEFAULT_SIM_FPS}",
+    )
+    one.add_argument(
+        "--replay",
+        default=None,
+        metavar="REC.jsonl",
+        help="replay a `surfwalk view --record` file (its key events at their times, its frame "
+        "times) and write DIR/trajectory.csv",
+    )
+    lab.add_argument(
+        "--modes",
+        default=None,
+        metavar="LIST",
+        help=f"the modes of --compare / --sim-fps: {ALL} (the default for --compare) or some of "
+        f"{','.join(mode_labels())}; --mode {ALL} is the same as --modes {ALL}",
+    )
+    add_motion_arguments(p)
     add_file_options(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Validate everything, drive, write the outputs, print what was written."""
-    from surfwalk.drive import run_drive
+    """Parse every argument, drive (plain, compare, study or replay), print what was written."""
+    from surfwalk.headless.out_dir import check_out_dir
     from surfwalk.motion.script import load_script
-    from surfwalk.motion.walker import STATUS_OK
-    from surfwalk.progress import Progress
 
-    # --- validate every argument before any work ---
-    fps = _number("--fps", args.fps, positive=True)
-    event_rate = _number("--event-rate", args.event_rate, positive=True)
-    step = _number("--step", args.step, positive=True)
-    assumed_fps = _number("--assumed-fps", args.assumed_fps, positive=True)
-    height = _number("--height", args.height)
-    turn_deg = _number("--turn-deg", args.turn_deg)
-    step_height = None if args.step_height is None else _step_height(args.step_height)
-    mode = args.mode.strip().lower()
-    if mode not in MODES:
-        raise UsageError(f"--mode {args.mode!r}: expected one of {', '.join(MODES)}")
-    duration = (
-        None if args.duration is None else _number("--duration", args.duration, positive=True)
-    )
-    jitter = _number("--jitter", args.jitter)
-    if not 0.0 <= jitter < 1.0:
-        raise UsageError(f"--jitter {args.jitter!r}: must be in [0, 1) (a fraction of a frame)")
-    seed = _integer("--seed", args.seed, minimum=0)
+    modes = _modes(args)  # before the motion options: --mode all is not a MotionParams mode
+    fps = check_positive("--fps", _float("--fps", args.fps))
+    duration = None
+    if args.duration is not None:
+        duration = check_positive("--duration", _float("--duration", args.duration))
+    jitter = check_jitter("--jitter", _float("--jitter", args.jitter))
+    seed = check_count("--seed", _int("--seed", args.seed), 0)
     frame_size = _frame_size(args.frame_size) if args.frames else None
-    frame_every = _integer("--frame-every", args.frame_every, minimum=1)
-    crowd_n = _integer("--crowd", args.crowd, minimum=0)
-    crowd_every = _integer("--crowd-every", args.crowd_every, minimum=1)
-    script = load_script(args.script)
+    frame_every = check_count("--frame-every", _int("--frame-every", args.frame_every), 1)
+    crowd_n = check_count("--crowd", _int("--crowd", args.crowd), 0)
+    crowd_every = check_count("--crowd-every", _int("--crowd-every", args.crowd_every), 1)
+    sim_fps = None if args.sim_fps is None else _fps_list(args.sim_fps)
     start_arg = None if args.start is None else _start(args.start)
-    write_frames = _frames_writer() if args.frames else None
-    _check_out(args.out)
-    surface, terrain_name = _terrain(args.terrain, file_options(args))
-    start = _resolve_start(surface, start_arg)
-    out = _prepare_out(args.out)  # the first change on disk: everything above is checked
+    motion_params_from_args(args)  # every motion option checked before any loading
+    check_out_dir(args.out)
+    common: dict[str, Any] = dict(duration=duration, jitter=jitter, seed=seed)
 
-    # --- drive ---
-    show = args.progress or None
-    drive_options: dict[str, Any] = dict(
-        duration=duration,
+    if args.replay is not None:
+        return _run_replay(args, start_arg)
+    script = load_script(args.script)
+    surface, terrain_name = _terrain(args.terrain or DEFAULT_TERRAIN, file_options(args))
+    start = _start_on(surface, start_arg)
+    params = motion_params_from_args(args)
+    if args.compare:
+        return _run_compare(args, surface, terrain_name, script, fps, modes, params, start, common)
+    if sim_fps is not None:
+        if modes is None:
+            modes = [(params.mode, params.per_frame)]
+        return _run_study(
+            args, surface, terrain_name, script, sim_fps, modes, params, start, common
+        )
+    if modes is not None:
+        raise UsageError(f"--modes / --mode {ALL}: only with --compare or --sim-fps")
+    from surfwalk.headless.session import DriveSession, FrameSpec, run_session
+    from surfwalk.headless.summary import drive_summary
+
+    session = DriveSession(
+        surface,
+        terrain_name,
+        script,
+        Path(args.out),
+        fps,
+        params=params,
         start=start,
-        height=height,
-        step=step,
-        turn=math.radians(turn_deg),
-        event_rate=event_rate,
-        mode=mode,
-        per_frame=args.per_frame,
-        assumed_fps=assumed_fps,
-        step_height=step_height,
-        jitter=jitter,
-        seed=seed,
+        plot=not args.no_plot,
+        crowd=crowd_n,
+        crowd_every=crowd_every,
+        frames=None if frame_size is None else FrameSpec(frame_size, frame_every),
+        **common,
     )
-    with Progress("driving", enabled=False if args.quiet else show) as progress:
-        traj = run_drive(
-            surface,
-            script,
-            fps,
-            on_ground=not args.no_on_ground,
-            progress=progress,
-            **drive_options,
-        )
-    traj.info["terrain"] = terrain_name
-    written = [traj.write_csv(out / CSV_NAME)]
-    if not args.no_plot:
-        from surfwalk.plot import write_plot
-
-        compare = None
-        if not args.no_on_ground:
-            # the same drive on the lecture's straight lines, to show what on-ground changes
-            compare = run_drive(surface, script, fps, on_ground=False, **drive_options)
-        png = write_plot(
-            traj,
-            surface,
-            out / PNG_NAME,
-            title_terrain=terrain_name,
-            compare=compare,
-            compare_label="straight line between targets (--no-on-ground, the lecture)",
-        )
-        written.append(png)
-    crowd_traj = None
-    if crowd_n:
-        from surfwalk.crowd_drive import run_crowd_drive
-
-        crowd_options = {
-            k: v for k, v in drive_options.items() if k not in ("start", "jitter", "seed")
-        }
-        if crowd_options["step_height"] is None:
-            del crowd_options["step_height"]
-        with Progress("crowd", enabled=False if args.quiet else show) as progress:
-            crowd_traj = run_crowd_drive(
-                surface,
-                script,
-                crowd_n,
-                fps,
-                every=crowd_every,
-                on_ground=not args.no_on_ground,
-                progress=progress,
-                **crowd_options,
-            )
-        crowd_traj.info["terrain"] = terrain_name
-        written.append(crowd_traj.write_npz(out / CROWD_NAME))
-    frames: list[Path] = []
-    if write_frames is not None:
-        assert frame_size is not None
-        with Progress("rendering", enabled=False if args.quiet else show) as progress:
-            frames = list(
-                write_frames(
-                    surface,
-                    traj,
-                    out / FRAMES_DIR,
-                    size=frame_size,
-                    every=frame_every,
-                    progress=progress,
-                )
-            )
-
-    # --- report ---
-    if not args.quiet:
-        timing = "per frame" if args.per_frame else "time-based"
-        not_ok = sorted({st for st in traj.status if st != STATUS_OK})
-        print(
-            f"surfwalk drive: {terrain_name}, mode {mode} ({timing}), "
-            f"{traj.t[-1]:.2f} s at {fps:g} fps, {len(traj)} frames"
-        )
-        print(f"  wrote {written[0]} ({len(traj)} rows)")
-        for p in written[1:]:
-            print(f"  wrote {p}")
-        if frames:
-            gifs = [f for f in frames if f.suffix.lower() == ".gif"]
-            print(
-                f"  wrote {len(frames) - len(gifs)} frames in {out / FRAMES_DIR}"
-                + "".join(f", {g}" for g in gifs)
-            )
-        print(
-            f"  distance travelled {traj.distance_travelled:.2f} m, "
-            f"end at x={traj.position[-1, 0]:.2f} y={traj.position[-1, 1]:.2f} "
-            f"z={traj.position[-1, 2]:.2f}, max |height error| {traj.max_abs_height_error:.3g} m"
-        )
-        if crowd_traj is not None:
-            from surfwalk.crowd_drive import median_tick_ms
-
-            print(
-                f"  crowd of {crowd_n:,}: {crowd_traj.t.shape[0]} kept frames, "
-                f"median tick {median_tick_ms(crowd_traj):.2f} ms"
-            )
-        if traj.frames_without_ground:
-            print(
-                f"  {traj.frames_without_ground} frames found no ground under the object "
-                "(height error NaN there)"
-            )
-        if not_ok:
-            n = sum(1 for st in traj.status if st != STATUS_OK)
-            print(f"  {n} frames with a refused step: {'; '.join(not_ok)}")
+    result = run_session(session, _progress_factory(args))
+    _say(args, drive_summary(result.trajectory, terrain_name, result.written, result.frames,
+                             result.crowd))  # fmt: skip
     return 0
 
 
-def _number(name: str, text: str, positive: bool = False) -> float:
+def _run_compare(
+    args: argparse.Namespace,
+    surface: Any,
+    terrain: str,
+    script: Any,
+    fps: float,
+    modes: list[tuple[str, bool]] | None,
+    params: Any,
+    start: Any,
+    common: dict[str, Any],
+) -> int:
+    from surfwalk.headless.compare import run_compare, write_compare
+    from surfwalk.headless.modes import parse_modes
+    from surfwalk.headless.out_dir import prepare_out_dir
+
+    pairs = parse_modes(ALL) if modes is None else modes
+    with _progress_factory(args)("comparing") as progress:
+        runs = run_compare(
+            surface, script, fps, pairs, params=params, start=start, progress=progress, **common
+        )
+    out = prepare_out_dir(args.out)
+    written = write_compare(runs, surface, out, title=terrain, plot=not args.no_plot)
+    lines = [f"surfwalk drive --compare: {terrain}, {len(runs)} modes at {fps:g} fps"]
+    lines += [f"  wrote {p}" for p in written]
+    for label, traj in runs.items():
+        lines.append(
+            f"  {label:22s} distance {traj.distance_travelled:8.2f} m, "
+            f"max lag {float(traj.lag.max()):6.3f} m"
+        )
+    _say(args, lines)
+    return 0
+
+
+def _run_study(
+    args: argparse.Namespace,
+    surface: Any,
+    terrain: str,
+    script: Any,
+    fps_list: list[float],
+    modes: list[tuple[str, bool]],
+    params: Any,
+    start: Any,
+    common: dict[str, Any],
+) -> int:
+    from surfwalk.headless.out_dir import prepare_out_dir
+    from surfwalk.headless.study import CSV_NAME, run_study, study_table, write_study_csv
+
+    with _progress_factory(args)("study") as progress:
+        rows = run_study(
+            surface, script, fps_list, modes, params=params, start=start, progress=progress,
+            **common,
+        )  # fmt: skip
+    out = prepare_out_dir(args.out)
+    path = write_study_csv(rows, out / CSV_NAME)
+    _say(
+        args,
+        [
+            f"surfwalk drive --sim-fps: {terrain}, {len(modes)} modes × {len(fps_list)} frame "
+            f"rates (distance and mean speed up to the end of the keys)",
+            *study_table(rows),
+            f"  wrote {path}",
+        ],
+    )
+    return 0
+
+
+def _run_replay(args: argparse.Namespace, start_arg: Any) -> int:
+    from surfwalk.headless.out_dir import prepare_out_dir
+    from surfwalk.headless.replay import load_recording, max_replay_error, recorded_params, replay
+    from surfwalk.headless.session import CSV_NAME, PNG_NAME
+    from surfwalk.headless.summary import drive_summary
+
+    if start_arg is not None:
+        raise UsageError("--start: not with --replay (the recording has its start)")
+    recording = load_recording(args.replay)
+    terrain_arg = args.terrain or recording.terrain or DEFAULT_TERRAIN
+    surface, terrain_name = _terrain(terrain_arg, file_options(args))
+    params = motion_params_from_args(args, recorded_params(recording))
+    changed = sorted(motion_changes_from_args(args))
+    keep_mode = bool({"mode", "per_frame"} & set(changed))
+    with _progress_factory(args)("replaying") as progress:
+        traj = replay(surface, recording, params, progress, keep_mode=keep_mode)
+    traj.info["terrain"] = terrain_name
+    out = prepare_out_dir(args.out)
+    written = [traj.write_csv(out / CSV_NAME)]
+    if not args.no_plot:
+        from surfwalk.headless.plot import write_plot
+
+        written.append(write_plot(traj, surface, out / PNG_NAME, title_terrain=terrain_name))
+    lines = drive_summary(traj, terrain_name, written)
+    lines[0] = f"surfwalk drive --replay {args.replay}: {terrain_name}, {len(traj)} frames"
+    lines.append(
+        f"  largest distance from the recorded positions {max_replay_error(traj, recording):.3g} m"
+        + (f" (with {', '.join(changed)} changed)" if changed else "")
+    )
+    _say(args, lines)
+    return 0
+
+
+def _say(args: argparse.Namespace, lines: list[str]) -> None:
+    if not args.quiet:
+        print("\n".join(lines))
+
+
+def _progress_factory(args: argparse.Namespace) -> Any:
+    from surfwalk.progress import Progress
+
+    enabled = False if args.quiet else (args.progress or None)
+    return lambda label: Progress(label, enabled=enabled)
+
+
+def _modes(args: argparse.Namespace) -> list[tuple[str, bool]] | None:
+    """--modes LIST, or --mode all (taken out of the motion options); None if neither."""
+    from surfwalk.headless.modes import parse_modes
+
+    mode = getattr(args, "motion_mode", None)
+    if mode is not None and mode.strip().lower() == ALL:
+        if args.modes is not None:
+            raise UsageError(f"--mode {ALL}: give either --mode {ALL} or --modes, not both")
+        args.motion_mode = None
+        return parse_modes(ALL, "--mode")
+    return None if args.modes is None else parse_modes(args.modes)
+
+
+def _float(name: str, text: str) -> float:
     try:
-        v = float(text)
+        return float(text)
     except (TypeError, ValueError):
         raise UsageError(f"{name} {text!r}: not a number") from None
-    if not math.isfinite(v):
-        raise UsageError(f"{name} {text!r}: must be finite")
-    if positive and v <= 0.0:
-        raise UsageError(f"{name} {text!r}: must be > 0")
-    return v
 
 
-def _step_height(text: str) -> float:
+def _int(name: str, text: str) -> int:
     try:
-        v = float(text)
-    except ValueError:
-        raise UsageError(f"--step-height {text!r}: not a number") from None
-    if math.isnan(v) or v < 0.0:
-        raise UsageError(f"--step-height {text!r}: must be >= 0 (or inf)")
-    return v
-
-
-def _integer(name: str, text: str, minimum: int) -> int:
-    try:
-        v = int(text)
+        return int(text)
     except (TypeError, ValueError):
         raise UsageError(f"{name} {text!r}: not an integer") from None
-    if v < minimum:
-        raise UsageError(f"{name} {text!r}: must be >= {minimum}")
-    return v
+
+
+def _fps_list(text: str) -> list[float]:
+    words = [w for w in text.replace(" ", "").split(",") if w]
+    if not words:
+        raise UsageError(f"--sim-fps {text!r}: give frame rates, e.g. {DEFAULT_SIM_FPS}")
+    return [check_positive("--sim-fps", _float("--sim-fps", w)) for w in words]
 
 
 def _frame_size(text: str) -> tuple[int, int]:
@@ -398,27 +402,10 @@ def _start(text: str) -> tuple[float, float, float | None]:
     return vals[0], vals[1], heading
 
 
-def _resolve_start(
-    surface: Any, start: tuple[float, float, float | None] | None
-) -> tuple[float, float, float] | None:
-    if start is None:
-        return None
-    x, y, heading = start
-    if surface.ground(x, y) is None:
-        raise UsageError(f"--start {x:g},{y:g}: no ground there (bounds {_bounds_text(surface)})")
-    if heading is None:
-        from surfwalk.motion.walker import default_start_of
+def _start_on(surface: Any, start: tuple[float, float, float | None] | None) -> Any:
+    from surfwalk.headless.start import resolve_start
 
-        try:
-            heading = default_start_of(surface)[2]
-        except SurfwalkError:
-            heading = 0.0
-    return x, y, heading
-
-
-def _bounds_text(surface: Any) -> str:
-    (x0, y0, _), (x1, y1, _) = surface.bounds
-    return f"x {x0:g}..{x1:g}, y {y0:g}..{y1:g}"
+    return None if start is None else resolve_start(surface, *start, what="--start")
 
 
 def _terrain(arg: str, load_options: dict[str, Any]) -> tuple[Any, str]:
@@ -427,36 +414,3 @@ def _terrain(arg: str, load_options: dict[str, Any]) -> tuple[Any, str]:
     surface = resolve_terrain(arg, **load_options)
     name = arg if not (os.sep in arg or Path(arg).suffix) else Path(arg).name
     return surface, name
-
-
-def _check_out(arg: str) -> None:
-    """--out must be a directory or creatable as one (checked without creating anything)."""
-    out = Path(arg)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {arg}: exists and is not a directory")
-    parent = out
-    while not parent.exists() and parent != parent.parent:
-        parent = parent.parent
-    if parent.exists() and not parent.is_dir():
-        raise UsageError(f"--out {arg}: cannot create it, {parent} is not a directory")
-
-
-def _prepare_out(arg: str) -> Path:
-    """Create --out (with parents) and check a file can be written in it."""
-    out = Path(arg)
-    _check_out(arg)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=out):
-            pass
-    except OSError as exc:
-        raise UsageError(f"--out {arg}: cannot write there: {exc.strerror or exc}") from None
-    return out
-
-
-def _frames_writer() -> Any:
-    try:
-        from surfwalk.viewer.frames import write_frames
-    except ImportError as exc:
-        raise UsageError(f"--frames: the offscreen frame writer is not available ({exc})") from None
-    return write_frames
