@@ -25,24 +25,88 @@ warnings.filterwarnings("ignore", message=".*TBB threading layer", category=Numb
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def vertical_hit(ax, ay, az, bx, by, bz, cx, cy, cz, px, py):  # pragma: no cover
-    """(hit, z) of the vertical line through (px, py) and the triangle ABC (numba, inlined)."""
-    ax -= px
-    ay -= py
-    bx -= px
-    by -= py
-    cx -= px
-    cy -= py
-    u = cx * by - cy * bx
-    v = ax * cy - ay * cx
-    w = bx * ay - by * ax
+def vertical_hit(ax, ay, az, bx, by, bz, cx, cy, cz, px, py, bound):  # pragma: no cover
+    """(hit, z) of the vertical line through (px, py) and the triangle ABC (numba, inlined).
+
+    ``bound`` (m^2) bounds the rounding error of the three edge functions (watertight.py): a
+    sign farther than it from 0 is certain; when one that decides is not, the signs are
+    computed exactly (``_exact_edge_sign``), so the inclusion is the exact one."""
+    tax = ax - px
+    tay = ay - py
+    tbx = bx - px
+    tby = by - py
+    tcx = cx - px
+    tcy = cy - py
+    u = tcx * tby - tcy * tbx
+    v = tax * tcy - tay * tcx
+    w = tbx * tay - tby * tax
     # non-short-circuit & and | : one branch per triangle instead of six unpredictable ones
-    if ((u < 0.0) | (v < 0.0) | (w < 0.0)) & ((u > 0.0) | (v > 0.0) | (w > 0.0)):
-        return False, 0.0
+    if ((u < -bound) | (v < -bound) | (w < -bound)) & ((u > bound) | (v > bound) | (w > bound)):
+        return False, 0.0  # two signs certainly differ
+    if not (
+        ((u > bound) & (v > bound) & (w > bound)) | ((u < -bound) & (v < -bound) & (w < -bound))
+    ):
+        su = _exact_edge_sign(bx, by, cx, cy, px, py)
+        sv = _exact_edge_sign(cx, cy, ax, ay, px, py)
+        sw = _exact_edge_sign(ax, ay, bx, by, px, py)
+        if ((su < 0) | (sv < 0) | (sw < 0)) & ((su > 0) | (sv > 0) | (sw > 0)):
+            return False, 0.0
+        if (su == 0) & (sv == 0) & (sw == 0):
+            return False, 0.0  # zero xy-area: never ground
     det = u + v + w
-    if det == 0.0:
+    if det == 0.0:  # a sliver whose rounded edge functions cancel (as the reference skips it)
         return False, 0.0
     return True, (u * az + v * bz + w * cz) / det
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _two_product(a, b):  # pragma: no cover
+    """(x, e) with x + e == a * b exactly (Dekker's product; |a|, |b| well inside the range)."""
+    x = a * b
+    c = 134217729.0 * a  # 2^27 + 1: Veltkamp's split
+    a_hi = c - (c - a)
+    a_lo = a - a_hi
+    c = 134217729.0 * b
+    b_hi = c - (c - b)
+    b_lo = b - b_hi
+    return x, ((a_hi * b_hi - x) + a_hi * b_lo + a_lo * b_hi) + a_lo * b_lo
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _exact_edge_sign(p1x, p1y, p2x, p2y, px, py):  # pragma: no cover
+    """The exact sign (-1, 0, 1) of (p2x - px)(p1y - py) - (p2y - py)(p1x - px).
+
+    Written as six products of the inputs, each split exactly in two (Dekker), and summed
+    exactly into a non-overlapping expansion (Shewchuk's Grow-Expansion, 1997); the sign of the
+    sum is the sign of the expansion's largest component. Called only where the rounded edge
+    function is within its error bound of 0 (points on or beside an edge)."""
+    terms = np.empty(12)
+    k = 0
+    for a, b, sign in (
+        (p2x, p1y, 1.0), (p2y, p1x, -1.0), (p2x, py, -1.0),
+        (p2y, px, 1.0), (px, p1y, -1.0), (py, p1x, 1.0),
+    ):  # fmt: skip
+        x, e = _two_product(a, b)
+        terms[k] = sign * x
+        terms[k + 1] = sign * e
+        k += 2
+    h = np.zeros(12)
+    n = 0
+    for t in terms:
+        q = t
+        for i in range(n):  # Two-Sum of q and h[i]: h[i] keeps the error
+            s = q + h[i]
+            bv = s - q
+            h[i] = (q - (s - bv)) + (h[i] - bv)
+            q = s
+        h[n] = q
+        n += 1
+    for i in range(n - 1, -1, -1):
+        if h[i] > 0.0:
+            return 1
+        if h[i] < 0.0:
+            return -1
+    return 0
 
 
 # ---------------------------------------------------------------------------------------------
@@ -140,9 +204,10 @@ def hf_batch(z, dx, dy, x0, y0, xs, ys, zr, out_z, out_n, out_f):  # pragma: no 
 # params P = [gx0, gy0, inv_s, nx, ny]: the grid's corner (relative), 1 / cell size, cell counts.
 # ---------------------------------------------------------------------------------------------
 
-P_GX0, P_GY0, P_INV_S, P_NX, P_NY, P_CX, P_CY, P_FACE_ID, P_IDS, P_WIDE = range(10)
-N_PARAMS = 10
-"""params also hold the centre (cx, cy) and the layout of the one int32 array ``ints``:
+P_GX0, P_GY0, P_INV_S, P_NX, P_NY, P_CX, P_CY, P_FACE_ID, P_IDS, P_WIDE, P_BOUND = range(11)
+N_PARAMS = 11
+"""params also hold the centre (cx, cy), the error bound of the edge functions (P_BOUND, m^2,
+see vertical_hit) and the layout of the one int32 array ``ints``:
 
     [cells (2 n + 2) | face_id (m) | ids]
 
@@ -214,8 +279,8 @@ def grid_prepare(v, f):  # pragma: no cover
                 return BUILD_FACE_RANGE, 0.0, 0.0, 0.0, 0, inf, -inf, inf, -inf
     if not finite:
         return BUILD_NOT_FINITE, 0.0, 0.0, 0.0, 0, inf, -inf, inf, -inf
-    cx = 0.5 * (lo_x + hi_x) if n else 0.0
-    cy = 0.5 * (lo_y + hi_y) if n else 0.0
+    cx = _exact_centre(lo_x, hi_x) if n else 0.0
+    cy = _exact_centre(lo_y, hi_y) if n else 0.0
     total = 0.0
     count = 0
     xmin = inf
@@ -237,6 +302,19 @@ def grid_prepare(v, f):  # pragma: no cover
         ymin = min(ymin, y0)
         ymax = max(ymax, y1)
     return BUILD_OK, cx, cy, total, count, xmin, xmax, ymin, ymax
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _exact_centre(lo, hi):  # pragma: no cover
+    """The middle of [lo, hi] when subtracting it is exact for every number in between
+    (Sterbenz: c / 2 <= x <= 2 c), else 0: the stored relative coordinates are then the
+    file's exactly, and so is every query point inside the grid."""
+    c = 0.5 * (lo + hi)
+    if c > 0.0 and lo >= 0.5 * c and hi <= 2.0 * c:
+        return c
+    if c < 0.0 and hi <= 0.5 * c and lo >= 2.0 * c:
+        return c
+    return 0.0
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -370,7 +448,7 @@ def _grid_cell(params, px, py):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _hit_list(tri, face_id, ids, base, start, stop, px, py, z_ref):  # pragma: no cover
+def _hit_list(tri, face_id, ids, base, start, stop, px, py, z_ref, bound):  # pragma: no cover
     """(z, row) of the highest hit <= z_ref among rows base + ids[start:stop] (row -1: none);
     equal heights: the lowest original face index face_id[row]."""
     best = -np.inf
@@ -381,7 +459,7 @@ def _hit_list(tri, face_id, ids, base, start, stop, px, py, z_ref):  # pragma: n
             tri[t, 0], tri[t, 1], tri[t, 6],
             tri[t, 2], tri[t, 3], tri[t, 7],
             tri[t, 4], tri[t, 5], tri[t, 8],
-            px, py,
+            px, py, bound,
         )  # fmt: skip
         if hit and z <= z_ref and (z > best or (z == best and face_id[t] < face_id[best_face])):
             best = z
@@ -390,14 +468,15 @@ def _hit_list(tri, face_id, ids, base, start, stop, px, py, z_ref):  # pragma: n
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _grid_cell_hit(tri, face_id, cells, ids, cell, px, py, z_ref):  # pragma: no cover
+def _grid_cell_hit(tri, face_id, cells, ids, cell, px, py, z_ref, bound):  # pragma: no cover
     """(z, row) of the highest hit <= z_ref among the cell's triangles (row -1: none)."""
     start = cells[2 * cell]
     stop = cells[2 * cell + 2]
     ids32, ids16, wide = ids
     if wide:
-        return _hit_list(tri, face_id, ids32, 0, start, stop, px, py, z_ref)
-    return _hit_list(tri, face_id, ids16, cells[2 * cell + 1], start, stop, px, py, z_ref)
+        return _hit_list(tri, face_id, ids32, 0, start, stop, px, py, z_ref, bound)
+    base = cells[2 * cell + 1]
+    return _hit_list(tri, face_id, ids16, base, start, stop, px, py, z_ref, bound)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -437,7 +516,7 @@ def grid_query(buf, x, y, z_ref):  # pragma: no cover
         # The branch is never taken (rows are finite, face ids >= 0), so the loads cost nothing.
         if tri[base, 0] != tri[base, 0] or face_id[base] < 0:
             return np.nan, np.nan, np.nan, np.nan, -1
-    z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref)
+    z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref, params[P_BOUND])
     if f < 0:
         return np.nan, np.nan, np.nan, np.nan, -1
     nx, ny, nz = _face_normal(tri, f)
@@ -461,7 +540,7 @@ def _grid_point_to(
     px = x - cx
     py = y - cy
     cell = _grid_cell(params, px, py)
-    z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref)
+    z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref, params[P_BOUND])
     if f >= 0:
         nx, ny, nz = _face_normal(tri, f)
         oz[i] = z

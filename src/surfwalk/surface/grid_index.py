@@ -18,8 +18,13 @@ vertices relative to the centre, then their z), so a cell's candidates are a few
 reads; ``face_id`` maps a row back to the caller's face index. The cell lists hold 2-byte
 offsets from a per-cell base row (4-byte rows when a cell spans more than 65,535 rows).
 
-Vertices are stored as (x - cx, y - cy, z) about the centre (cx, cy) of the mesh's xy bounds,
-subtracted once in float64, so the edge functions work on small numbers even at UTM offsets.
+Vertices are stored as (x - cx, y - cy, z) about the centre (cx, cy) of the mesh's xy bounds, so
+the edge functions work on small numbers even at UTM offsets. The centre is used only where that
+subtraction is exact for every coordinate in the grid (Sterbenz's lemma: c / 2 <= x <= 2 c, true
+of any mesh far from the origin compared with its size), else it is 0: the stored triangles and
+the translated query points are then exactly the caller's, and the inclusion test is the exact
+one (edge functions within their rounding bound of 0 are recomputed exactly), so a point exactly
+on the outer boundary, a shared edge or a vertex always hits a triangle that contains it.
 Degenerate triangles (zero xy-area, vertical ones included) are left out: they are never ground.
 
 Large batches are grouped by tiles of ``SORT_TILE_CELLS`` x ``SORT_TILE_CELLS`` cells into
@@ -57,6 +62,13 @@ BOX_PAD_REL = 1e-9
 
 INT32_LIMIT = 2**31 - 1
 """The packed cell lists are int32."""
+
+EDGE_ERROR_PER_REACH2 = 2.0**-46
+"""Rounding-error bound of an edge function (m^2) per squared reach of the grid (m^2: the largest
+relative coordinate of a vertex or a query point in the grid). The edge function of translated
+points |a - p| <= 2 M is a difference of two products, each at most 4 M^2 with relative error
+<= 3 u (u = 2^-53), and rounds once more: at most about 32 u M^2 = 2^-48 M^2; this is four times
+that. An edge function within it of 0 is recomputed exactly."""
 
 SORT_MIN_BATCH = 200_000
 """Batches of at least this many queries are visited tile by tile (better cache use)."""
@@ -143,6 +155,11 @@ class GridIndex:
             params[_kernels.P_NY] = max(1, math.ceil(h / s))
         params[_kernels.P_CX] = self.cx
         params[_kernels.P_CY] = self.cy
+        reach = max(
+            abs(params[_kernels.P_GX0]) + (params[_kernels.P_NX] + 1) / params[_kernels.P_INV_S],
+            abs(params[_kernels.P_GY0]) + (params[_kernels.P_NY] + 1) / params[_kernels.P_INV_S],
+        )
+        params[_kernels.P_BOUND] = EDGE_ERROR_PER_REACH2 * reach * reach
         ny, nx = int(params[_kernels.P_NY]), int(params[_kernels.P_NX])
         self.shape = (ny, nx)
         # count: storage order keys and list lengths; then fill the final arrays directly

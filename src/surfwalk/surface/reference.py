@@ -8,20 +8,21 @@ Conventions (docs/ARCHITECTURE.md, "Ground query contract"): world Z up, metres.
 through (x, y) with height ``<= z_ref``. Its normal is the unit face normal turned to point up
 (n_z > 0). Triangles with zero xy-projected area (degenerate or vertical) are never ground.
 
-Watertightness (after Woop, Benthin, Wald, JCGT 2013): the triangle's vertices are first
-translated so the query point is the origin, then each edge's 2-D edge function is
-``cross(P, Q) = Px * Qy - Py * Qx`` of its two translated end points. Both products are rounded
-the same way whichever triangle evaluates the edge, and round-to-nearest is symmetric, so the
-two triangles sharing an edge get exactly negated values. A point is inside when all three edge
-functions are ``>= 0`` (counter-clockwise seen from above) or all ``<= 0`` (clockwise), so a
-point on a shared edge or vertex is inside at least one of the triangles, and a point on the
-outer boundary (edge function exactly 0) is inside its triangle.
+Inclusion is exact: the triangle's vertices are translated so the query point is the origin,
+each edge's 2-D edge function is ``cross(P, Q) = Px * Qy - Py * Qx`` of its two translated end
+points (after Woop, Benthin, Wald, JCGT 2013), and where a rounded edge function is within its
+error bound of 0 its sign is recomputed with ``fractions.Fraction`` from the untranslated
+coordinates. A point is inside when all three signs are ``>= 0`` (counter-clockwise seen from
+above) or all ``<= 0`` (clockwise), so a point on a shared edge or vertex is inside every
+triangle that contains it, and so is a point exactly on the outer boundary.
 
 Ties (several triangles give the same highest z, e.g. on a shared edge) go to the lowest face
 index.
 """
 
 from __future__ import annotations
+
+from fractions import Fraction
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -36,6 +37,30 @@ TRIANGLE_CHUNK = 2048
 def _cross2(px: NDArray, py: NDArray, qx: NDArray, qy: NDArray) -> NDArray:
     """2-D cross product (edge function) of translated points P and Q."""
     return px * qy - py * qx
+
+
+ERROR_PER_PRODUCTS = 2.0**-50
+"""Rounding-error bound of a translated edge function Px*Qy - Py*Qx relative to
+|Px*Qy| + |Py*Qx| (each translated coordinate, product and the difference rounds once: about
+4 * 2^-53; this is twice that)."""
+
+
+def _exact_signs(
+    w: NDArray, translated: tuple[NDArray, ...], p: NDArray, q: NDArray, x: NDArray, y: NDArray
+) -> NDArray[np.int64]:
+    """The sign of each edge function w = Px*Qy - Py*Qx of the translated end points (the
+    ``translated`` (Px, Py, Qx, Qy)); where |w| is within its rounding bound, the exact sign of
+    (P - x) x (Q - y) computed with fractions from the corners p, q (k, 3) and points x, y."""
+    px, py, qx, qy = translated
+    bound = ERROR_PER_PRODUCTS * (np.abs(px * qy) + np.abs(py * qx)) + np.finfo(float).tiny
+    sign = np.sign(w).astype(np.int64)
+    for i in np.flatnonzero(np.abs(w) <= bound):
+        fx, fy = Fraction(x[i]), Fraction(y[i])
+        exact = (Fraction(p[i, 0]) - fx) * (Fraction(q[i, 1]) - fy) - (Fraction(p[i, 1]) - fy) * (
+            Fraction(q[i, 0]) - fx
+        )
+        sign[i] = (exact > 0) - (exact < 0)
+    return sign
 
 
 def ground_reference(
@@ -126,7 +151,14 @@ def ground_reference(
             w0 = _cross2(bx, by, cx, cy)
             w1 = _cross2(cx, cy, ax, ay)
             w2 = _cross2(ax, ay, bx, by)
-            inside = ((w0 >= 0) & (w1 >= 0) & (w2 >= 0)) | ((w0 <= 0) & (w1 <= 0) & (w2 <= 0))
+            signs = [
+                _exact_signs(w0, (bx, by, cx, cy), c[:, 1], c[:, 2], qx, qy),
+                _exact_signs(w1, (cx, cy, ax, ay), c[:, 2], c[:, 0], qx, qy),
+                _exact_signs(w2, (ax, ay, bx, by), c[:, 0], c[:, 1], qx, qy),
+            ]
+            s0, s1, s2 = signs
+            inside = ((s0 >= 0) & (s1 >= 0) & (s2 >= 0)) | ((s0 <= 0) & (s1 <= 0) & (s2 <= 0))
+            inside &= (s0 != 0) | (s1 != 0) | (s2 != 0)
             det = w0 + w1 + w2
             inside &= det != 0.0
             if not inside.any():

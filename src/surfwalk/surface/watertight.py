@@ -25,10 +25,20 @@ in float64), so the translated coordinates a - p stay small numbers wherever the
 of the offset (about 3e-11 m at 500 km), the same for every triangle sharing it, so the test stays
 watertight and heights stay within 1e-9 m of the exact barycentric value.
 
+Exact inclusion: the test above is watertight, but rounding in the translation a - p can still
+move a point that lies exactly on the outer boundary just outside (no neighbour catches it
+there). So the compiled test also takes a bound on the rounding error of the edge functions: a
+sign farther than that from 0 is certain, and when a sign that decides the answer is not, the
+three signs are computed exactly from the untranslated coordinates (Dekker's exact product and
+Shewchuk's exact expansion sum). The grid index's stored coordinates are the caller's exactly
+(grid_index.py, the centre), so the inclusion is the exact one: a point on an edge or vertex is
+inside every triangle that contains it, on the boundary too. ``reference.py`` does the same with
+``fractions.Fraction``.
+
 The compiled form of this test is ``vertical_hit`` in ``_kernels.py``, next to the kernels that
 inline it (numba's on-disk cache only notices edits to the file a kernel is defined in, so the
 compiled test lives in that file); ``vertical_hit_numpy`` below is the same arithmetic in plain
-numpy, operation for operation.
+numpy, operation for operation, without the exact step (points on an edge may go either way).
 """
 
 from __future__ import annotations
