@@ -12,16 +12,9 @@ import re
 from pathlib import Path
 from typing import Any
 
+from surfwalk.commands._motion_options import add_motion_arguments, motion_params_from_args
 from surfwalk.commands._terrain import add_file_options, file_options
 from surfwalk.errors import UsageError
-from surfwalk.motion.interpolation import (
-    DEFAULT_STEP_M,
-    DEFAULT_TURN_RAD,
-    LECTURE_EVENT_RATE_HZ,
-    MODE_LINEAR,
-    MODE_NAMES,
-)
-from surfwalk.motion.walker import DEFAULT_HEIGHT_M
 
 #: The terrain opened by default (surfwalk.surface.terrains.DEFAULT_TERRAIN; spelled out here so
 #: building the CLI parser does not import the surface package).
@@ -71,39 +64,13 @@ def register(subparsers: Any) -> None:
         metavar="NAME|PATH",
         help=f"hills | jacksboro | PATH (default {DEFAULT_TERRAIN})",
     )
-    p.add_argument("--mode", choices=MODE_NAMES, default=MODE_LINEAR, help="interpolation mode")
     p.add_argument(
-        "--per-frame",
-        action="store_true",
-        help="the lecture's frame-counted interpolation (default: time-based)",
-    )
-    p.add_argument(
-        "--event-rate",
-        type=_number(float, 0.0, strict=True),
-        default=LECTURE_EVENT_RATE_HZ,
-        metavar="HZ",
-        help=f"key events per second while a key is held (default {LECTURE_EVENT_RATE_HZ:g})",
-    )
-    p.add_argument(
-        "--height",
-        type=_number(float, 0.0, strict=False),
-        default=DEFAULT_HEIGHT_M,
-        metavar="M",
-        help=f"height over ground in m, also the sphere's radius (default {DEFAULT_HEIGHT_M:g})",
-    )
-    p.add_argument(
-        "--step",
-        type=_number(float, 0.0, strict=True),
-        default=DEFAULT_STEP_M,
-        metavar="M",
-        help=f"metres per forward/back event (default {DEFAULT_STEP_M:g})",
-    )
-    p.add_argument(
-        "--turn-deg",
-        type=_number(float, 0.0, strict=True),
-        default=math.degrees(DEFAULT_TURN_RAD),
-        metavar="DEG",
-        help=f"degrees per turn event (default {math.degrees(DEFAULT_TURN_RAD):g})",
+        "--camera",
+        choices=("spring", "lecture"),
+        default="spring",
+        help="the follow camera: spring = a spring arm that the terrain shortens, with lag "
+        "(default); lecture = the lecture's fixed camera_delta · camera_transformation · "
+        "inverse(object_transformation)",
     )
     p.add_argument(
         "--size",
@@ -169,6 +136,11 @@ def register(subparsers: Any) -> None:
         "--no-lod", dest="lod", action="store_false", help="draw the terrain at full detail"
     )
     add_file_options(p)
+    add_motion_arguments(
+        p,
+        note="lengths not given follow the terrain's suggested scale (the defaults shown are "
+        "those of hills)",
+    )
     p.set_defaults(func=run)
 
 
@@ -183,18 +155,15 @@ def run(args: argparse.Namespace) -> int:
     if args.record is not None and not args.record.absolute().parent.is_dir():
         raise UsageError(f"--record {args.record}: no such directory {args.record.parent}")
     script = load_script(args.script) if args.script is not None else None
+    motion_params_from_args(args)  # every motion option checked before the window opens
 
     from surfwalk.viewer.app import ViewOptions, run_view  # imports moderngl and glfw
 
     options = ViewOptions(
         terrain=args.terrain,
         terrain_options=file_options(args),
-        mode=args.mode,
-        per_frame=args.per_frame,
-        event_rate=args.event_rate,
-        height=args.height,
-        step=args.step,
-        turn_deg=args.turn_deg,
+        motion=lambda base: motion_params_from_args(args, base),
+        camera=args.camera,
         size=args.size,
         vsync=args.vsync,
         fps_cap=args.fps_cap,
