@@ -171,3 +171,11 @@ def test_windowed_mean_of_a_constant_and_a_ramp() -> None:
     expected = [np.mean(t[i - k + 1 : i + 1]) for i in range(k, len(t))]
     np.testing.assert_allclose(mean[k:], expected, atol=1e-12)
     assert math.isnan(mean[0])
+
+
+def test_sim_fps_alone_is_the_lectures_three_rates(plane_npy: Path, tmp_path: Path) -> None:
+    out = tmp_path / "default"
+    rc = main(["drive", "--sim-fps", "--quiet", "--terrain", str(plane_npy), "--script", "w 0.2s",
+               "--start", START, "--out", str(out)])  # fmt: skip
+    assert rc == 0
+    assert [float(r["fps"]) for r in _rows(out / "study.csv")] == [30.0, 60.0, 144.0]

@@ -161,11 +161,13 @@ def register(subparsers: Any) -> None:
     )
     one.add_argument(
         "--sim-fps",
+        nargs="?",
+        const=DEFAULT_SIM_FPS,
         default=None,
         metavar="HZ,HZ,...",
         help="drive at each of these frame rates (the modes of --modes, or --mode all) and write "
-        f"DIR/study.csv (and print it): distance, mean speed, max lag, max height error; e.g. "
-        f"{DEFAULT_SIM_FPS}",
+        "DIR/study.csv (and print it): distance, mean speed, max lag, max height error "
+        f"(no list: {DEFAULT_SIM_FPS})",
     )
     lab.add_argument(
         "--replay",
