@@ -197,8 +197,11 @@ def test_bad_arguments(plane: Surface) -> None:
 
 
 def test_driving_off_the_edge_stops_on_the_boundary(plane: Surface, tmp_path: Path) -> None:
-    # From x = 98 east: steps to 98.5, 99, 99.5, 100 (the boundary is ground); 100.5 is refused.
-    traj = run_drive(plane, parse_script("w 1s"), 60.0, start=(98.0, 50.0, 0.0), mode="none")
+    # From x = 98 east: steps to 98.5, 99, 99.5, 100 (the boundary is ground); 100.5 is refused
+    # (footprint radius 0: the centre may reach the boundary).
+    traj = run_drive(
+        plane, parse_script("w 1s"), 60.0, start=(98.0, 50.0, 0.0), mode="none", radius=0.0
+    )
     np.testing.assert_allclose(traj.position[-1], [100.0, 50.0, PLANE_Z + 1.0], atol=1e-12)
     assert np.all(np.isfinite(traj.position)) and np.all(np.isfinite(traj.ground_z))
     assert traj.status[0] == "ok" and traj.status[-1] != "ok"

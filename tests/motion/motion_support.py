@@ -13,6 +13,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from surfwalk.surface import Surface
+
 
 class Hit(NamedTuple):
     z: float
@@ -71,30 +73,46 @@ class AnalyticSurface:
         return z, n, np.where(ok, 0, -1).astype(np.int64)
 
 
-def plane(slope_x: float = 0.0, half: float = 100.0) -> AnalyticSurface:
-    """z = slope_x · x on [-half, half]²."""
-    return AnalyticSurface(
-        lambda x, y: slope_x * x + 0.0 * y,
-        lambda x, y: (np.full_like(x, slope_x), np.zeros_like(y)),
-        (-half, half, -half, half),
-    )
+class GridSurface(Surface):
+    """A heightmap Surface that also keeps its closed formula ``f(x, y)`` (for the tests)."""
+
+    f: Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+def sampled(
+    f: Callable[[np.ndarray, np.ndarray], np.ndarray], half: float, cells: int
+) -> GridSurface:
+    """f sampled on a (cells + 1)² heightmap over [-half, half]² (a heightfield Surface)."""
+    xs = np.linspace(-half, half, cells + 1)
+    ys = xs[::-1]  # row 0 is the north edge
+    z = f(xs[None, :], ys[:, None])
+    d = 2.0 * half / cells
+    s = GridSurface.from_heightmap(z, (d, d), (-half, -half), default_start=(0.0, 0.0, 0.0))
+    s.f = f
+    return s
+
+
+def plane(slope_x: float = 0.0, half: float = 100.0) -> GridSurface:
+    """z = slope_x · x on [-half, half]² (exact: a plane is its own triangulation)."""
+    return sampled(lambda x, y: slope_x * x + 0.0 * y, half, 8)
 
 
 #: Radius of curvature of the dome stand-in (m).
 DOME_RADIUS_M = 20.0
+#: Heightmap cells per metre of the dome.
+DOME_CELLS_PER_M = 10
+#: How far the sampled dome is below the sphere at most (m): the sag of a cell's diagonal chord.
+DOME_SAG_M = (math.sqrt(2.0) / DOME_CELLS_PER_M) ** 2 / (8.0 * DOME_RADIUS_M)
 
 
-def dome(radius: float = DOME_RADIUS_M, half: float = 10.0) -> AnalyticSurface:
-    """A spherical cap z = sqrt(R² − x² − y²) − R (convex: chords cut under it) on [-half, half]²."""
+def dome(radius: float = DOME_RADIUS_M, half: float = 10.0) -> GridSurface:
+    """A spherical cap z = sqrt(R² − x² − y²) − R (convex: chords cut under it) on [-half, half]²,
+    sampled every 0.1 m."""
 
     def f(x: np.ndarray, y: np.ndarray) -> np.ndarray:
         return np.sqrt(radius**2 - x**2 - y**2) - radius
 
-    def grad(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        s = np.sqrt(radius**2 - x**2 - y**2)
-        return -x / s, -y / s
-
-    return AnalyticSurface(f, grad, (-half, half, -half, half))
+    return sampled(f, half, round(2 * half * DOME_CELLS_PER_M))
 
 
 #: An input of a scripted session: (time s, "press" | "release", action).

@@ -1,4 +1,5 @@
-"""The Crowd gives the same poses as N separate Walkers, in every mode, with different keys each."""
+"""The compiled model (Crowd; a Walker is a Crowd of one) against its plain-Python specification
+(motion/reference.py, rules off): the same poses in every mode, with different keys per walker."""
 
 from __future__ import annotations
 
@@ -9,11 +10,15 @@ import pytest
 from motion_support import AnalyticSurface, Input, angle_between, dome, frame_times, hold, plane
 
 from surfwalk.errors import UsageError
-from surfwalk.motion import MODES, STATUS_NO_GROUND, STATUS_OK, Walker
-from surfwalk.motion import _crowd_kernels as kern
-from surfwalk.motion.crowd import Crowd
+from surfwalk.motion import MODES, STATUS_NO_GROUND, STATUS_OK, MotionParams
+from surfwalk.motion import _kernels as kern
+from surfwalk.motion.crowd import STATUS_NAMES, Crowd
+from surfwalk.motion.crowd import ground_of as crowd_ground
+from surfwalk.motion.reference import ReferenceWalker
 from surfwalk.surface import Surface, terrain
-from surfwalk.surface.heightfield import HeightfieldIndex
+
+#: The reference knows the lecture's rules only: these tests switch the others off.
+BEFORE_RULES = MotionParams.lecture(on_ground=True, step_height=1.0)
 
 #: Per-walker scripts: different keys, overlapping holds, taps, a release/press within one frame.
 SCRIPTS: list[list[Input]] = [
@@ -45,12 +50,10 @@ STARTS = np.array(
 
 def run_both(
     surface: object, mode: str, per_frame: bool, frames: np.ndarray, **options: object
-) -> tuple[list[Walker], Crowd, list[tuple[float, list[np.ndarray], np.ndarray]]]:
-    walkers = [
-        Walker(surface, start=s, mode=mode, per_frame=per_frame, **options)  # type: ignore[arg-type]
-        for s in STARTS
-    ]
-    crowd = Crowd(surface, STARTS, mode=mode, per_frame=per_frame, **options)  # type: ignore[arg-type]
+) -> tuple[list[ReferenceWalker], Crowd, list[tuple[float, list[np.ndarray], np.ndarray]]]:
+    p = BEFORE_RULES.replace(mode=mode, per_frame=per_frame, **options)
+    walkers = [ReferenceWalker(surface, start=s, params=p) for s in STARTS]  # type: ignore[arg-type]
+    crowd = Crowd(surface, STARTS, params=p)
     inputs = sorted((t, kind, action, i) for i, sc in enumerate(SCRIPTS) for t, kind, action in sc)
     j = 0
     record = []
@@ -80,10 +83,10 @@ def test_crowd_equals_separate_walkers(mode: str, per_frame: bool, on_ground: bo
     walkers, crowd, record = run_both(dome(half=5.0), mode, per_frame, frames, on_ground=on_ground)
     assert all(np.all(np.isfinite(p)) for _, _, p in record)
     for i, w in enumerate(walkers):
-        assert crowd.status[i] == w.status
+        assert STATUS_NAMES[crowd.status[i]] == w.status
         assert crowd.events_processed[i] == w.events_processed
-    assert STATUS_NO_GROUND in crowd.status  # the scripts reach the edge
-    assert STATUS_OK in crowd.status
+    assert STATUS_NO_GROUND in crowd.status_names  # the scripts reach the edge
+    assert STATUS_OK in crowd.status_names
     # the walkers did move, differently
     moved = np.linalg.norm(crowd.positions - record[0][2], axis=1)
     assert np.count_nonzero(moved > 0.5) >= 4
@@ -150,21 +153,9 @@ def test_random_placement_and_bad_input(flat: AnalyticSurface) -> None:
         c.press("forward", 0.0, which=[500])
 
 
-def test_event_buffer_overflow_after_a_hitch_loses_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
-    # With a 1-event buffer every tick overflows and must grow; the poses must not change.
-    from surfwalk.motion import crowd as crowd_module
-
-    monkeypatch.setattr(crowd_module, "EVENT_BUFFER_MIN", 1)
-    frames = np.concatenate([frame_times(60.0, 0.3), [2.0], 2.0 + frame_times(60.0, 0.5)])
-    walkers, crowd, _ = run_both(plane(half=50.0), "linear", False, frames)
-    assert crowd._keys["forward"]._buf_w.size > len(STARTS)  # it grew
-    for i, w in enumerate(walkers):
-        assert crowd.events_processed[i] == w.events_processed
-
-
 # ------------------------------------------------------------------ heightfield surfaces
-# On a Surface made from a heightmap the Crowd runs a whole tick in one compiled pass with the
-# heightfield query inline (crowd._tick_heightfield); elsewhere it goes through ground_batch.
+# On a Surface made from a heightmap the tick queries the heightfield inline; on any other Surface
+# the grid index (the same model, another ground query).
 
 
 def bumpy() -> Surface:
@@ -179,43 +170,18 @@ def bumpy() -> Surface:
     return Surface.from_heightmap(z, cell_size=0.5, origin=(-5.0, -5.0))
 
 
-class Delegate:
-    """The same surface behind an object that is not a Surface: the Crowd's general path."""
-
-    def __init__(self, surface: Surface) -> None:
-        self._s = surface
-        self.bounds = surface.bounds
-
-    def ground_batch(self, xy: object, z_ref: object = None) -> object:
-        return self._s.ground_batch(xy, z_ref)
-
-
-def test_inline_heightfield_query_equals_the_index_bit_for_bit() -> None:
+def test_the_kernels_ground_is_the_surfaces_ground() -> None:
     s = bumpy()
-    hf = s.heightfield
-    assert hf is not None
-    index = HeightfieldIndex(hf.z, hf.dx, hf.dy, hf.x0, hf.y0)
+    mesh = Surface.from_arrays(s.vertices, s.faces)
     rng = np.random.default_rng(5)
-    vx = hf.x0 + np.arange(hf.cols) * hf.dx  # vertices, edges and the outer boundary exactly
-    vy = hf.y0 + np.arange(hf.rows) * hf.dy
-    x = np.concatenate([rng.uniform(-5.5, 5.5, 4000), np.repeat(vx, 3), rng.choice(vx, 500)])
-    y = np.concatenate(
-        [rng.uniform(-5.5, 5.5, 4000), np.tile(vy[:3], hf.cols), vy[-1:].repeat(500)]
-    )
-    z_all, _, _ = index.query_batch(x, y, np.inf)
-    for z_ref in (
-        np.full(x.size, np.inf),
-        z_all,
-        np.nextafter(z_all, -np.inf),
-        rng.uniform(-1, 1, x.size),
-    ):
-        z_ref = np.where(np.isnan(z_ref), 0.0, z_ref)
-        expected, _, face = index.query_batch(x, y, z_ref)
-        got = np.empty(x.size)
-        kern.heights(np.ascontiguousarray(hf.z), hf.dx, hf.dy, hf.x0, hf.y0, x, y, z_ref, got)
-        np.testing.assert_array_equal(got, expected)  # NaN where face < 0, in the same places
-        assert np.array_equal(np.isnan(got), face < 0)
-    assert np.isnan(got).any() and not np.isnan(got).all()
+    pts = np.column_stack([rng.uniform(-5.5, 5.5, 300), rng.uniform(-5.5, 5.5, 300)])
+    for surface in (s, mesh):
+        kind, hz, gb = crowd_ground(surface)
+        for z_ref in (np.inf, 0.2):
+            expected, _, _ = surface.ground_batch(pts, z_ref)
+            got = np.array([kern.ground_z(kind, hz, gb, x, y, z_ref) for x, y in pts])
+            np.testing.assert_array_equal(got, expected)  # NaN where face < 0, in the same places
+            assert np.isnan(got).any() and not np.isnan(got).all()
 
 
 @pytest.mark.parametrize(("mode", "per_frame"), list(MODES))
@@ -231,19 +197,20 @@ def test_crowd_on_a_heightfield_equals_separate_walkers(
     walkers, crowd, _ = run_both(
         bumpy(), mode, per_frame, frames, on_ground=on_ground, step_height=step_height
     )
-    assert crowd._hf is not None  # the compiled heightfield tick ran
+    assert crowd._ground[0] == kern.GROUND_HEIGHTFIELD
     for i, w in enumerate(walkers):
-        assert crowd.status[i] == w.status
+        assert STATUS_NAMES[crowd.status[i]] == w.status
         assert crowd.events_processed[i] == w.events_processed
-    assert STATUS_NO_GROUND in crowd.status
+    assert STATUS_NO_GROUND in crowd.status_names
 
 
-def test_heightfield_tick_equals_the_general_path_exactly_on_many_walkers() -> None:
-    # 20,000 walkers: the compiled tick runs in several chunks on all threads
+def test_heightfield_and_grid_ground_give_the_same_crowd_on_many_walkers() -> None:
+    # 20,000 walkers: the compiled tick runs in several chunks on all threads; the same terrain
+    # as a heightfield and as a plain mesh (the grid index)
     s = terrain("hills")
     n = 20_000
-    fast, general = Crowd(s, n), Crowd(Delegate(s), n)
-    assert fast._hf is not None and general._hf is None
+    fast, general = Crowd(s, n), Crowd(Surface.from_arrays(s.vertices, s.faces), n)
+    assert fast._ground[0] == kern.GROUND_HEIGHTFIELD and general._ground[0] == kern.GROUND_GRID
     rng = np.random.default_rng(3)
     period = 1.0 / fast.event_rate
     phase = rng.uniform(0.0, period, n)
@@ -270,8 +237,8 @@ def test_heightfield_tick_equals_the_general_path_exactly_on_many_walkers() -> N
                 c.mode = "none"
             c.update(float(t))
         for name in ("positions", "orientations", "target_positions", "target_orientations"):
-            np.testing.assert_array_equal(getattr(fast, name), getattr(general, name), name)
-        np.testing.assert_array_equal(fast.status_codes, general.status_codes)
+            np.testing.assert_allclose(getattr(fast, name), getattr(general, name), atol=1e-9)
+        np.testing.assert_array_equal(fast.status, general.status)
         np.testing.assert_array_equal(fast.events_processed, general.events_processed)
     assert fast.events_processed.sum() > 5 * n
-    assert np.count_nonzero(fast.status_codes) > 0  # some walked off the terrain
+    assert np.count_nonzero(fast.status) > 0  # some were refused (the edge, the slope limit)

@@ -11,15 +11,15 @@ from __future__ import annotations
 import csv
 import gzip
 import io
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from surfwalk.headless import run_drive
-from surfwalk.motion import MODES
+from surfwalk.headless import drive_walker, frame_times, script_events
+from surfwalk.motion import MODES, MotionParams, Walker
+from surfwalk.motion.reference import ReferenceWalker
 from surfwalk.motion.script import parse_script
 from surfwalk.surface import terrain
 
@@ -40,21 +40,37 @@ def hills():  # type: ignore[no-untyped-def]
     return terrain("hills")
 
 
+def _drive(walker_class: type, surface: object, mode: str, per_frame: bool) -> np.ndarray:
+    """The default tour at 60 fps, the lecture's way: (t, position, orientation, target) rows."""
+    params = MotionParams.lecture(mode=mode, per_frame=per_frame)
+    walker = walker_class(surface, params=params)
+    events, duration = script_events(parse_script(TOUR))
+    traj = drive_walker(walker, events, frame_times(duration, FPS), params.height)
+    return np.column_stack((traj.t, traj.position, traj.orientation, traj.target_position))
+
+
 @pytest.mark.parametrize(("mode", "per_frame"), MODES)
-def test_lecture_tour_reproduced_bit_for_bit(hills, mode: str, per_frame: bool) -> None:  # type: ignore[no-untyped-def]
+def test_the_reference_model_reproduces_the_lecture_tour_bit_for_bit(  # type: ignore[no-untyped-def]
+    hills, mode: str, per_frame: bool
+) -> None:
     expected = _read(fixture_name(mode, per_frame))
-    traj = run_drive(
-        hills,
-        parse_script(TOUR),
-        FPS,
-        mode=mode,
-        per_frame=per_frame,
-        on_ground=False,
-        step_height=math.inf,
-    )
-    got = np.column_stack((traj.t, traj.position, traj.orientation, traj.target_position))
+    got = _drive(ReferenceWalker, hills, mode, per_frame)
     assert got.shape == expected.shape
     differing = np.flatnonzero(np.any(got != expected, axis=1))
     assert differing.size == 0, (
         f"{differing.size} frames differ, first at t={expected[differing[0], 0]}"
     )
+
+
+@pytest.mark.parametrize(("mode", "per_frame"), MODES)
+def test_walker_with_motion_params_lecture_reproduces_the_lecture_tour(  # type: ignore[no-untyped-def]
+    hills, mode: str, per_frame: bool
+) -> None:
+    # The compiled model's arithmetic is not numpy's (BLAS sums 4-vectors in its own order, with
+    # fused multiply-adds): bit for bit in mode "none", within a few ulps elsewhere.
+    expected = _read(fixture_name(mode, per_frame))
+    got = _drive(Walker, hills, mode, per_frame)
+    assert got.shape == expected.shape
+    if mode == "none":
+        np.testing.assert_array_equal(got, expected)
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)

@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 from motion_support import (
+    DOME_SAG_M,
     AnalyticSurface,
     Input,
     angle_between,
@@ -19,11 +20,23 @@ from motion_support import (
     hold,
     plane,
     run_session,
+    sampled,
 )
 
 from surfwalk import pose
 from surfwalk.errors import UsageError
-from surfwalk.motion import ACTIONS, MODES, STATUS_NO_GROUND, STATUS_OK, Walker
+from surfwalk.motion import ACTIONS, MODES, STATUS_NO_GROUND, STATUS_OK, MotionParams
+from surfwalk.motion import Walker as _Walker
+
+#: The lecture's model with the defaults it had before the rules (issue 7): these tests are about
+#: it; the rules have their own tests (test_rules.py).
+BEFORE_RULES = MotionParams.lecture(on_ground=True, step_height=1.0)
+
+
+def Walker(surface, start=None, **options):  # type: ignore[no-untyped-def]
+    """A Walker with BEFORE_RULES and ``options`` on top."""
+    return _Walker(surface, start, params=BEFORE_RULES, **options)
+
 
 ALL_MODES = [(m, pf) for m, pf in MODES]
 TIME_BASED = [(m, pf) for m, pf in MODES if not pf]
@@ -136,14 +149,14 @@ def test_on_ground_keeps_height_over_a_curved_surface_and_the_straight_line_cuts
         on.update(float(tf))
         off.update(float(tf))
         x, y, z = on.position
-        assert z - s.f(np.array([x]), np.array([y]))[0] == pytest.approx(1.0, abs=1e-9)
+        assert z - s.f(np.array([x]), np.array([y]))[0] == pytest.approx(1.0, abs=DOME_SAG_M)
         assert on.height_over_ground == pytest.approx(1.0, abs=1e-9)
         xo, yo, zo = off.position
         gaps.append(zo - s.f(np.array([xo]), np.array([yo]))[0] - 1.0)
         # the x, y path is the lecture's either way
         np.testing.assert_allclose(on.position[:2], off.position[:2], atol=1e-12)
     gaps_a = np.array(gaps)
-    assert np.all(gaps_a <= 1e-12)  # a chord of a convex cap never rises above it
+    assert np.all(gaps_a <= DOME_SAG_M)  # a chord of a convex cap never rises above it
     # and mid-motion it is clearly below: a 0.5 m chord on R = 20 m sags up to 0.5²/(8·20) m
     assert gaps_a.min() < -0.5 * 0.5**2 / (8 * 20.0)
 
@@ -161,20 +174,6 @@ def test_refused_at_the_edge_without_nan_and_says_why() -> None:
     run_session(w, hold("left", 2.0, 3.5) + hold("forward", 4.0, 4.0), frame_times(60.0, 5.0)[120:])
     assert w.status == STATUS_OK
     np.testing.assert_allclose(w.target_position, [1.5, 0.0, 1.0], atol=1e-9)
-
-
-def test_an_override_of_accept_target_is_a_slope_limit() -> None:
-    class SlopeLimited(Walker):
-        def _accept_target(self, candidate):  # type: ignore[no-untyped-def]
-            if candidate.hit.normal[2] < math.cos(math.radians(30.0)):
-                self.status = "too steep"
-                return False
-            return True
-
-    w = SlopeLimited(plane(slope_x=1.0), start=(0.0, 0.0, 0.0), mode="none")
-    run_session(w, hold("forward", 0.0, 0.0), [0.0])
-    assert w.status == "too steep"
-    np.testing.assert_allclose(w.position, [0.0, 0.0, 1.0])
 
 
 # ---------------------------------------------------------------------------------------- time
@@ -336,8 +335,10 @@ def test_actions_down_and_reset(flat: AnalyticSurface) -> None:
 
 
 def test_default_start_comes_from_the_surface() -> None:
-    s = plane()
-    s.default_start = (5.0, 6.0, math.pi)
+    s = sampled(lambda x, y: 0.0 * x + 0.0 * y, 10.0, 2)
+    s = type(s).from_heightmap(
+        np.zeros((3, 3)), 10.0, (-10.0, -10.0), default_start=(5, 6, math.pi)
+    )
     w = Walker(s)
     np.testing.assert_allclose(w.position, [5.0, 6.0, 1.0])
     assert abs(w.heading) == pytest.approx(math.pi)

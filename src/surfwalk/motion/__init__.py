@@ -21,7 +21,6 @@ from surfwalk.motion.walker import (
     DEFAULT_STEP_HEIGHT_M,
     STATUS_NO_GROUND,
     STATUS_OK,
-    StepCandidate,
     Walker,
 )
 
@@ -54,7 +53,6 @@ __all__ = [
     "FpsMeter",
     "KeyRepeat",
     "MotionParams",
-    "StepCandidate",
     "Walker",
     "events_between",
 ]

@@ -21,6 +21,7 @@ slide              False           a refused step takes its part along the block
 collide            False           non-walkable faces block the sphere (collide-and-slide)
 orient             "upright"       "surface": the up axis follows the ground normal
 constant_speed     False           a step's length is measured along the surface
+event_tolerance    0               an event a rounding error after a frame is that frame's
 =================  ==============  ==========================================================
 
 ``STATUSES`` is the one enumeration of a walker's status, shared by Walker (a name) and Crowd
@@ -102,8 +103,10 @@ class MotionParams:
         "body up axis: upright, or surface (the ground normal)",
         choices=ORIENT_POLICIES,
     )
-    orient_smoothing: float = _f(0.1, "s", "time constant of the tilt to the surface")
     constant_speed: bool = _f(False, "", "a step's length is measured along the surface")
+    event_tolerance: float = _f(
+        1e-9, "s", "an event this little after a frame time is that frame's (rounding; 0: off)"
+    )
     max_events_per_update: int = _f(
         1000, "", "most key events one update processes per key (older ones are dropped)"
     )
@@ -137,8 +140,8 @@ class MotionParams:
         _check_bool(self, "slide")
         _check_bool(self, "collide")
         _check_choice(self, "orient", ORIENT_POLICIES)
-        _check_at_least(self, "orient_smoothing", 0.0)
         _check_bool(self, "constant_speed")
+        _check_at_least(self, "event_tolerance", 0.0)
         n = self.max_events_per_update
         if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
             raise UsageError(f"max_events_per_update: must be an integer >= 1, got {n!r}")
@@ -169,6 +172,7 @@ class MotionParams:
             "collide": False,
             "orient": "upright",
             "constant_speed": False,
+            "event_tolerance": 0.0,
         }
         return cls(**{**off, **changes})
 

@@ -1,24 +1,19 @@
-"""The Walker: the lecture's SphereInt3D moving on a Surface.
+"""The Walker: the lecture's SphereInt3D moving on a Surface — a scalar view of a Crowd of one.
 
 Conventions (docs/CONVENTIONS.md): world right-handed, Z up; body x forward, y left, z up; metres,
 seconds, radians; quaternions (w, x, y, z); matrices (4, 4) world_from_body, translation in M[:3, 3].
 
-How it moves (the lecture, "Locomotion on a Surface"):
+The motion model is written once, in motion/_kernels.py (see its docstring for the steps of a
+tick and the rules; MotionParams for the options); a Walker holds a Crowd of one walker and reads
+row 0 of its state, so a Walker and a Crowd give the same poses. motion/reference.py is the same
+model with the rules off in plain Python, the specification the tests hold both to.
 
-* A held action produces key events at ``event_rate`` (the first at the press, then every
-  1/event_rate s, each with its own exact time; see :class:`surfwalk.motion.timing.KeyRepeat`).
-* Each event makes a new target from the previous target (M_t = M_t_prev · ΔM, so smoothing lag never
-  changes the speed): forward/back add ±``step`` along the target's forward axis, left/right rotate
-  by ±``turn`` about its up axis. A step queries ``surface.ground(x, y, z_ref)`` with z_ref = the
-  ground under the previous target + ``step_height`` (``math.inf`` gives the lecture's ray from
-  above) and sets p_t.z = ground z + ``height``. Where there is no ground the step is refused: the
-  target stays and ``status`` says why.
-* ``update(t)`` processes every event with time <= t in time order, then moves the current pose
-  toward the target in the chosen mode (see :mod:`surfwalk.motion.interpolation`).
-* ``on_ground=True`` re-projects each interpolated position onto the ground (z = ground z at the
-  interpolated x, y + height): the straight line between two targets cuts through hilltops.
-  It changes only the shown z; the x, y path is the lecture's. ``on_ground=False`` shows the
-  lecture's straight line.
+How it moves (the lecture, "Locomotion on a Surface"): a held action produces key events at
+``event_rate`` (the first at the press, then every 1/event_rate s, each at its own exact time);
+each event makes a new target from the previous target (forward/back ±``step`` along the heading,
+left/right ±``turn``); ``update(t)`` processes every event with time <= t in time order, then
+moves the current pose toward the target in the chosen mode (see motion/interpolation.py). A
+refused step leaves the target (or slides, MotionParams.slide) and ``status`` says why.
 
 Mapping from the lecture's GLSphereInt3D:
 
@@ -26,54 +21,45 @@ Mapping from the lecture's GLSphereInt3D:
 lecture                  Walker
 =======================  ======================================================
 ``_target_matrix``       :attr:`target_matrix` (rigid, from the target pose)
-``_target_position``     :attr:`target_position` (``_target_position``)
-``_target_quat``         :attr:`target_orientation` (``_target_quat``)
-``_current_position``    ``_current_position`` (the straight-line position);
-                         :attr:`position` is it re-projected when ``on_ground``
-``_current_quat``        :attr:`orientation` (``_current_quat``)
+``_target_position``     :attr:`target_position`
+``_target_quat``         :attr:`target_orientation`
+``_current_quat``        :attr:`orientation`
 ``_modelMatrix``         :attr:`model_matrix`
 ``_with_interpolation``  :attr:`interpolating` (the lecture's key 1)
 ``setMatrix(m)``         :meth:`set_matrix`
 ``interpolateMat()``     :meth:`interpolate_mat`
 =======================  ======================================================
 
-Frame times: ``update(t)`` with t before the previous update is ignored (no change at all).
-With t equal to the previous, time-based modes change nothing; frame-counted modes count it as a
-frame (the lecture counts draw calls, not time). After a long hitch time-based modes process each
-event at its own time, so they catch up exactly; frame-counted modes advance one frame.
-
-Choices made here: a step moves along the heading (the target's yaw; with the default upright
-orientation that is exactly M_t_prev · ΔM); ``status`` is set by forward/back events only (a turn
-never fails). An event whose time is before an already processed event (a press stamped late) is
-processed at that earlier event's time, so segments stay in order. The time-based exponential mode
-has no stop threshold (see :mod:`surfwalk.motion.interpolation`).
-
-Hooks for what comes next (override one method each, no rewrite): :meth:`_accept_target` (slope
-limit, ledge policy; sets ``status``), :meth:`_orient_target` (upright by default; tilt to the
-surface normal), :meth:`_process_event` (one event at its time: the unit a fixed-step simulation
-would call) and :meth:`_advance_to` (the interpolation to a time).
+Frame times: ``update(t)`` with t before the previous update is ignored. With t equal to the
+previous, time-based modes change nothing; frame-counted modes count it as a frame. After a long
+gap, time-based modes process each event at its own time (at most ``max_events_per_update`` per
+key: a key held through a 10^9 s gap does bounded work, the oldest events are dropped).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any, NamedTuple, Protocol
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from surfwalk import pose
 from surfwalk.errors import UsageError
+from surfwalk.motion import _kernels as kern
 from surfwalk.motion import interpolation as interp
+from surfwalk.motion.crowd import (
+    ACTIONS,
+    STATUS_NAMES,
+    Crowd,
+    check_action,
+    default_start_of,
+    start_array,
+)
 from surfwalk.motion.params import STATUSES, MotionParams, params_from
-from surfwalk.motion.switches import InterpolationSwitches, check_finite
-from surfwalk.motion.timing import KeyRepeat
 
 Vec = NDArray[np.float64]
 
-#: The actions, in the order events at equal times are processed.
-ACTIONS: tuple[str, ...] = ("forward", "back", "left", "right")
 #: MotionParams' default height and step height (m), for the command line until it reads MotionParams.
 DEFAULT_HEIGHT_M = MotionParams().height
 DEFAULT_STEP_HEIGHT_M = MotionParams().step_height
@@ -81,79 +67,10 @@ DEFAULT_STEP_HEIGHT_M = MotionParams().step_height
 STATUS_OK = STATUSES[0]  # "ok"
 STATUS_NO_GROUND = STATUSES[1]  # "no ground"
 
-
-class GroundHitLike(Protocol):
-    """What ``Surface.ground`` returns (surfwalk.surface.GroundHit): z, unit up normal, face."""
-
-    @property
-    def z(self) -> float: ...
-    @property
-    def normal(self) -> Any: ...
-    @property
-    def face(self) -> int: ...
+__all__ = ["ACTIONS", "DEFAULT_STEP_HEIGHT_M", "STATUS_NO_GROUND", "STATUS_OK", "Walker"]
 
 
-class GroundSurface(Protocol):
-    """The one thing a Walker needs of a surface (surfwalk.surface.Surface has it)."""
-
-    def ground(self, x: float, y: float, z_ref: float = ...) -> GroundHitLike | None: ...
-
-
-class StepCandidate(NamedTuple):
-    """A proposed target, handed to the policy hooks before it is taken."""
-
-    action: str
-    position: Vec  # (3,) x, y from the step, z = ground z + height (NaN when no ground)
-    heading: Vec  # (4,) the yaw-only body frame after the event
-    hit: GroundHitLike | None  # the ground under the new position, None where there is none
-    previous_position: Vec  # (3,) the previous target
-
-
-@dataclass
-class _Segment:
-    """The current interpolation: from (p0, q0) at time t0 toward the target."""
-
-    t0: float
-    p0: Vec
-    q0: Vec
-    frames: int = 0  # the lecture's i: update() calls after the one that started the segment
-    fresh: bool = True  # no update() has run since the segment started
-
-
-def check_action(action: str) -> str:
-    """``action`` if it is one of ACTIONS, else UsageError."""
-    if action not in ACTIONS:
-        raise UsageError(
-            f"action: unknown action {action!r} (expected one of {', '.join(ACTIONS)})"
-        )
-    return action
-
-
-def start_array(start: ArrayLike) -> Vec:
-    """``start`` as a finite (3,) array (x m, y m, heading rad), else UsageError naming it."""
-    try:
-        s = np.asarray(start, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        s = np.empty(0)
-    if s.shape != (3,) or not np.all(np.isfinite(s)):
-        raise UsageError(
-            f"start: expected three finite numbers (x m, y m, heading rad), got {start!r}"
-        )
-    return s
-
-
-def default_start_of(surface: object) -> tuple[float, float, float]:
-    """The surface's ``default_start`` (x, y, heading) — an attribute or a method."""
-    ds = getattr(surface, "default_start", None)
-    if callable(ds):
-        ds = ds()
-    if ds is None:
-        raise UsageError("start: the surface has no default start; pass start=(x, y, heading)")
-    x, y, h = (float(v) for v in ds)
-    return x, y, h
-
-
-class Walker(InterpolationSwitches):
+class Walker:
     """An object walking on a surface, driven by key actions, as in the lecture (see module doc).
 
     ``start`` is (x m, y m, heading rad; None = ``surface.default_start``); ``params`` a
@@ -163,296 +80,177 @@ class Walker(InterpolationSwitches):
 
     def __init__(
         self,
-        surface: GroundSurface,
+        surface: Any,
         start: ArrayLike | None = None,
         params: MotionParams | None = None,
         **options: Any,
     ) -> None:
-        self.surface = surface
-        self._set_params(params_from(params, options, "Walker"))
-        if start is None:
-            start = default_start_of(surface)
-        s = start_array(start)
+        p = params_from(params, options, "Walker")
+        s = start_array(default_start_of(surface) if start is None else start)
         hit = surface.ground(float(s[0]), float(s[1]), math.inf)
         if hit is None or not math.isfinite(hit.z):
             raise UsageError(f"start: no ground under x={s[0]:g}, y={s[1]:g}")
-        self._start = (float(s[0]), float(s[1]), float(s[2]))
-        self._keys = {a: KeyRepeat(self.event_rate) for a in ACTIONS}
-        self.reset()
+        self._c = Crowd(surface, s[None, :], params=p)
+        self._position_initialized = False
+
+    # ------------------------------------------------------------------ options and switches
+
+    @property
+    def params(self) -> MotionParams:
+        """The options (a MotionParams)."""
+        return self._c.params
+
+    @property
+    def surface(self) -> Any:
+        """The surface walked on."""
+        return self._c.surface
+
+    @surface.setter
+    def surface(self, value: Any) -> None:
+        self._c.surface = value
+
+    def __getattr__(self, name: str) -> Any:
+        """The options as attributes: ``walker.height``, ``walker.step_height``, ..."""
+        if name.startswith("_"):
+            raise AttributeError(name)
+        params = self.__dict__["_c"].params
+        if hasattr(params, name):
+            return getattr(params, name)
+        raise AttributeError(f"'Walker' object has no attribute {name!r}")
+
+    mode = property(
+        lambda self: self._c.mode,
+        lambda self, v: setattr(self._c, "mode", v),
+        doc='Interpolation mode: "none", "linear" or "exponential"; settable at any time.',
+    )
+    per_frame = property(
+        lambda self: self._c.per_frame,
+        lambda self, v: setattr(self._c, "per_frame", v),
+        doc="True: the lecture's frame-counted form; False: time-based. Settable at any time.",
+    )
+    interpolating = property(
+        lambda self: self._c.interpolating,
+        lambda self, v: setattr(self._c, "interpolating", v),
+        doc='The lecture\'s ``_with_interpolation`` (key 1): False behaves like mode "none".',
+    )
+
+    @property
+    def effective_mode(self) -> str:
+        """The mode in force: ``mode``, or "none" while interpolation is off."""
+        return self._c.effective_mode
+
+    @property
+    def time(self) -> float:
+        """Time (s) of the last update (-inf before the first)."""
+        return self._c.time
 
     # ------------------------------------------------------------------ state
 
     def reset(self) -> None:
         """Back to the start pose: keys up, no pending events, status "ok", time forgotten."""
-        x, y, heading = self._start
-        hit = self.surface.ground(x, y, math.inf)
-        assert hit is not None  # checked in __init__; the surface does not change
-        self._target_heading = pose.quat_from_yaw(heading)
-        self._target_quat = self._orient_target_hit(self._target_heading, hit)
-        self._target_position = np.array([x, y, hit.z + self.height])
-        self._target_ground_z = float(hit.z)
-        self._current_position = self._target_position.copy()
-        self._current_quat = self._target_quat.copy()
-        self._shown_position = self._current_position.copy()
-        self._ground_cache: tuple[GroundHitLike | None] | None = (hit,)
-        self._t = -math.inf  # time of the last update()
-        self._t_floor = -math.inf  # events are processed no earlier than this
-        self._segment = _Segment(
-            -math.inf, self._current_position.copy(), self._current_quat.copy()
-        )
-        self._segment_starts_at_update = False
+        self._c.reset()
         self._position_initialized = False
-        self.status = STATUS_OK
-        self.events_processed = 0
-        for k in self._keys.values():
-            k.reset()
 
-    def _switched(self) -> None:
-        self._restart_segment()
+    def _row(self, start: int, width: int) -> Vec:
+        return self._c._F[0, start : start + width].copy()
+
+    @property
+    def status(self) -> str:
+        """What the last step did: one of STATUSES ("ok", "no ground", "too steep", ...)."""
+        return STATUS_NAMES[int(self._c._I[0, kern.I_STATUS])]
+
+    @property
+    def events_processed(self) -> int:
+        """Key events processed since the start (or reset)."""
+        return int(self._c._I[0, kern.I_EVENTS])
+
+    @property
+    def falling(self) -> bool:
+        """Whether the walker is in a fall at the last update's time."""
+        return bool(self._c.falling[0])
 
     @property
     def actions_down(self) -> frozenset[str]:
         """The actions whose keys are held."""
-        return frozenset(a for a, k in self._keys.items() if k.held)
+        return frozenset(a for a in ACTIONS if self._c.held(a)[0])
 
     @property
     def position(self) -> Vec:
-        """Current position (3,) (m), on the ground when ``on_ground``."""
-        return self._shown_position.copy()
+        """Current shown position (3,) (m): on the ground when ``on_ground``."""
+        return self._row(kern.F_SH, 3)
 
     @property
     def orientation(self) -> Vec:
         """Current orientation (4,) (w, x, y, z): the lecture's ``_current_quat``."""
-        return self._current_quat.copy()
+        return self._row(kern.F_CQ, 4)
 
     @property
     def target_position(self) -> Vec:
         """Target position p_t (3,) (m): the lecture's ``_target_position``."""
-        return self._target_position.copy()
+        return self._row(kern.F_TP, 3)
 
     @property
     def target_orientation(self) -> Vec:
         """Target orientation q_t (4,): the lecture's ``_target_quat``."""
-        return self._target_quat.copy()
+        return self._row(kern.F_TQ, 4)
 
     @property
     def heading(self) -> float:
         """Yaw (rad) of the current orientation, counter-clockwise from +X."""
-        return pose.yaw_of(self._current_quat)
+        return pose.yaw_of(self.orientation)
 
     @property
     def model_matrix(self) -> Vec:
         """world_from_body (4, 4) of the current pose: the lecture's ``_modelMatrix``."""
-        return pose.pose_to_matrix(self._shown_position, self._current_quat)
+        return pose.pose_to_matrix(self.position, self.orientation)
 
     @property
     def target_matrix(self) -> Vec:
         """world_from_body (4, 4) of the target pose (rigid): the lecture's ``_target_matrix``."""
-        return pose.pose_to_matrix(self._target_position, self._target_quat)
+        return pose.pose_to_matrix(self.target_position, self.target_orientation)
 
     @property
-    def ground(self) -> GroundHitLike | None:
-        """The ground under the current position (None where there is none)."""
-        if self._ground_cache is None:
-            p = self._shown_position
-            self._ground_cache = (self._query_ground(p[0], p[1], p[2] - self.height),)
-        return self._ground_cache[0]
+    def ground(self) -> Any:
+        """The ground under the current position (a GroundHit; None where there is none)."""
+        p = self._c._F[0, kern.F_SH : kern.F_SH + 3]
+        z_ref = (p[2] - self.params.height) + self.params.step_height
+        return self.surface.ground(float(p[0]), float(p[1]), float(z_ref))
 
     @property
     def height_over_ground(self) -> float:
         """Current z minus the ground z under it (m); math.inf where there is no ground."""
         g = self.ground
-        return math.inf if g is None else float(self._shown_position[2] - g.z)
+        return math.inf if g is None else float(self._c._F[0, kern.F_SH + 2] - g.z)
 
     @property
     def settled(self) -> bool:
         """True when the current pose is within the lecture's stop tolerances of the target."""
         return interp.settled(
-            self._shown_position, self._current_quat, self._target_position, self._target_quat
+            self.position, self.orientation, self.target_position, self.target_orientation
         )
 
-    # ------------------------------------------------------------------ input
+    # ------------------------------------------------------------------ input and time
 
     def press(self, action: str, t: float) -> None:
         """Key for ``action`` went down at time t (s): its first event is at t."""
-        self._keys[check_action(action)].press(check_finite("t", t))
+        self._c.press(check_action(action), _time(t))
 
     def release(self, action: str, t: float) -> None:
         """Key for ``action`` went up at time t (s): no events at or after t."""
-        self._keys[check_action(action)].release(check_finite("t", t))
+        self._c.release(check_action(action), _time(t))
 
     def release_all(self, t: float) -> None:
         """Every held key went up at time t (s) (e.g. the window lost focus)."""
-        for k in self._keys.values():
-            k.release(check_finite("t", t))
-
-    # ------------------------------------------------------------------ time
+        t = _time(t)
+        for a in ACTIONS:
+            self._c.release(a, t)
 
     def update(self, t: float) -> None:
         """Advance to time t (s): process the events with time <= t in order, then interpolate.
 
         A t before the previous update's is ignored (nothing changes).
         """
-        t = check_finite("t", t)
-        if t < self._t:
-            return
-        if self._segment_starts_at_update:
-            self._segment.t0 = t
-            self._t_floor = max(self._t_floor, t)
-            self._segment_starts_at_update = False
-        events: list[tuple[float, int, str]] = []
-        for i, action in enumerate(ACTIONS):
-            events.extend((te, i, action) for te in self._keys[action].pop_until(t))
-        events.sort()
-        if events and self._per_frame and self.effective_mode == interp.MODE_LINEAR:
-            # This frame first ends its share of the running split (so with events every 5th
-            # frame, the 5th shows p_t as in the lecture's figure); the new segments start there.
-            self._advance_to(t)
-        for te, _, action in events:
-            self._process_event(te, action)
-        self._t = t
-        self._advance_to(t)
-
-    def _process_event(self, te: float, action: str) -> None:
-        """One key event at time te (s): propose a target, ask the hooks, start a segment."""
-        te = max(te, self._t_floor)
-        self._t_floor = te
-        self.events_processed += 1
-        prev = self._target_position
-        heading = self._target_heading
-        if action in ("left", "right"):
-            sign = 1.0 if action == "left" else -1.0
-            heading = pose.normalize_quat(
-                pose.quat_multiply(heading, pose.quat_from_yaw(sign * self.turn))
-            )
-            hit = self._ground_hit_at_target()
-            candidate = StepCandidate(action, prev.copy(), heading, hit, prev.copy())
-        else:
-            sign = 1.0 if action == "forward" else -1.0
-            forward = pose.quat_rotate(heading, (1.0, 0.0, 0.0))
-            x = float(prev[0] + sign * self.step * forward[0])
-            y = float(prev[1] + sign * self.step * forward[1])
-            hit = self._query_ground(x, y, self._target_ground_z)
-            z = hit.z + self.height if hit is not None else math.nan
-            candidate = StepCandidate(action, np.array([x, y, z]), heading, hit, prev.copy())
-            if candidate.hit is None:
-                self.status = STATUS_NO_GROUND
-                return
-            if not self._accept_target(candidate):
-                return
-            self.status = STATUS_OK
-        # The new segment starts at the pose the object has at te.
-        p0, q0 = self._line_pose_at(te)
-        q_t = self._orient_target(candidate)
-        self._target_heading = candidate.heading
-        self._target_quat = pose.same_hemisphere(q_t, q0)
-        self._target_position = candidate.position
-        if candidate.hit is not None:
-            self._target_ground_z = float(candidate.hit.z)
-        self._segment = _Segment(te, p0, q0)
-
-    def _advance_to(self, t: float) -> None:
-        """Move the current pose to time t (s) in the mode in force; one frame if frame-counted."""
-        mode = self.effective_mode
-        seg = self._segment
-        pt, qt = self._target_position, self._target_quat
-        if mode == interp.MODE_NONE:
-            p, q = pt.copy(), qt.copy()
-        elif not self._per_frame:
-            p, q = self._line_pose_at(t)
-        elif mode == interp.MODE_LINEAR:
-            # The update that starts a segment shows p_0 (i = 0); the i-th after it v = i·rate/fps.
-            if seg.fresh:
-                seg.fresh = False
-            else:
-                seg.frames += 1
-            v = float(
-                interp.linear_fraction_per_frame(seg.frames, self.event_rate, self.assumed_fps)
-            )
-            p, q = interp.interpolate_pose(seg.p0, seg.q0, pt, qt, v, v)
-        else:
-            p, q, _ = interp.lecture_exponential_step(
-                self._current_position, self._current_quat, pt, qt
-            )
-        self._current_position, self._current_quat = p, q
-        self._show(p)
-
-    def _line_pose_at(self, t: float) -> tuple[Vec, Vec]:
-        """The straight-line (lecture) pose at time t (s) of a time-based segment.
-
-        In frame-counted modes (and for "none") the pose does not depend on t: the current one.
-        """
-        mode = self.effective_mode
-        if mode == interp.MODE_NONE:
-            return self._target_position.copy(), self._target_quat.copy()
-        if self._per_frame:
-            return self._current_position.copy(), self._current_quat.copy()
-        seg = self._segment
-        vp, vq = interp.segment_fractions(mode, t - seg.t0, self.event_rate)
-        return interp.interpolate_pose(
-            seg.p0, seg.q0, self._target_position, self._target_quat, float(vp), float(vq)
-        )
-
-    def _restart_segment(self) -> None:
-        """Start a new segment from the current pose at the last update time (mode changes, ...).
-
-        Before the first update the segment starts at the first update's time.
-        """
-        if self.effective_mode == interp.MODE_NONE:
-            self._current_position = self._target_position.copy()
-            self._current_quat = self._target_quat.copy()
-            self._show(self._current_position)
-        self._segment = _Segment(self._t, self._current_position.copy(), self._current_quat.copy())
-        self._t_floor = max(self._t_floor, self._t)
-        self._segment_starts_at_update = self._t == -math.inf
-
-    def _show(self, p: Vec) -> None:
-        """Set the shown position from the straight-line one: re-projected when ``on_ground``."""
-        self._shown_position = p.copy()
-        self._ground_cache = None
-        if self.on_ground:
-            hit = self._query_ground(p[0], p[1], p[2] - self.height)
-            if hit is None:
-                # The straight line dips under the ground by more than step_height (long steps
-                # over a crest): it is inside the terrain, so the surface above it is the ground.
-                hit = self.surface.ground(float(p[0]), float(p[1]), math.inf)
-            if hit is not None:
-                self._shown_position[2] = hit.z + self.height
-                self._ground_cache = (hit,)
-
-    # ------------------------------------------------------------------ ground and hooks
-
-    def _query_ground(self, x: float, y: float, ground_z_ref: float) -> GroundHitLike | None:
-        """Ground under (x, y) at most ``step_height`` above ``ground_z_ref`` (m); None if none."""
-        hit = self.surface.ground(float(x), float(y), float(ground_z_ref) + self.step_height)
-        if hit is None or not math.isfinite(hit.z):
-            return None
-        return hit
-
-    def _ground_hit_at_target(self) -> GroundHitLike | None:
-        p = self._target_position
-        return self._query_ground(p[0], p[1], self._target_ground_z)
-
-    def _accept_target(self, candidate: StepCandidate) -> bool:
-        """Whether a step that has ground ahead may be taken; on refusal set ``self.status``.
-
-        Called only when ``candidate.hit`` is not None (no ground is always refused, with status
-        "no ground ahead"). The default accepts. Override for a slope limit
-        (``candidate.hit.normal``) or a ledge policy (``candidate.hit.z`` against the previous
-        target, ``candidate.previous_position``).
-        """
-        return True
-
-    def _orient_target(self, candidate: StepCandidate) -> Vec:
-        """The target orientation for an accepted candidate: the orientation policy.
-
-        Upright by default (the heading: a rotation about +Z only). Override to tilt the body to
-        ``candidate.hit.normal``; the heading stays separate, so steps keep their horizontal length.
-        """
-        return self._orient_target_hit(candidate.heading, candidate.hit)
-
-    def _orient_target_hit(self, heading: Vec, hit: GroundHitLike | None) -> Vec:
-        return pose.normalize_quat(heading)
+        self._c.update(t)
 
     # ------------------------------------------------------------------ the lecture's pair
 
@@ -466,21 +264,21 @@ class Walker(InterpolationSwitches):
         a = np.asarray(m, dtype=np.float64)
         if a.shape != (4, 4) or not np.all(np.isfinite(a)):
             raise UsageError("set_matrix: expected a finite (4, 4) matrix")
+        F = self._c._F
         try:
-            q = pose.quat_from_matrix(a, previous=self._current_quat)
+            q = pose.quat_from_matrix(a, previous=F[0, kern.F_CQ : kern.F_CQ + 4])
         except ValueError as exc:
             raise UsageError(f"set_matrix: {exc}") from None
-        self._target_quat = q
-        self._target_heading = pose.quat_from_yaw(pose.yaw_of(q))
-        self._target_position = a[:3, 3].copy()
-        self._target_ground_z = float(self._target_position[2] - self.height)
-        if not self._position_initialized or not self._with_interpolation:
-            self._current_quat = q.copy()
-            self._current_position = self._target_position.copy()
-            self._shown_position = self._current_position.copy()
-            self._ground_cache = None
+        F[0, kern.F_TQ : kern.F_TQ + 4] = q
+        F[0, kern.F_HEAD : kern.F_HEAD + 4] = pose.quat_from_yaw(pose.yaw_of(q))
+        F[0, kern.F_TP : kern.F_TP + 3] = a[:3, 3]
+        F[0, kern.F_TGZ] = a[2, 3] - self.params.height
+        if not self._position_initialized or not self.interpolating:
+            F[0, kern.F_CQ : kern.F_CQ + 4] = q
+            F[0, kern.F_CP : kern.F_CP + 3] = a[:3, 3]
+            F[0, kern.F_SH : kern.F_SH + 3] = a[:3, 3]
             self._position_initialized = True
-        self._restart_segment()
+        self._c._restart_segments()
 
     def interpolate_mat(self) -> bool:
         """The lecture's interpolateMat: one frame of its exponential step; True if it moved.
@@ -488,11 +286,25 @@ class Walker(InterpolationSwitches):
         Position += 8 % of the remaining vector, q = slerp(q, q_t, 0.25), unless within 0.01 m and
         0.01 quaternion component distance. The lecture's straight line (no ground re-projection).
         """
+        F = self._c._F
         p, q, moved = interp.lecture_exponential_step(
-            self._current_position, self._current_quat, self._target_position, self._target_quat
+            F[0, kern.F_CP : kern.F_CP + 3],
+            F[0, kern.F_CQ : kern.F_CQ + 4],
+            self.target_position,
+            self.target_orientation,
         )
-        self._current_position, self._current_quat = p, q
-        self._shown_position = p.copy()
-        self._ground_cache = None
-        self._restart_segment()  # a later time-based update() continues from here
+        F[0, kern.F_CP : kern.F_CP + 3] = p
+        F[0, kern.F_CQ : kern.F_CQ + 4] = q
+        F[0, kern.F_SH : kern.F_SH + 3] = p
+        self._c._restart_segments()  # a later time-based update() continues from here
         return moved
+
+
+def _time(t: float) -> float:
+    try:
+        v = float(t)
+    except (TypeError, ValueError):
+        raise UsageError(f"t: must be a finite number of seconds, got {t!r}") from None
+    if not math.isfinite(v):
+        raise UsageError(f"t: must be a finite number of seconds, got {t!r}")
+    return v
