@@ -2,22 +2,21 @@
 
 Keys are held so events fire: every walker holds forward (pressed at a random phase within one
 event period, so each tick a fifth of them take a step), a third also hold left and a sixth right.
-A tick is ``Crowd.update(t)`` at 60 frames per second: key events, steps with their ground
-queries, interpolation, the on-ground re-projection.
+A tick is ``Crowd.update(t)`` at 60 frames per second: one compiled pass over the walkers (key
+events, steps with their ground queries and the rules, interpolation, the on-ground
+re-projection, the smoothing).
 
-``hills`` is a heightfield, so the Crowd runs each tick as one compiled pass with the heightfield
-query inline ("inline" rows): there is no separate ground share to time. One more row runs the
-goal case through the Crowd's general path (any surface: ``surface.ground_batch`` per round and
-for the re-projection, reached through a wrapper that is not a Surface), with the ground queries
-timed, to show the parts.
+Rules: "default" is ``MotionParams()`` (slope limit, step up/down, ledges, footprint radius,
+slide, z smoothing on); "none" is ``MotionParams.lecture(on_ground=True, step_height=1.0)``, the
+motion the crowd had before the rules. Paths: "heightfield" (``hills`` itself, its heightfield
+query inline) and "grid" (the same mesh as a plain Surface: the grid index's query inline).
 
     PYTHONPATH=src python benchmarks/crowd.py [--quick] [--json PATH]
 
 Prints a table and writes JSON (default benchmarks/results/crowd.json): median, min and p90 wall
 ms per tick, CPU ms per tick (both threads; on a machine busy with other work the wall time waits
-for a core, the CPU time does not), the ground queries' share (general path), events per tick.
-The machine is shared with whatever else runs: the JSON records the load average before and
-after.
+for a core, the CPU time does not), events per tick. The machine is shared with whatever else
+runs: the JSON records the load average before and after.
 
 OMP_WAIT_POLICY=PASSIVE is set before numba starts (unless already set): with GNU OpenMP's default
 spin-waiting, the idle worker threads of one parallel kernel spin on the cores the next serial step
@@ -61,44 +60,33 @@ RIGHT_SHARE = 1 / 6
 """Share of walkers also holding right (the last sixth)."""
 MODES_AT = 100_000
 """The size at which every mode is measured."""
-GOAL_MS = 10.0
-"""The goal: one tick of 100,000 walkers in at most this (ms), on 2 cores."""
+GOAL_MS = 5.0
+"""The goal: one tick of 100,000 walkers, default rules, on a heightfield in at most this (ms)."""
+GOAL_GRID_MS = 10.0
+"""... and on the grid path (any mesh) in at most this (ms), on 2 cores."""
 SEED = 2026
 """Seed of the press phases."""
 
 
-class TimedSurface:
-    """A surface whose ground_batch calls are timed (everything else is passed through)."""
+def rules(name: str) -> Any:
+    """The MotionParams of a rules label: "default" or "none"."""
+    from surfwalk.motion import MotionParams
 
-    def __init__(self, surface: Any) -> None:
-        self._s = surface
-        self.seconds = 0.0
-        self.points = 0
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._s, name)
-
-    def ground_batch(self, xy: Any, z_ref: Any = None) -> Any:
-        t0 = time.perf_counter()
-        out = self._s.ground_batch(xy, z_ref)
-        self.seconds += time.perf_counter() - t0
-        self.points += len(xy)
-        return out
+    return (
+        MotionParams()
+        if name == "default"
+        else MotionParams.lecture(on_ground=True, step_height=1.0)
+    )
 
 
 def run_size(
-    surface: Any, n: int, mode: str, per_frame: bool, ticks: int, general: bool = False
+    surface: Any, n: int, mode: str, per_frame: bool, ticks: int, rule_set: str, path: str
 ) -> dict[str, Any]:
-    """Build a crowd of n, hold keys, time ``ticks`` ticks after a warm-up.
-
-    ``general``: through a TimedSurface (the Crowd's general path, ground queries timed);
-    else on the surface itself (the inline heightfield tick).
-    """
+    """Build a crowd of n, hold keys, time ``ticks`` ticks after a warm-up."""
     from surfwalk.motion.crowd import Crowd
 
-    timed = TimedSurface(surface)
     t0 = time.perf_counter()
-    crowd = Crowd(timed if general else surface, n, mode=mode, per_frame=per_frame)
+    crowd = Crowd(surface, n, params=rules(rule_set).replace(mode=mode, per_frame=per_frame))
     build_s = time.perf_counter() - t0
     rng = np.random.default_rng(SEED)
     period = 1.0 / crowd.event_rate
@@ -109,7 +97,6 @@ def run_size(
     crowd.press("right", rng.uniform(0.0, period, n_right), which=np.arange(n - n_right, n))
     for i in range(WARMUP_TICKS):
         crowd.update(i / FPS)
-    timed.seconds, timed.points = 0.0, 0
     events0 = int(crowd.events_processed.sum())
     times = []
     cpu0 = time.process_time()
@@ -120,12 +107,12 @@ def run_size(
     cpu_ms = (time.process_time() - cpu0) / ticks * 1e3
     ms = np.array(times) * 1e3
     assert np.all(np.isfinite(crowd.positions))
-    ground_ms = timed.seconds / ticks * 1e3 if general else None
     return {
         "walkers": n,
         "mode": mode,
         "per_frame": per_frame,
-        "path": "general" if general else "inline",
+        "rules": rule_set,
+        "path": path,
         "ticks": ticks,
         "build_s": build_s,
         "median_ms": float(np.median(ms)),
@@ -133,11 +120,8 @@ def run_size(
         "cpu_ms_per_tick": cpu_ms,
         "mean_ms": float(ms.mean()),
         "p90_ms": float(np.percentile(ms, 90)),
-        "ground_ms_per_tick": ground_ms,
-        "ground_points_per_tick": timed.points / ticks if general else None,
-        "own_ms_per_tick": float(ms.mean()) - ground_ms if ground_ms is not None else None,
         "events_per_tick": (int(crowd.events_processed.sum()) - events0) / ticks,
-        "refused": int(np.count_nonzero(crowd.status_codes)),
+        "refused": int(np.count_nonzero(crowd.status)),
     }
 
 
@@ -182,46 +166,59 @@ def main() -> int:
     import numba
 
     from surfwalk.motion import MODES
-    from surfwalk.surface import terrain
+    from surfwalk.surface import Surface, terrain
 
     load_before = os.getloadavg()
-    surface = terrain("hills")
+    hills = terrain("hills")
+    surfaces = {"heightfield": hills, "grid": Surface.from_arrays(hills.vertices, hills.faces)}
     rows = []
     print(
-        f"{'walkers':>9} {'mode':<26} {'path':<7} {'median ms':>9} {'min ms':>7} {'p90 ms':>7} "
-        f"{'cpu ms':>7} {'ground ms':>9} {'own ms':>7} {'events/tick':>11} {'build s':>7}"
+        f"{'walkers':>9} {'mode':<26} {'rules':<8} {'path':<11} {'median ms':>9} {'min ms':>7} "
+        f"{'p90 ms':>7} {'cpu ms':>7} {'events/tick':>11} {'refused':>8} {'build s':>7}"
     )
-    plan = [(n, "linear", False, False) for n in SIZES]
-    plan += [(MODES_AT, m, pf, False) for m, pf in MODES if (m, pf) != ("linear", False)]
-    plan += [(MODES_AT, "linear", False, True)]
-    for n, mode, per_frame, general in plan:
+    plan = [(n, "linear", False, "default", "heightfield") for n in SIZES]
+    plan += [
+        (MODES_AT, m, pf, "default", "heightfield")
+        for m, pf in MODES
+        if (m, pf) != ("linear", False)
+    ]
+    plan += [
+        (MODES_AT, "linear", False, "none", "heightfield"),
+        (MODES_AT, "linear", False, "default", "grid"),
+        (MODES_AT, "linear", False, "none", "grid"),
+    ]
+    for n, mode, per_frame, rule_set, path in plan:
         ticks = QUICK_TICKS if args.quick else TIMED_TICKS[n]
-        r = run_size(surface, n, mode, per_frame, ticks, general)
+        r = run_size(surfaces[path], n, mode, per_frame, ticks, rule_set, path)
         rows.append(r)
         label = f"{mode}, {'frame-counted' if per_frame else 'time-based'}"
-        ground, own = r["ground_ms_per_tick"], r["own_ms_per_tick"]
         print(
-            f"{n:>9,} {label:<26} {r['path']:<7} {r['median_ms']:>9.2f} {r['min_ms']:>7.2f} "
-            f"{r['p90_ms']:>7.2f} {r['cpu_ms_per_tick']:>7.2f} "
-            f"{'-' if ground is None else f'{ground:.2f}':>9} "
-            f"{'-' if own is None else f'{own:.2f}':>7} "
-            f"{r['events_per_tick']:>11,.0f} {r['build_s']:>7.2f}"
+            f"{n:>9,} {label:<26} {rule_set:<8} {path:<11} {r['median_ms']:>9.2f} "
+            f"{r['min_ms']:>7.2f} {r['p90_ms']:>7.2f} {r['cpu_ms_per_tick']:>7.2f} "
+            f"{r['events_per_tick']:>11,.0f} {r['refused']:>8,} {r['build_s']:>7.2f}"
         )
     starts = start_times()
     print(
         f"start (import + 3 ticks in each mode): first {starts['first_start_s']:.1f} s "
         f"(numba compiles), second {starts['second_start_s']:.1f} s (cache)"
     )
-    goal = next(
-        r
-        for r in rows
-        if r["walkers"] == MODES_AT and r["mode"] == "linear" and r["path"] == "inline"
-    )
-    met = goal["median_ms"] <= GOAL_MS
+
+    def goal_row(path: str) -> dict[str, Any]:
+        return next(
+            r
+            for r in rows
+            if r["walkers"] == MODES_AT
+            and (r["mode"], r["per_frame"], r["rules"], r["path"])
+            == ("linear", False, "default", path)
+        )
+
+    hf, grid = goal_row("heightfield"), goal_row("grid")
+    met = hf["median_ms"] <= GOAL_MS and grid["median_ms"] <= GOAL_GRID_MS
     print(
-        f"goal: {MODES_AT:,} walkers per tick <= {GOAL_MS:g} ms: {goal['median_ms']:.2f} ms "
-        f"({'met' if met else 'NOT met'}); load average {load_before[0]:.2f} before, "
-        f"{os.getloadavg()[0]:.2f} after"
+        f"goal: {MODES_AT:,} walkers, default rules, per tick <= {GOAL_MS:g} ms on the "
+        f"heightfield: {hf['median_ms']:.2f} ms; <= {GOAL_GRID_MS:g} ms on the grid: "
+        f"{grid['median_ms']:.2f} ms ({'met' if met else 'NOT met'}); load average "
+        f"{load_before[0]:.2f} before, {os.getloadavg()[0]:.2f} after"
     )
     result = {
         "benchmark": "crowd",
@@ -239,6 +236,7 @@ def main() -> int:
             "load_after": os.getloadavg(),
         },
         "goal_ms": GOAL_MS,
+        "goal_grid_ms": GOAL_GRID_MS,
         "goal_met": met,
         "start": starts,
         "rows": rows,

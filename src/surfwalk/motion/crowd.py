@@ -28,7 +28,7 @@ from surfwalk.errors import UsageError
 from surfwalk.motion import _kernels as kern
 from surfwalk.motion import interpolation as interp
 from surfwalk.motion.params import STATUSES, MotionParams, params_from
-from surfwalk.motion.switches import InterpolationSwitches
+from surfwalk.motion.switches import InterpolationSwitches, check_finite
 from surfwalk.motion.timing import FpsMeter
 from surfwalk.surface.heightfield import one_thread_unless
 
@@ -394,12 +394,7 @@ class Crowd(InterpolationSwitches):
 
         A t before the previous update's is ignored (nothing changes).
         """
-        try:
-            t = float(t)
-        except (TypeError, ValueError):
-            raise UsageError(f"t: must be a finite number, got {t!r}") from None
-        if not math.isfinite(t):
-            raise UsageError(f"t: must be a finite number, got {t!r}")
+        t = check_finite("t", t)
         if t < self._t:
             return
         self._fps.tick(t)

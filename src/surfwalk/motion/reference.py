@@ -55,10 +55,9 @@ never fails). An event whose time is before an already processed event (a press 
 processed at that earlier event's time, so segments stay in order. The time-based exponential mode
 has no stop threshold (see :mod:`surfwalk.motion.interpolation`).
 
-Hooks for what comes next (override one method each, no rewrite): :meth:`_accept_target` (slope
-limit, ledge policy; sets ``status``), :meth:`_orient_target` (upright by default; tilt to the
-surface normal), :meth:`_process_event` (one event at its time: the unit a fixed-step simulation
-would call) and :meth:`_advance_to` (the interpolation to a time).
+The rules of MotionParams beyond the lecture's (slope, step up and down, footprint, slide,
+obstacles, tilt, constant speed, the event tolerance and cap) are not here: this is the model with
+them off. ``assumed_fps`` must be a number.
 """
 
 from __future__ import annotations
@@ -75,6 +74,7 @@ from surfwalk.errors import UsageError
 from surfwalk.motion import interpolation as interp
 from surfwalk.motion.crowd import ACTIONS, check_action, default_start_of, start_array
 from surfwalk.motion.params import STATUSES, MotionParams, params_from
+from surfwalk.motion.pose_views import PoseViews
 from surfwalk.motion.switches import InterpolationSwitches, check_finite
 from surfwalk.motion.timing import KeyRepeat
 
@@ -102,7 +102,7 @@ class GroundSurface(Protocol):
 
 
 class StepCandidate(NamedTuple):
-    """A proposed target, handed to the policy hooks before it is taken."""
+    """A proposed target."""
 
     action: str
     position: Vec  # (3,) x, y from the step, z = ground z + height (NaN when no ground)
@@ -122,7 +122,7 @@ class _Segment:
     fresh: bool = True  # no update() has run since the segment started
 
 
-class ReferenceWalker(InterpolationSwitches):
+class ReferenceWalker(PoseViews, InterpolationSwitches):
     """An object walking on a surface, driven by key actions, as in the lecture (see module doc).
 
     ``start`` is (x m, y m, heading rad; None = ``surface.default_start``); ``params`` a
@@ -157,7 +157,7 @@ class ReferenceWalker(InterpolationSwitches):
         hit = self.surface.ground(x, y, math.inf)
         assert hit is not None  # checked in __init__; the surface does not change
         self._target_heading = pose.quat_from_yaw(heading)
-        self._target_quat = self._orient_target_hit(self._target_heading, hit)
+        self._target_quat = pose.normalize_quat(self._target_heading)
         self._target_position = np.array([x, y, hit.z + self.height])
         self._target_ground_z = float(hit.z)
         self._current_position = self._target_position.copy()
@@ -205,40 +205,12 @@ class ReferenceWalker(InterpolationSwitches):
         return self._target_quat.copy()
 
     @property
-    def heading(self) -> float:
-        """Yaw (rad) of the current orientation, counter-clockwise from +X."""
-        return pose.yaw_of(self._current_quat)
-
-    @property
-    def model_matrix(self) -> Vec:
-        """world_from_body (4, 4) of the current pose: the lecture's ``_modelMatrix``."""
-        return pose.pose_to_matrix(self._shown_position, self._current_quat)
-
-    @property
-    def target_matrix(self) -> Vec:
-        """world_from_body (4, 4) of the target pose (rigid): the lecture's ``_target_matrix``."""
-        return pose.pose_to_matrix(self._target_position, self._target_quat)
-
-    @property
     def ground(self) -> GroundHitLike | None:
         """The ground under the current position (None where there is none)."""
         if self._ground_cache is None:
             p = self._shown_position
             self._ground_cache = (self._query_ground(p[0], p[1], p[2] - self.height),)
         return self._ground_cache[0]
-
-    @property
-    def height_over_ground(self) -> float:
-        """Current z minus the ground z under it (m); math.inf where there is no ground."""
-        g = self.ground
-        return math.inf if g is None else float(self._shown_position[2] - g.z)
-
-    @property
-    def settled(self) -> bool:
-        """True when the current pose is within the lecture's stop tolerances of the target."""
-        return interp.settled(
-            self._shown_position, self._current_quat, self._target_position, self._target_quat
-        )
 
     # ------------------------------------------------------------------ input
 
@@ -283,7 +255,8 @@ class ReferenceWalker(InterpolationSwitches):
         self._advance_to(t)
 
     def _process_event(self, te: float, action: str) -> None:
-        """One key event at time te (s): propose a target, ask the hooks, start a segment."""
+        """One key event at time te (s): propose a target, take it if it has ground, start a
+        segment."""
         te = max(te, self._t_floor)
         self._t_floor = te
         self.events_processed += 1
@@ -307,12 +280,10 @@ class ReferenceWalker(InterpolationSwitches):
             if candidate.hit is None:
                 self.status = STATUS_NO_GROUND
                 return
-            if not self._accept_target(candidate):
-                return
             self.status = STATUS_OK
         # The new segment starts at the pose the object has at te.
         p0, q0 = self._line_pose_at(te)
-        q_t = self._orient_target(candidate)
+        q_t = pose.normalize_quat(candidate.heading)  # upright
         self._target_heading = candidate.heading
         self._target_quat = pose.same_hemisphere(q_t, q0)
         self._target_position = candidate.position
@@ -401,27 +372,6 @@ class ReferenceWalker(InterpolationSwitches):
     def _ground_hit_at_target(self) -> GroundHitLike | None:
         p = self._target_position
         return self._query_ground(p[0], p[1], self._target_ground_z)
-
-    def _accept_target(self, candidate: StepCandidate) -> bool:
-        """Whether a step that has ground ahead may be taken; on refusal set ``self.status``.
-
-        Called only when ``candidate.hit`` is not None (no ground is always refused, with status
-        "no ground ahead"). The default accepts. Override for a slope limit
-        (``candidate.hit.normal``) or a ledge policy (``candidate.hit.z`` against the previous
-        target, ``candidate.previous_position``).
-        """
-        return True
-
-    def _orient_target(self, candidate: StepCandidate) -> Vec:
-        """The target orientation for an accepted candidate: the orientation policy.
-
-        Upright by default (the heading: a rotation about +Z only). Override to tilt the body to
-        ``candidate.hit.normal``; the heading stays separate, so steps keep their horizontal length.
-        """
-        return self._orient_target_hit(candidate.heading, candidate.hit)
-
-    def _orient_target_hit(self, heading: Vec, hit: GroundHitLike | None) -> Vec:
-        return pose.normalize_quat(heading)
 
     # ------------------------------------------------------------------ the lecture's pair
 

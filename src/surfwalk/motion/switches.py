@@ -17,7 +17,10 @@ from surfwalk.motion.params import MotionParams
 
 def check_finite(name: str, value: float) -> float:
     """``value`` as a float if finite, else UsageError naming ``name``."""
-    v = float(value)
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise UsageError(f"{name}: must be a finite number, got {value!r}") from None
     if not math.isfinite(v):
         raise UsageError(f"{name}: must be a finite number, got {value!r}")
     return v

@@ -57,6 +57,8 @@ from surfwalk.motion.crowd import (
     start_array,
 )
 from surfwalk.motion.params import STATUSES, MotionParams, params_from
+from surfwalk.motion.pose_views import PoseViews
+from surfwalk.motion.switches import check_finite
 
 Vec = NDArray[np.float64]
 
@@ -70,7 +72,7 @@ STATUS_NO_GROUND = STATUSES[1]  # "no ground"
 __all__ = ["ACTIONS", "DEFAULT_STEP_HEIGHT_M", "STATUS_NO_GROUND", "STATUS_OK", "Walker"]
 
 
-class Walker:
+class Walker(PoseViews):
     """An object walking on a surface, driven by key actions, as in the lecture (see module doc).
 
     ``start`` is (x m, y m, heading rad; None = ``surface.default_start``); ``params`` a
@@ -195,39 +197,11 @@ class Walker:
         return self._row(kern.F_TQ, 4)
 
     @property
-    def heading(self) -> float:
-        """Yaw (rad) of the current orientation, counter-clockwise from +X."""
-        return pose.yaw_of(self.orientation)
-
-    @property
-    def model_matrix(self) -> Vec:
-        """world_from_body (4, 4) of the current pose: the lecture's ``_modelMatrix``."""
-        return pose.pose_to_matrix(self.position, self.orientation)
-
-    @property
-    def target_matrix(self) -> Vec:
-        """world_from_body (4, 4) of the target pose (rigid): the lecture's ``_target_matrix``."""
-        return pose.pose_to_matrix(self.target_position, self.target_orientation)
-
-    @property
     def ground(self) -> Any:
         """The ground under the current position (a GroundHit; None where there is none)."""
         p = self._c._F[0, kern.F_SH : kern.F_SH + 3]
         z_ref = (p[2] - self.params.height) + self.params.step_height
         return self.surface.ground(float(p[0]), float(p[1]), float(z_ref))
-
-    @property
-    def height_over_ground(self) -> float:
-        """Current z minus the ground z under it (m); math.inf where there is no ground."""
-        g = self.ground
-        return math.inf if g is None else float(self._c._F[0, kern.F_SH + 2] - g.z)
-
-    @property
-    def settled(self) -> bool:
-        """True when the current pose is within the lecture's stop tolerances of the target."""
-        return interp.settled(
-            self.position, self.orientation, self.target_position, self.target_orientation
-        )
 
     # ------------------------------------------------------------------ input and time
 
@@ -301,10 +275,4 @@ class Walker:
 
 
 def _time(t: float) -> float:
-    try:
-        v = float(t)
-    except (TypeError, ValueError):
-        raise UsageError(f"t: must be a finite number of seconds, got {t!r}") from None
-    if not math.isfinite(v):
-        raise UsageError(f"t: must be a finite number of seconds, got {t!r}")
-    return v
+    return check_finite("t", t)
