@@ -272,7 +272,7 @@ def child_crowd(terrain: str, frames: int, size: tuple[int, int], sizes: list[in
     rows = []
     for n in sizes:
         ms = {key: 1000.0 * np.asarray(v) for key, v in rec[n].items()}
-        names = sorted({name for d in levels[n] for name in d})
+        names = list(levels[n][0]) if levels[n] else []  # the renderer's order, finest first
         rows.append(
             {
                 "terrain": short_name(terrain),

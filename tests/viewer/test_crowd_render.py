@@ -22,6 +22,7 @@ from surfwalk.viewer.crowd_lod import (
     LEVELS,
     LOW_MIN_PX,
     SPHERE_MIN_PX,
+    SPRITE_MIN_PX,
     CrowdLod,
 )
 from surfwalk.viewer.renderer import Renderer
@@ -73,15 +74,17 @@ def expected_levels(p: np.ndarray, view: np.ndarray, proj: np.ndarray) -> tuple[
     )
     culled = np.any(outside > bound, axis=1)
     size_px = RADIUS * (H / 2.0) / (tan_y * np.maximum(depth, 1e-9))
-    level = np.where(
-        size_px >= SPHERE_MIN_PX, "sphere", np.where(size_px >= LOW_MIN_PX, "low", "sprite")
+    level = np.select(
+        [size_px >= SPHERE_MIN_PX, size_px >= LOW_MIN_PX, size_px >= SPRITE_MIN_PX],
+        ["sphere", "low", "sprite"],
+        "dot",
     )
-    # A sprite whose centre is off screen is drawn as the coarse mesh.
+    # A sprite or dot whose centre is off screen is drawn as the coarse mesh.
     off_screen = (np.abs(cam[:, 0]) > tan_x * depth) | (np.abs(cam[:, 1]) > tan_y * depth)
-    level = np.where((level == "sprite") & off_screen, "low", level)
+    level = np.where(np.isin(level, ["sprite", "dot"]) & off_screen, "low", level)
     level = np.where(culled, "culled", level)
     near_threshold = np.zeros(len(p), dtype=bool)
-    for t in (SPHERE_MIN_PX, LOW_MIN_PX):
+    for t in (SPHERE_MIN_PX, LOW_MIN_PX, SPRITE_MIN_PX):
         near_threshold |= np.abs(size_px / t - 1.0) < SIZE_MARGIN
     near_plane = np.any(np.abs(outside - bound) < PLANE_MARGIN_M, axis=1)
     centre_at_edge = (np.abs(np.abs(cam[:, 0]) - tan_x * depth) < PLANE_MARGIN_M) | (
@@ -97,8 +100,9 @@ def scene(hills: Surface) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarra
     orbit = OrbitCamera(
         model[:3, 3], distance=7.0, azimuth=math.radians(-120), elevation=math.radians(15)
     )
-    g = np.arange(-40.0, 41.0, 2.0)
-    xy = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2) + model[:2, 3]
+    near, far = np.arange(-40.0, 41.0, 2.0), np.arange(-180.0, 181.0, 9.0)
+    xy = np.concatenate([np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2) for g in (near, far)])
+    xy = xy + model[:2, 3]
     (x0, y0, _), (x1, y1, _) = hills.bounds
     xy = xy[(xy[:, 0] > x0) & (xy[:, 0] < x1) & (xy[:, 1] > y0) & (xy[:, 1] < y1)]
     yaw = np.random.default_rng(7).uniform(-math.pi, math.pi, len(xy))
@@ -200,6 +204,7 @@ def one_walker_pixels(
     lod = CrowdLod()
     lod.sphere_min_px = 0.0 if level == "sphere" else math.inf
     lod.low_min_px = 0.0 if level == "low" else math.inf
+    lod.sprite_min_px = math.inf if level == "dot" else 0.0
     renderer.crowd.lod = lod
     renderer.draw(
         view,
@@ -216,27 +221,35 @@ def one_walker_pixels(
 
 @pytest.mark.parametrize(
     ("size_px", "finer", "coarser"),
-    [(SPHERE_MIN_PX, "sphere", "low"), (LOW_MIN_PX, "low", "sprite")],
+    [
+        (SPHERE_MIN_PX, "sphere", "low"),
+        (LOW_MIN_PX, "low", "sprite"),
+        (SPRITE_MIN_PX, "sprite", "dot"),
+    ],
 )
 def test_neighbouring_levels_look_alike_at_their_threshold(
     renderer: Renderer, hills: Surface, size_px: float, finer: str, coarser: str
 ) -> None:
     """No popping: at the size where a walker changes level, both levels draw nearly the same
-    pixels (the same outline within a few per cent, colours within a few levels)."""
+    picture: as much colour change against the empty view, in the same place, and (big enough
+    to have an outline) the same outline within a few per cent and colours within a few levels."""
     plain = one_walker_pixels(renderer, hills, size_px, None)
     a = one_walker_pixels(renderer, hills, size_px, finer)
     b = one_walker_pixels(renderer, hills, size_px, coarser)
     renderer.crowd.lod = CrowdLod()
-    cover_a = np.abs(a - plain).sum(axis=2) > 0
-    cover_b = np.abs(b - plain).sum(axis=2) > 0
+    ink_a, ink_b = (np.abs(x - plain).sum(axis=2).astype(np.float64) for x in (a, b))
+    assert abs(ink_b.sum() / ink_a.sum() - 1.0) < 0.25
+    rows, cols = np.indices(ink_a.shape)
+    centroid = [np.array([(rows * k).sum(), (cols * k).sum()]) / k.sum() for k in (ink_a, ink_b)]
+    assert np.linalg.norm(centroid[0] - centroid[1]) < 0.1 * size_px + 0.5
+    cover_a, cover_b = ink_a > 0, ink_b > 0
     area = math.pi * size_px**2
-    assert 0.8 * area < cover_a.sum() < 1.6 * area  # it is the walker, at about that size
-    xor = np.count_nonzero(cover_a ^ cover_b) / cover_a.sum()
-    both = cover_a & cover_b
-    colour = np.abs(a[both] - b[both]).mean()
-    print(f"{finer} -> {coarser} at {size_px} px: outline differs {xor:.1%}, colour {colour:.1f}")
-    assert xor < 0.12
-    assert colour < 12.0
+    assert 0.8 * area < cover_a.sum() < 1.6 * area + 4  # it is the walker, at about that size
+    if size_px >= LOW_MIN_PX:
+        xor = np.count_nonzero(cover_a ^ cover_b) / cover_a.sum()
+        both = cover_a & cover_b
+        assert xor < 0.12
+        assert np.abs(a[both] - b[both]).mean() < 12.0
 
 
 def test_gather_writes_one_float32_array_grouped_by_level() -> None:
@@ -244,8 +257,8 @@ def test_gather_writes_one_float32_array_grouped_by_level() -> None:
     view, _ = straight_ahead(0.0)
     proj = perspective(math.radians(60.0), 1.0, 0.1, 1000.0)
     focal_px = 100.0
-    # Sizes 200, 3, 50, 20, 4 px and one behind the eye, in that walker order.
-    depth = np.array([0.5, 33.3, 2.0, 5.0, 25.0, -4.0])
+    # Sizes 200, 3, 50, 20, 1 px and one behind the eye, in that walker order.
+    depth = np.array([0.5, 33.3, 2.0, 5.0, 100.0, -4.0])
     p = np.column_stack([depth, np.zeros(6), np.zeros(6)])
     q = np.array([quat_from_yaw(0.1 * i) for i in range(6)])
     lod.classify(p, proj @ view, focal_px, RADIUS)
@@ -253,7 +266,7 @@ def test_gather_writes_one_float32_array_grouped_by_level() -> None:
     origin = np.array([1.0, 2.0, 3.0])
     k = lod.gather(p, q, origin, out)
     assert k == 5
-    # sphere: walkers 0, 2 (200, 50 px); low: walker 3 (20 px); sprite: walkers 1, 4.
+    # sphere: walkers 0, 2 (200, 50 px); low: walker 3 (20 px); sprite: walker 1; dot: walker 4.
     order = [0, 2, 3, 1, 4]
     assert out[:k, 7].tolist() == order
     assert np.allclose(out[:k, :3], p[order] - origin)

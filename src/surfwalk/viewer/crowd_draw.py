@@ -1,11 +1,12 @@
-"""The crowd on the GPU: one float32 buffer per frame, three draw calls, a level of detail each.
+"""The crowd on the GPU: one float32 buffer per frame, four draw calls, a level of detail each.
 
 Per frame (``upload``): :class:`~surfwalk.viewer.crowd_lod.CrowdLod` culls the walkers to the view
 and gives each a level by its size on screen; the drawn walkers are gathered, grouped by level, into
 one float32 array of ``INSTANCE_FLOATS`` per walker (centre in the renderer's local frame,
 quaternion w, x, y, z, the walker's index for its colour) and written to one buffer. ``draw`` then
 makes one draw call per level, each reading its group of that buffer: the full walker mesh
-instanced, the coarse one instanced, and one point sprite per far walker (shaded as the sphere).
+instanced, the coarse one instanced, one point sprite per far walker (shaded as the sphere) and one
+round dot per walker only a few pixels across.
 No Python runs per walker.
 """
 
@@ -29,7 +30,7 @@ MIN_CAPACITY = 1024
 
 
 class CrowdDrawer:
-    """Draws a crowd of spheres with heading noses at three levels of detail (see the module).
+    """Draws a crowd of spheres with heading noses at four levels of detail (see the module).
 
     ``upload(...)`` once per frame, then ``draw(...)``; ``counts`` holds the walkers drawn per level
     (``LEVELS`` order) and ``culled`` those outside the view, for the last upload.
@@ -42,6 +43,7 @@ class CrowdDrawer:
         self.culled = 0
         self._mesh_prog = program(ctx, "crowd.vert.glsl", "crowd.frag.glsl")
         self._sprite_prog = program(ctx, "crowd_sprite.vert.glsl", "crowd_sprite.frag.glsl")
+        self._dot_prog = program(ctx, "crowd_dot.vert.glsl", "crowd_dot.frag.glsl")
         nose = (meshes.NOSE_BASE_X, meshes.NOSE_BASE_RADIUS, meshes.NOSE_TIP_X)
         set_uniform(self._sprite_prog, "u_nose", nose)
         self._locations = {
@@ -61,12 +63,13 @@ class CrowdDrawer:
         self._data = np.empty((0, INSTANCE_FLOATS), dtype=np.float32)
         self._buffer: moderngl.Buffer | None = None
         self._sprite_vao: moderngl.VertexArray | None = None
+        self._dot_vao: moderngl.VertexArray | None = None
         self._drawn = 0
 
     @property
     def programs(self) -> tuple[moderngl.Program, ...]:
         """The shader programs (the renderer sets the shared lighting uniforms on them)."""
-        return (self._mesh_prog, self._sprite_prog)
+        return (self._mesh_prog, self._sprite_prog, self._dot_prog)
 
     def level_counts(self) -> dict[str, int]:
         """Walkers drawn per level in the last upload, and the culled ones: {name: count}."""
@@ -80,12 +83,16 @@ class CrowdDrawer:
         self._data = np.empty((capacity, INSTANCE_FLOATS), dtype=np.float32)
         if self._buffer is not None:
             self._buffer.release()
-        if self._sprite_vao is not None:
-            self._sprite_vao.release()
+        for vao in (self._sprite_vao, self._dot_vao):
+            if vao is not None:
+                vao.release()
         self._buffer = self.ctx.buffer(reserve=capacity * _STRIDE, dynamic=True)
         self._sprite_vao = self.ctx.vertex_array(
             self._sprite_prog,
             [(self._buffer, "3f 4f 1f", "in_offset", "in_quat", "in_index")],
+        )
+        self._dot_vao = self.ctx.vertex_array(
+            self._dot_prog, [(self._buffer, "3f 16x 1f", "in_offset", "in_index")]
         )
 
     def upload(
@@ -124,7 +131,7 @@ class CrowdDrawer:
         """The walkers of the last upload (``view_from_local`` / ``clip_from_view``: (4, 4), the
         local frame being the upload's ``centre``; ``eye_local``: the eye in that frame): one
         draw call per level that has any."""
-        if self._drawn == 0 or self._buffer is None or self._sprite_vao is None:
+        if self._drawn == 0 or self._sprite_vao is None or self._dot_vao is None:
             return
         clip_from_local = np.asarray(clip_from_view) @ np.asarray(view_from_local)
         for prog in self.programs:
@@ -138,19 +145,24 @@ class CrowdDrawer:
                 self._bind_instances(vao, first)
                 vao.render(moderngl.TRIANGLES, vertices=indices, instances=count)
             first += count
-        sprites = int(self.counts[2])
-        if sprites:
-            s = self._sprite_prog
-            set_uniform(s, "u_view_from_local", matrix_bytes(view_from_local))
-            local_from_view = np.asarray(view_from_local, np.float64)[:3, :3].T
-            # A mat3 is column-major too: the rows of the transpose are its columns.
-            set_uniform(s, "u_local_from_view", local_from_view.T.astype(np.float32).tobytes())
-            set_uniform(s, "u_clip_from_view", matrix_bytes(clip_from_view))
-            set_uniform(s, "u_radius", float(radius))
-            set_uniform(s, "u_focal_px", float(focal_px))
-            self.ctx.enable(moderngl.PROGRAM_POINT_SIZE)
-            self._sprite_vao.render(moderngl.POINTS, vertices=sprites, first=first)
-            self.ctx.disable(moderngl.PROGRAM_POINT_SIZE)
+        local_from_view = np.asarray(view_from_local, np.float64)[:3, :3].T
+        self.ctx.enable(moderngl.PROGRAM_POINT_SIZE)
+        for prog, vao, count in (
+            (self._sprite_prog, self._sprite_vao, int(self.counts[2])),
+            (self._dot_prog, self._dot_vao, int(self.counts[3])),
+        ):
+            if count:
+                set_uniform(prog, "u_view_from_local", matrix_bytes(view_from_local))
+                set_uniform(prog, "u_clip_from_view", matrix_bytes(clip_from_view))
+                set_uniform(prog, "u_radius", float(radius))
+                set_uniform(prog, "u_focal_px", float(focal_px))
+                # A mat3 is column-major too: the rows of the transpose are its columns.
+                set_uniform(
+                    prog, "u_local_from_view", local_from_view.T.astype(np.float32).tobytes()
+                )
+                vao.render(moderngl.POINTS, vertices=count, first=first)
+            first += count
+        self.ctx.disable(moderngl.PROGRAM_POINT_SIZE)
 
     def _bind_instances(self, vao: moderngl.VertexArray, first: int) -> None:
         """Point ``vao``'s per-instance attributes at the buffer's walkers from row ``first`` on."""
@@ -164,7 +176,7 @@ class CrowdDrawer:
 
     def release(self) -> None:
         """Free the GPU objects."""
-        objects: list[Any] = [self._buffer, self._sprite_vao]
+        objects: list[Any] = [self._buffer, self._sprite_vao, self._dot_vao]
         for vbo, ibo, vao, _ in self._meshes:
             objects += [vao, vbo, ibo]
         for obj in objects:

@@ -9,11 +9,12 @@ R whose heading nose reaches ``meshes.NOSE_TIP_X`` R from its centre, so a spher
 2. Size on screen: r_px = focal_px · R / w, w the centre's clip-space w (its distance in front of
    the eye along the view axis).
 3. Level: ``LEVELS[0]`` ("sphere", the full mesh) from ``SPHERE_MIN_PX`` up, "low" (a coarse mesh)
-   from ``LOW_MIN_PX`` up, "sprite" (a point sprite shaded as the sphere) below. Hysteresis: a
+   from ``LOW_MIN_PX`` up, "sprite" (a point sprite shaded as the sphere, nose and stripe
+   included) from ``SPRITE_MIN_PX`` up, "dot" (a round point of one colour) below. Hysteresis: a
    walker keeps last frame's level until its size is ``HYSTERESIS`` (a ratio) beyond the threshold
    it crossed, so one that hovers at a threshold while the camera bobs does not flicker.
-4. A sprite whose centre is outside the viewport would be dropped whole by OpenGL (points are
-   clipped by their centre) and its visible part would pop away at the screen's edge: such
+4. A sprite or dot whose centre is outside the viewport would be dropped whole by OpenGL (points
+   are clipped by their centre) and its visible part would pop away at the screen's edge: such
    walkers are drawn "low" instead.
 
 Then the drawn walkers are written, grouped by level (finest first, each group in walker order),
@@ -33,13 +34,15 @@ from numpy.typing import NDArray
 from surfwalk.viewer.meshes import NOSE_TIP_X
 
 #: The levels of detail, finest first; ``CULLED`` marks a walker outside the view.
-LEVELS = ("sphere", "low", "sprite")
-SPHERE, LOW, SPRITE = 0, 1, 2
+LEVELS = ("sphere", "low", "sprite", "dot")
+SPHERE, LOW, SPRITE, DOT = 0, 1, 2, 3
 CULLED = -1
 #: A walker is drawn as the full sphere mesh from this radius on screen (pixels) up ...
 SPHERE_MIN_PX = 32.0
-#: ... as the coarse mesh from this radius (pixels) up, and below it as a point sprite.
+#: ... as the coarse mesh from this radius (pixels) up ...
 LOW_MIN_PX = 12.0
+#: ... as a point sprite shaded as the sphere from this radius (pixels) up, and below it as a dot.
+SPRITE_MIN_PX = 2.0
 #: Hysteresis of the level thresholds (a ratio of the size on screen): a walker changes level only
 #: when its size is this fraction beyond the threshold between its old and new level.
 HYSTERESIS = 0.15
@@ -62,13 +65,15 @@ def frustum_planes(clip_from_world: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 @numba.njit(cache=True, inline="always")
-def _level_of(size_px: float, sphere_px: float, low_px: float) -> int:
+def _level_of(size_px: float, sphere_px: float, low_px: float, sprite_px: float) -> int:
     """The level by size alone (no hysteresis)."""
     if size_px >= sphere_px:
         return SPHERE
     if size_px >= low_px:
         return LOW
-    return SPRITE
+    if size_px >= sprite_px:
+        return SPRITE
+    return DOT
 
 
 @numba.njit(cache=True, nogil=True)
@@ -80,6 +85,7 @@ def _classify(
     radius: float,
     sphere_px: float,
     low_px: float,
+    sprite_px: float,
     prev: NDArray[np.int8],
     use_prev: bool,
     level: NDArray[np.int8],
@@ -102,16 +108,16 @@ def _classify(
         if not visible:
             level[i] = CULLED
             continue
-        lv = _level_of(s, sphere_px, low_px)
+        lv = _level_of(s, sphere_px, low_px, sprite_px)
         if use_prev and prev[i] >= 0:
             # Keep last frame's level while this size is within the band around the threshold.
-            finest = _level_of(s * h, sphere_px, low_px)
-            coarsest = _level_of(s / h, sphere_px, low_px)
+            finest = _level_of(s * h, sphere_px, low_px, sprite_px)
+            coarsest = _level_of(s / h, sphere_px, low_px, sprite_px)
             lv = min(max(int(prev[i]), finest), coarsest)
-        if lv == SPRITE:
+        if lv >= SPRITE:
             cx = m[0, 0] * x + m[0, 1] * y + m[0, 2] * z + m[0, 3]
             cy = m[1, 0] * x + m[1, 1] * y + m[1, 2] * z + m[1, 3]
-            if abs(cx) > w or abs(cy) > w:  # centre off screen: a sprite would be dropped
+            if abs(cx) > w or abs(cy) > w:  # centre off screen: a point would be dropped
                 lv = LOW
         level[i] = lv
         counts[lv] += 1
@@ -127,9 +133,9 @@ def _gather(
     counts: NDArray[np.int64],
     out: NDArray[np.float32],
 ) -> None:
-    cursor = np.zeros(3, dtype=np.int64)
-    cursor[1] = counts[0]
-    cursor[2] = counts[0] + counts[1]
+    cursor = np.zeros(len(counts), dtype=np.int64)
+    for lv in range(1, len(counts)):
+        cursor[lv] = cursor[lv - 1] + counts[lv - 1]
     for i in range(p.shape[0]):
         lv = level[i]
         if lv < 0:
@@ -149,12 +155,13 @@ def _gather(
 
 class CrowdLod:
     """Per-walker levels of detail, frame after frame (it keeps the last frame's levels for the
-    hysteresis; a crowd of another size starts afresh). ``sphere_min_px`` / ``low_min_px``: the
-    level thresholds (pixels of radius on screen), settable."""
+    hysteresis; a crowd of another size starts afresh). ``sphere_min_px`` / ``low_min_px`` /
+    ``sprite_min_px``: the level thresholds (pixels of radius on screen), settable."""
 
     def __init__(self) -> None:
         self.sphere_min_px = SPHERE_MIN_PX
         self.low_min_px = LOW_MIN_PX
+        self.sprite_min_px = SPRITE_MIN_PX
         self.levels = np.empty(0, dtype=np.int8)  #: last frame's level per walker, CULLED = -1
         self.size_px = np.empty(0)  #: last frame's radius on screen per walker (pixels)
         self.counts = np.zeros(len(LEVELS), dtype=np.int64)  #: walkers per level, last frame
@@ -189,6 +196,7 @@ class CrowdLod:
             float(radius),
             float(self.sphere_min_px),
             float(self.low_min_px),
+            float(self.sprite_min_px),
             self._prev if use_prev else level,
             use_prev,
             level,
