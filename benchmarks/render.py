@@ -121,9 +121,8 @@ def load(terrain: str) -> Any:
     return Surface.load(terrain) if terrain.endswith(".ply") else builtin(terrain)
 
 
-def camera_path(surface: Any, frames: int) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
-    """(views (frames, 4, 4), models (frames, 4, 4), sphere radius, times (frames,) s) along the
-    scripted drive."""
+def camera_path(surface: Any, frames: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """(views (frames, 4, 4), models (frames, 4, 4), sphere radius) along the scripted drive."""
     from surfwalk.camera import FollowCamera
     from surfwalk.headless import run_drive
     from surfwalk.motion.script import parse_script
@@ -134,7 +133,7 @@ def camera_path(surface: Any, frames: int) -> tuple[np.ndarray, np.ndarray, floa
     cam = FollowCamera()
     models = np.array([pose_to_matrix(traj.position[i], traj.orientation[i]) for i in rows])
     views = np.array([cam.view_matrix(m) for m in models])
-    return views, models, float(traj.height), np.asarray(traj.t, np.float64)[rows]
+    return views, models, float(traj.height)
 
 
 # ------------------------------------------------------------------------- children
@@ -145,7 +144,7 @@ def child_surfwalk(terrain: str, frames: int, size: tuple[int, int]) -> list[dic
     from surfwalk.viewer.renderer import Renderer
 
     surface = load(terrain)
-    views, models, radius, _times = camera_path(surface, frames)
+    views, models, radius = camera_path(surface, frames)
     ctx = offscreen_context()
     r = Renderer(ctx, surface, offscreen=True, size=size)
     proj = r.projection()
@@ -187,17 +186,38 @@ def child_surfwalk(terrain: str, frames: int, size: tuple[int, int]) -> list[dic
     ]
 
 
-def _crowds(surface: Any, model: np.ndarray, radius: float, sizes: list[int]) -> list[Any]:
-    """One Crowd per size (None for 0) around the walker's start, as ``surfwalk view`` places it."""
+def crowd_scene(
+    surface: Any, frames: int, sizes: list[int]
+) -> tuple[np.ndarray, np.ndarray, float, np.ndarray, list[Any]]:
+    """The crowd rows' scene, as ``surfwalk view --terrain CROWD_TERRAIN --crowd N`` shows it: the
+    terrain's suggested walker scale, the drive of PATH_SCRIPT seen from the viewer's follow
+    camera, and one Crowd per size (None for 0) placed as the viewer places it. Returns (views,
+    models, sphere radius, times, crowds)."""
+    from surfwalk.headless import run_drive
     from surfwalk.motion.crowd import Crowd
-    from surfwalk.viewer.app import crowd_starts
+    from surfwalk.motion.params import MotionParams
+    from surfwalk.motion.script import parse_script
+    from surfwalk.pose import pose_to_matrix
+    from surfwalk.scale import scaled_params, suggested_scale
+    from surfwalk.viewer.app import ViewOptions, crowd_starts, follow_camera
 
-    x, y = model[0, 3], model[1, 3]
-    heading = math.atan2(model[1, 0], model[0, 0])
-    return [
-        None if n == 0 else Crowd(surface, crowd_starts(surface, (x, y), heading, n), height=radius)
+    scale = suggested_scale(surface, CROWD_TERRAIN)
+    params = scaled_params(MotionParams(), scale)
+    traj = run_drive(surface, parse_script(PATH_SCRIPT), fps=PATH_FPS, params=params)
+    rows = np.linspace(0, len(traj.t) - 1, frames).round().astype(int)
+    times = np.asarray(traj.t, np.float64)[rows]
+    models = np.array([pose_to_matrix(traj.position[i], traj.orientation[i]) for i in rows])
+    camera = follow_camera(ViewOptions().camera, surface, scale)
+    views = np.array([camera.view_matrix(m, t) for m, t in zip(models, times, strict=True)])
+    x, y = models[0, 0, 3], models[0, 1, 3]
+    heading = math.atan2(models[0, 1, 0], models[0, 0, 0])
+    crowds = [
+        None
+        if n == 0
+        else Crowd(surface, crowd_starts(surface, (x, y), heading, n, params.height), params=params)
         for n in sizes
     ]
+    return views, models, params.height, times, crowds
 
 
 class _Timed:
@@ -223,8 +243,7 @@ def child_crowd(terrain: str, frames: int, size: tuple[int, int], sizes: list[in
     from surfwalk.viewer.renderer import Renderer
 
     surface = load(terrain)
-    views, models, radius, times = camera_path(surface, frames)
-    crowds = _crowds(surface, models[0], radius, sizes)
+    views, models, radius, times, crowds = crowd_scene(surface, frames, sizes)
     events = parse_script(PATH_SCRIPT).events
     ctx = offscreen_context()
     r = Renderer(ctx, surface, offscreen=True, size=size)
@@ -357,7 +376,7 @@ def child_panda(terrain: str, frames: int, size: tuple[int, int]) -> list[dict[s
     from direct.showbase.ShowBase import ShowBase
 
     surface = load(terrain)
-    views, _models, _radius, _times = camera_path(surface, frames)
+    views, _models, _radius = camera_path(surface, frames)
     base = ShowBase()
     v = np.asarray(surface.vertices, dtype=np.float64)
     centre = 0.5 * (v.min(axis=0) + v.max(axis=0))

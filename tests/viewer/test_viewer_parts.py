@@ -268,6 +268,19 @@ def test_crowd_starts_are_spread_clear_of_the_walker_and_on_ground() -> None:
     assert 0 < len(edge) < 200 and np.all(edge[:, 0] <= 50.0)
 
 
+def test_bigger_walkers_stand_farther_apart() -> None:
+    # A terrain-scaled walker (radius 20 m on jacksboro) must not overlap its neighbours either.
+    z = np.zeros((401, 401))
+    plane = Surface.from_heightmap(z, 10.0, origin=(-2000.0, -2000.0))  # 4 km square around 0
+    radius = 20.0
+    starts = crowd_starts(plane, (0.0, 0.0), 0.0, 300, radius)
+    assert len(starts) == 300
+    assert np.hypot(starts[:, 0], starts[:, 1]).min() >= CROWD_CLEAR_RADIUS_M * radius - 1e-6
+    d = np.hypot(*(starts[:, None, :2] - starts[None, :, :2]).transpose(2, 0, 1))
+    np.fill_diagonal(d, np.inf)
+    assert d.min() > 2.0 * radius
+
+
 # -- bad arguments: one line, exit 2, before any window (so no display is needed) ----------------
 
 

@@ -77,11 +77,13 @@ TRAIL_POINTS = 200
 SCRIPT_SETTLE_S = 1.0
 #: While the window is minimised (0 x 0 framebuffer) each loop pass sleeps this long (s).
 MINIMISED_IDLE_S = 0.05
-#: Crowd members stand about this far apart (m) around the start ...
+#: Crowd members stand about this far apart (m, for a walker of radius 1 m: times its radius)
+#: around the start ...
 CROWD_SPACING_M = 3.0
 #: ... or closer, to stay within this fraction of the surface's smaller half-extent ...
 CROWD_REACH = 0.8
-#: ... and none nearer to the walker than this (m), so none stands between it and the follow camera.
+#: ... and none nearer to the walker than this (m, times the radius), so none stands between it and
+#: the follow camera.
 CROWD_CLEAR_RADIUS_M = 8.0
 
 
@@ -533,19 +535,22 @@ def terrain_label(arg: str) -> str:
     return Path(arg).name if ("/" in arg or "." in arg) else arg
 
 
-def crowd_starts(surface: Any, centre: tuple[float, float], heading: float, n: int) -> Mat:
+def crowd_starts(
+    surface: Any, centre: tuple[float, float], heading: float, n: int, radius: float = 1.0
+) -> Mat:
     """(m, 3) starts (x, y, heading) of up to ``n`` crowd members around ``centre``, on ground.
 
     A sunflower spiral (radius ∝ sqrt(k), golden-angle turns: even spacing, one member per
-    π·spacing² of area) outside CROWD_CLEAR_RADIUS_M, CROWD_SPACING_M apart, or closer so it stays
-    within CROWD_REACH of the surface's smaller half-extent; members that would stand where there
-    is no ground are left out. All face ``heading``.
+    π·spacing² of area) outside CROWD_CLEAR_RADIUS_M, CROWD_SPACING_M apart (both times the
+    walkers' ``radius`` in m, so that bigger walkers do not overlap), or closer so it stays within
+    CROWD_REACH of the surface's smaller half-extent; members that would stand where there is no
+    ground are left out. All face ``heading``.
     """
     (bx0, by0, _), (bx1, by1, _) = surface.bounds
     reach = CROWD_REACH * 0.5 * min(bx1 - bx0, by1 - by0)
-    clear = min(CROWD_CLEAR_RADIUS_M, 0.5 * reach)
+    clear = min(CROWD_CLEAR_RADIUS_M * radius, 0.5 * reach)
     # r_k = spacing·sqrt(k + k0): k0 members' worth of area is left empty inside ``clear``.
-    spacing = min(CROWD_SPACING_M, math.sqrt((reach**2 - clear**2) / n))
+    spacing = min(CROWD_SPACING_M * radius, math.sqrt((reach**2 - clear**2) / n))
     k0 = (clear / spacing) ** 2
     k = np.arange(n, dtype=np.float64)
     r = spacing * np.sqrt(k + k0)
@@ -585,7 +590,7 @@ def make_crowd(
     if options.crowd <= 0:
         return None
     x, y, _ = walker.position
-    starts = crowd_starts(surface, (x, y), walker.heading, options.crowd)
+    starts = crowd_starts(surface, (x, y), walker.heading, options.crowd, params.height)
     if len(starts) == 0:
         raise UsageError(f"--crowd {options.crowd}: no ground around the start for a crowd")
     return Crowd(surface, starts, params=params)
