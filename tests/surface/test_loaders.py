@@ -287,7 +287,7 @@ def bad_files(tmp_path):
         ),
         (
             write(tmp_path / "past.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
-            "cannot read as OFF",
+            ("cannot read as OFF", "point past the 3 vertices"),  # trimesh < 4.7 reads it
         ),
         (write(tmp_path / "junk.png", b"\x89PNG\r\n\x1a\nnot really"), "cannot read as PNG"),
         (write(tmp_path / "junk.npy", b"\x93NUMPY garbage"), "cannot read as npy"),
@@ -303,7 +303,7 @@ def test_every_bad_file_gives_a_one_line_error_naming_it(tmp_path) -> None:
             Surface.load(path)
         text = str(info.value)
         assert text.startswith(f"{path}: "), text
-        assert message in text, text
+        assert any(m in text for m in ((message,) if isinstance(message, str) else message)), text
         assert "\n" not in text
 
 
@@ -350,3 +350,30 @@ def test_quads_are_triangulated(tmp_path) -> None:
     assert s.faces.shape == (2, 3)
     assert s.ground(1.0, 1.0).z == pytest.approx(1.0)  # the plane z = y
     assert s.ground(0.5, 1.5).z == pytest.approx(1.5)
+
+
+@pytest.mark.parametrize(
+    "header",
+    [
+        b"# caf\xe9 au lait (Latin-1)\no caf\xe9\n",  # not UTF-8
+        b"\xef\xbb\xbf",  # a UTF-8 byte-order mark before the first vertex
+        b"\xef\xbb\xbf# terrain \xc3\xa9t\xc3\xa9\n",  # BOM, then UTF-8 text
+    ],
+)
+def test_obj_text_encodings_load(tmp_path, header) -> None:
+    path = tmp_path / "enc.obj"
+    path.write_bytes(header + b"v 0 0 0\nv 2 0 0\nv 0 3 1\nvt 0 0\nf 1 2 3\n")
+    s = Surface.load(path)
+    np.testing.assert_array_equal(s.vertices, [[0, 0, 0], [2, 0, 0], [0, 3, 1]])
+    np.testing.assert_array_equal(s.faces, [[0, 1, 2]])
+
+
+def test_obj_with_an_mtllib_still_loads(tmp_path) -> None:
+    (tmp_path / "m.mtl").write_text("newmtl red\nKd 1 0 0\n")
+    path = tmp_path / "mat.obj"
+    path.write_text("mtllib m.mtl\nusemtl red\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    import trimesh
+
+    scene = trimesh.load_scene(path, process=False)
+    (geom,) = scene.geometry.values()
+    assert Surface.load(path).faces.tolist() == geom.faces.tolist()

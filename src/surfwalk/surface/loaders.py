@@ -7,6 +7,7 @@ The format follows the file's suffix (case-insensitive):
   A scene is flattened: every mesh node's geometry is mapped through its node transform, in
   the scene graph's order (a mirroring transform also reverses the winding, so normals stay
   outward). Non-triangle faces are triangulated by trimesh; points and lines are ignored.
+- OBJ text is read as UTF-8 (a byte-order mark is dropped) or, when it is not UTF-8, Latin-1.
 - Axes: surfwalk is Z-up. glTF is Y-up by specification, so for ``.glb``/``.gltf`` the default
   is ``up="y"``, converted to Z-up by ``(x, y, z) -> (x, -z, y)`` (a +90° rotation about x, as
   Panda3D maps Y-up models). Every other format defaults to ``up="z"`` (kept as is). Pass
@@ -29,6 +30,7 @@ with the file's path.
 from __future__ import annotations
 
 import hashlib
+import io
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -38,6 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from surfwalk.errors import SurfaceError
+from surfwalk.surface.gltf_uris import check_gltf_uris
 from surfwalk.surface.surface import Start, Surface
 from surfwalk.surface.walkable import Walkable, face_range_text
 
@@ -45,6 +48,7 @@ MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 HEIGHTMAP_SUFFIXES = (".npy", ".npz", ".png")
 Y_UP_SUFFIXES = (".glb", ".gltf")
 UP_AXES = ("y", "z")
+UTF8_BOM = b"\xef\xbb\xbf"
 
 #: Default heightmap cell size when none is given (m per pixel).
 DEFAULT_CELL_SIZE_M = 1.0
@@ -126,8 +130,17 @@ def read_scene(
     axis = default_up(p) if up is None else up
     if axis not in UP_AXES:
         raise SurfaceError(f"{p}: up must be one of {', '.join(UP_AXES)}, got {up!r}")
+    if p.stat().st_size == 0:
+        raise SurfaceError(f"{p}: empty file")
+    if suffix in Y_UP_SUFFIXES:
+        check_gltf_uris(p)  # whatever trimesh would resolve: only files next to this one
+    source: Any = str(p)
+    resolver = None
+    if suffix == ".obj":  # decoded here: trimesh's guess needs chardet or charset_normalizer
+        source = io.BytesIO(obj_text(p).encode("utf-8"))
+        resolver = trimesh.resolvers.FilePathResolver(str(p.parent))  # for its mtllib
     try:
-        scene = trimesh.load_scene(str(p), file_type=suffix[1:], process=False)
+        scene = trimesh.load_scene(source, file_type=suffix[1:], resolver=resolver, process=False)
     except Exception as exc:  # trimesh raises many kinds on a corrupt file
         raise SurfaceError(f"{p}: cannot read as {suffix[1:].upper()}: {_one_line(exc)}") from exc
     parts_v: list[NDArray[np.float64]] = []
@@ -198,6 +211,17 @@ def walkable_from_file(
         for part in hits:
             mask[part.start : part.stop] = True
     return mask
+
+
+def obj_text(path: Path) -> str:
+    """An OBJ file's text: UTF-8 (a byte-order mark dropped), else Latin-1 (any bytes)."""
+    data = path.read_bytes()
+    if data.startswith(UTF8_BOM):
+        data = data[len(UTF8_BOM) :]
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        return data.decode("latin-1")
 
 
 def read_heightmap(path: str | Path, key: str | None = None) -> NDArray[np.float64]:
