@@ -1,7 +1,7 @@
 """Roaming Ralph's terrain in Panda3D, walked with surfwalk instead of CollisionRay + CollisionHandlerFloor.
 
     pip install -e '.[examples]'
-    python examples/panda3d_walker.py                      # a window: W/S walk, A/D turn, Esc quits
+    python examples/panda3d_walker.py                      # a window: W/S walk, A/D turn, F12 PNG, Esc
     python examples/panda3d_walker.py --offscreen --frames 240 --screenshot ralph.png
     python examples/panda3d_walker.py --measure-ray-leaks  # Panda3D's own ray on the edge midpoints
 
@@ -146,7 +146,12 @@ class WalkerApp:
     def __init__(self, offscreen: bool) -> None:
         from panda3d.core import Filename, loadPrcFileData
 
-        prc = [f"win-size {SIZE[0]} {SIZE[1]}", "audio-library-name null", "sync-video false"]
+        prc = [
+            f"win-size {SIZE[0]} {SIZE[1]}",
+            "audio-library-name null",
+            "sync-video false",
+            "screenshot-extension png",
+        ]
         if offscreen:
             prc += ["window-type offscreen", "load-display p3headlessgl"]
         else:
@@ -236,6 +241,7 @@ class WalkerApp:
             self.base.accept(key, self.set_action, [action, True])
             self.base.accept(f"{key}-up", self.set_action, [action, False])
         self.base.accept("escape", sys.exit)
+        self.base.accept("f12", self.base.screenshot, ["panda3d_walker"])
         clock = self.base.clock  # the one clock of this program (Panda3D's frame clock)
 
         def frame(task):
