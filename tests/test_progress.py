@@ -35,7 +35,7 @@ def test_asked_for_in_a_log_a_line_every_ten_percent() -> None:
     _run(Progress("driving", stream=buf, enabled=True))
     lines = buf.getvalue().splitlines()
     pcts = [int(re.match(r"driving:\s+(\d+)%", line).group(1)) for line in lines]  # type: ignore[union-attr]
-    assert pcts == list(range(0, 101, 10))
+    assert pcts == list(range(0, 101, 10)), lines
     assert "\r" not in buf.getvalue()
     assert lines[-1].startswith("driving: 100%") and "1000/1000" in lines[-1]
     assert "frame/s" in lines[-1]  # the rate, tqdm's

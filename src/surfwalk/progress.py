@@ -8,6 +8,7 @@ rates: that is display only, nothing of the motion or the drive depends on it.
 
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -70,8 +71,14 @@ class Progress:
         if self._bar is None or self._bar.total != total:
             self.close()
             self._bar = _bar(self.label, total, self.unit, self.stream, self.tty)
-        if done > self._bar.n:
-            self._bar.update(done - self._bar.n)
+        bar = self._bar
+        if done > bar.n:
+            before = bar.n
+            bar.update(done - before)
+            if not self.tty:  # a log: a line at each LOG_PERCENT_STEP, whatever the timing
+                step = _log_step(total)
+                if done // step > before // step or done == total:
+                    bar.refresh()
 
     def close(self) -> None:
         """End the bar (its last state stays on screen), if one was drawn."""
@@ -107,6 +114,8 @@ def stage(
         yield
         bar.set_postfix_str("done", refresh=False)
         bar.update(1)
+        if not tty and bar.format_dict["elapsed"] >= min_seconds:
+            bar.refresh()
     finally:
         bar.close()
 
@@ -124,16 +133,23 @@ def _bar(label: str, total: int, unit: str, stream: TextIO, tty: bool, **options
             dynamic_ncols=True,
             **options,
         )
+    # In a log the caller refreshes at each step; tqdm's own timed redraws (and its monitor
+    # thread's, after maxinterval) are switched off, so the lines do not depend on the clock.
     return tqdm(
         total=total,
         desc=label,
         unit=unit,
         file=_Lines(stream),
         ncols=80,
-        mininterval=0.0,
-        miniters=max(1, total * LOG_PERCENT_STEP // 100),
+        mininterval=math.inf,
+        maxinterval=math.inf,
         **options,
     )
+
+
+def _log_step(total: int) -> int:
+    """Items per LOG_PERCENT_STEP percent of ``total`` (at least 1)."""
+    return max(1, total * LOG_PERCENT_STEP // 100)
 
 
 def _isatty(stream: TextIO) -> bool:
