@@ -11,6 +11,7 @@ import argparse
 import sys
 import warnings
 from collections.abc import Sequence
+from typing import NoReturn
 
 from surfwalk.commands import drive, info, view
 from surfwalk.errors import SurfwalkError
@@ -19,8 +20,15 @@ from surfwalk.errors import SurfwalkError
 EXIT_USAGE = 2
 
 
+class _OneLineParser(argparse.ArgumentParser):
+    """An argument error is one line on stderr (no usage block above it), then exit 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _OneLineParser(
         prog="surfwalk",
         description="Smooth, ground-hugging locomotion over any triangle surface. "
         "With no subcommand, opens the viewer on the built-in 'hills' terrain.",

@@ -18,7 +18,7 @@ from surfwalk.surface.diagnostics import diagnose
 
 def run_info(target, **options) -> tuple[int, str]:
     out = io.StringIO()
-    args = argparse.Namespace(terrain=str(target), cell_size=None, z_scale=1.0, up=None, key=None)
+    args = argparse.Namespace(terrain=str(target), cell_size=None, z_scale=None, up=None, key=None)
     for key, value in options.items():
         setattr(args, key, value)
     return info.run(args, out=out), out.getvalue()

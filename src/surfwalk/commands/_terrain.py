@@ -41,8 +41,31 @@ def add_file_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+#: The file options and their flags; none of them applies to a built-in terrain.
+FILE_FLAGS = {
+    "cell_size": "--cell-size",
+    "z_scale": "--z-scale",
+    "origin": "--origin",
+    "up": "--up",
+    "key": "--key",
+    "walkable": "--walkable",
+}
+
+
 def file_options(args: argparse.Namespace) -> dict[str, Any]:
-    """The given file options as keyword arguments of ``surface.loaders.load_surface``."""
+    """The given file options as keyword arguments of ``surface.loaders.load_surface``.
+
+    Options given with a built-in terrain (``args.terrain``) are refused, not ignored; which
+    option applies to which file format the loader checks.
+    """
+    from surfwalk.surface.terrains import TERRAINS
+
+    given = [flag for name, flag in FILE_FLAGS.items() if getattr(args, name, None) is not None]
+    terrain = getattr(args, "terrain", None)
+    if given and terrain in TERRAINS:
+        raise UsageError(
+            f"{', '.join(given)}: for terrain files only, not the built-in terrain {terrain!r}"
+        )
     out: dict[str, Any] = {}
     cell = getattr(args, "cell_size", None)
     if cell is not None:

@@ -14,11 +14,15 @@ from pathlib import Path
 from typing import Any
 
 from surfwalk.commands._terrain import add_file_options, file_options
+from surfwalk.commands.view import MAX_SIDE_PX
 from surfwalk.errors import UsageError
+from surfwalk.headless.checks import MAX_FPS_HZ, MAX_FRAMES, check_duration, check_fps
 from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY
 from surfwalk.headless.feed import SETTLE_S
 from surfwalk.headless.out_dir import check_out_dir
+from surfwalk.motion.script import MAX_DURATION_S
 from surfwalk.motion.walker import DEFAULT_STEP_HEIGHT_M
+from surfwalk.resources import MEMORY_USE_FRACTION
 
 #: The default tour of ``hills`` (19 s of keys, 20 s with the settle time), from the terrain's start
 #: (0, 0) facing east: forward down the slope, back up, a 180 degree turn left in place, forward
@@ -64,7 +68,12 @@ def register(subparsers: Any) -> None:
         "@FILE reads the script from FILE (commas or newlines between items, '#' comments); "
         "without '@' the argument is always the script text itself" + d,
     )
-    opt("--fps", default=f"{DEFAULT_FPS:g}", metavar="HZ", help="frames per second" + d)
+    opt(
+        "--fps",
+        default=f"{DEFAULT_FPS:g}",
+        metavar="HZ",
+        help=f"frames per second, at most {MAX_FPS_HZ:g}" + d,
+    )
     opt(
         "--event-rate",
         default=f"{DEFAULT_EVENT_RATE_HZ:g}",
@@ -122,7 +131,21 @@ def register(subparsers: Any) -> None:
         "--duration",
         default=None,
         metavar="S",
-        help=f"seconds to drive (default: the script's length + {SETTLE_S:g} s to settle)",
+        help=f"seconds to drive, at most {MAX_DURATION_S:g} (one day; default: the script's "
+        f"length + {SETTLE_S:g} s to settle)",
+    )
+    opt(
+        "--max-frames",
+        default=str(MAX_FRAMES),
+        metavar="N",
+        help="refuse a drive of more frames than this (duration x fps)" + d,
+    )
+    opt(
+        "--memory-limit",
+        default=None,
+        metavar="GB",
+        help="memory a --crowd drive may plan to use (default: "
+        f"{MEMORY_USE_FRACTION:.0%}% of the memory available)",
     )
     opt(
         "--jitter",
@@ -187,7 +210,7 @@ def run(args: argparse.Namespace) -> int:
     from surfwalk.motion.script import load_script
     from surfwalk.progress import Progress
 
-    fps = _number("--fps", args.fps, positive=True)
+    fps = check_fps("--fps", _number("--fps", args.fps))
     mode = args.mode.strip().lower()
     if mode not in MODES:
         raise UsageError(f"--mode {args.mode!r}: expected one of {', '.join(MODES)}")
@@ -203,7 +226,15 @@ def run(args: argparse.Namespace) -> int:
         step_height=None if args.step_height is None else _step_height(args.step_height),
     )
     duration = (
-        None if args.duration is None else _number("--duration", args.duration, positive=True)
+        None
+        if args.duration is None
+        else check_duration("--duration", _number("--duration", args.duration, positive=True))
+    )
+    max_frames = _integer("--max-frames", args.max_frames, minimum=1)
+    memory_gb = (
+        None
+        if args.memory_limit is None
+        else _number("--memory-limit", args.memory_limit, positive=True)
     )
     jitter = _number("--jitter", args.jitter)
     if not 0.0 <= jitter < 1.0:
@@ -233,6 +264,8 @@ def run(args: argparse.Namespace) -> int:
         crowd=crowd_n,
         crowd_every=crowd_every,
         frames=None if frame_size is None else FrameSpec(frame_size, frame_every),
+        max_frames=max_frames,
+        memory_limit_gb=memory_gb,
     )
     enabled = False if args.quiet else (args.progress or None)
     result = run_session(session, lambda label: Progress(label, enabled=enabled))
@@ -284,6 +317,8 @@ def _frame_size(text: str) -> tuple[int, int]:
         raise UsageError(f"--frame-size {text!r}: expected WIDTHxHEIGHT, e.g. 640x360") from None
     if w <= 0 or h <= 0:
         raise UsageError(f"--frame-size {text!r}: width and height must be > 0")
+    if w > MAX_SIDE_PX or h > MAX_SIDE_PX:
+        raise UsageError(f"--frame-size {text!r}: width and height must be at most {MAX_SIDE_PX}")
     return w, h
 
 

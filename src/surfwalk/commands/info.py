@@ -18,7 +18,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from surfwalk.commands._terrain import add_file_options
+from surfwalk.commands._terrain import add_file_options, file_options
 from surfwalk.errors import SurfaceError
 from surfwalk.surface.surface import Surface
 
@@ -46,13 +46,15 @@ def register(subparsers: Any) -> None:
 def run(args: argparse.Namespace, out: TextIO | None = None) -> int:
     """Print the report for ``args.terrain``; return the exit status."""
     stream = sys.stdout if out is None else out
+    options = file_options(args)  # checked as drive and view check them
     lines, usable = report_lines(
         args.terrain,
         cell_size=getattr(args, "cell_size", None),
-        z_scale=getattr(args, "z_scale", None) or 1.0,
-        up=getattr(args, "up", None),
-        key=getattr(args, "key", None),
-        walkable=getattr(args, "walkable", None),
+        z_scale=options.get("z_scale", 1.0),
+        up=options.get("up"),
+        key=options.get("key"),
+        walkable=options.get("walkable"),
+        origin=options.get("origin"),
     )
     stream.write("\n".join(lines) + "\n")
     return EXIT_OK if usable else EXIT_UNUSABLE
@@ -80,6 +82,7 @@ def report_lines(
     up: str | None = None,
     key: str | None = None,
     walkable: str | None = None,
+    origin: tuple[float, float] | None = None,
 ) -> tuple[list[str], bool]:
     """The report's lines for a terrain name or file, and whether the surface is usable."""
     from surfwalk.surface import loaders, terrains
@@ -114,7 +117,7 @@ def report_lines(
                 return [*lines, f"    - {heightmap_problem}"], False
             size = None if cell_size is None else (cell_size * 2)[:2]
             surface = loaders.load_surface(
-                path, cell_size=size, z_scale=z_scale, key=key, walkable=walkable
+                path, cell_size=size, z_scale=z_scale, key=key, walkable=walkable, origin=origin
             )
             vertices, faces = surface.vertices, surface.faces
         elif suffix in loaders.MESH_SUFFIXES:

@@ -30,6 +30,9 @@ DEFAULT_TERRAIN = "hills"
 DEFAULT_SIZE = "1280x720"
 #: Smallest window side accepted by --size (pixels).
 MIN_SIDE_PX = 16
+#: Largest window or frame side (pixels): the framebuffer limit of Mesa's llvmpipe and of most GPUs
+#: (GL_MAX_VIEWPORT_DIMS 16384); X itself stops at 32767 with a raw BadValue.
+MAX_SIDE_PX = 16384
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -40,6 +43,8 @@ def parse_size(text: str) -> tuple[int, int]:
     w, h = int(m[1]), int(m[2])
     if w < MIN_SIDE_PX or h < MIN_SIDE_PX:
         raise argparse.ArgumentTypeError(f"each side must be at least {MIN_SIDE_PX}, got {text!r}")
+    if w > MAX_SIDE_PX or h > MAX_SIDE_PX:
+        raise argparse.ArgumentTypeError(f"each side must be at most {MAX_SIDE_PX}, got {text!r}")
     return w, h
 
 

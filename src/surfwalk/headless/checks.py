@@ -13,6 +13,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from surfwalk.errors import UsageError
+from surfwalk.motion.script import MAX_DURATION_S
+
+#: Highest frame rate of a headless drive (Hz): ten times a fast monitor's. Frames are computed,
+#: not shown, so more only costs time (``--fps 1e6`` ran past a minute for a 20 s script).
+MAX_FPS_HZ = 1000.0
+
+#: Most frames one headless drive computes (duration · fps + 1): about 4.6 h at 60 fps, some
+#: 200 MB of trajectory and a minute or two of work. ``max_frames=`` (``--max-frames``) raises it.
+MAX_FRAMES = 1_000_000
 
 #: Largest ``jitter`` fraction: with offsets of at most ±jitter/2 frame periods, consecutive frame
 #: times stay strictly increasing as long as jitter < 1.
@@ -27,10 +36,29 @@ def check_positive(name: str, value: Any) -> float:
 
 
 def check_duration(name: str, value: Any) -> float:
-    """``value`` as a float if it is a finite number >= 0 (seconds)."""
+    """``value`` as a float if it is a number of seconds in [0, ``MAX_DURATION_S``] (one day)."""
     if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0.0):
         raise UsageError(f"{name}: must be a finite number >= 0 seconds, got {value}")
+    if value > MAX_DURATION_S:
+        raise UsageError(f"{name}: must be at most {MAX_DURATION_S:g} s (one day), got {value:g}")
     return float(value)
+
+
+def check_fps(name: str, value: Any) -> float:
+    """``value`` as a float if it is a frame rate in (0, ``MAX_FPS_HZ``] Hz."""
+    fps = check_positive(name, value)
+    if fps > MAX_FPS_HZ:
+        raise UsageError(f"{name}: must be at most {MAX_FPS_HZ:g} Hz, got {value:g}")
+    return fps
+
+
+def check_frame_count(frames: int, duration: float, fps: float, max_frames: int) -> None:
+    """Refuse a drive of more than ``max_frames`` frames, saying how to shorten it or raise it."""
+    if frames > max_frames:
+        raise UsageError(
+            f"duration {duration:g} s at {fps:g} fps: {frames:,} frames, more than the limit "
+            f"{max_frames:,} (lower --fps or --duration, or raise --max-frames)"
+        )
 
 
 def check_jitter(name: str, value: Any) -> float:

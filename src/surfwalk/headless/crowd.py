@@ -4,12 +4,20 @@ Every walker of a :class:`surfwalk.motion.crowd.Crowd` gets the script's key eve
 times (the same keys for all; the walkers differ by their random start and heading). Frames run at
 t = i / fps as in :func:`surfwalk.headless.drive.run_drive`; every ``every``-th frame (and the last) is kept.
 Positions and headings are stored as float32 (millimetres are kept up to ±16 km from the origin;
-the built-in terrains are centred on it), so 100,000 walkers cost 1.6 MB per kept frame.
+the built-in terrains are centred on it), so 100,000 walkers cost 1.6 MB per kept frame. Given a
+``scratch`` folder, the kept frames live in memory-mapped temporary files there (removed when
+closed, even after a crash) instead of memory, so crowd.npz is written without holding them all.
+
+:func:`check_crowd_resources` estimates the memory (the crowd's state, measured on two small
+crowds, times ``CROWD_UPDATE_MARGIN``) and the disk (kept frames, twice with a scratch folder:
+scratch and crowd.npz) up front and refuses what does not fit.
 """
 
 from __future__ import annotations
 
 import math
+import os
+import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,7 +26,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from surfwalk.headless.checks import check_count
+from surfwalk.errors import UsageError
+from surfwalk.headless.checks import MAX_FRAMES, check_count
 from surfwalk.headless.feed import feed_events, script_events
 from surfwalk.headless.frame_times import frame_times
 from surfwalk.motion.script import Script, ScriptEvent
@@ -26,6 +35,12 @@ from surfwalk.outputs import atomic_path
 
 #: Keep every this many frames by default (10 samples per second at 60 fps).
 DEFAULT_SAMPLE_EVERY = 6
+#: Planned memory of a crowd = its measured state × this (an update's temporaries beside it).
+CROWD_UPDATE_MARGIN = 2.0
+#: Sizes of the two small crowds whose difference measures the state's bytes per walker.
+PROBE_WALKERS = (256, 512)
+#: Bytes of one walker in one kept frame: position (3 float32) and heading (1 float32).
+KEPT_BYTES_PER_WALKER = 4 * 4
 
 ProgressFn = Callable[[int, int], None]
 
@@ -59,6 +74,94 @@ class CrowdTrajectory:
         return p
 
 
+def _array_bytes(obj: Any) -> int:
+    """Bytes of the numpy buffers reachable from ``obj``'s attributes (each buffer once)."""
+    seen: dict[int, int] = {}
+    visited: set[int] = set()
+
+    def walk(o: Any, depth: int) -> None:
+        if id(o) in visited or depth > 4:
+            return
+        visited.add(id(o))
+        if isinstance(o, np.ndarray):
+            root = o
+            while isinstance(root.base, np.ndarray):
+                root = root.base
+            seen[id(root)] = root.nbytes
+        elif isinstance(o, dict):
+            for v in o.values():
+                walk(v, depth + 1)
+        elif isinstance(o, list | tuple):
+            for v in o:
+                walk(v, depth + 1)
+        elif hasattr(o, "__dict__") and not isinstance(o, type):
+            walk(vars(o), depth)
+
+    walk(obj, 0)
+    return sum(seen.values())
+
+
+def crowd_bytes_per_walker(surface: Any, **crowd_options: Any) -> float:
+    """Bytes of state a ``Crowd`` keeps per walker: measured on two small crowds (the difference,
+    so fixed costs cancel), after a press and an update."""
+    from surfwalk.motion.crowd import Crowd
+
+    sizes = []
+    for n in PROBE_WALKERS:
+        crowd = Crowd(surface, n, **crowd_options)
+        crowd.press("forward", 0.0)
+        crowd.update(0.5)
+        sizes.append(_array_bytes(crowd))
+    return max(sizes[1] - sizes[0], 0) / (PROBE_WALKERS[1] - PROBE_WALKERS[0])
+
+
+def kept_frame_count(frames: int, every: int) -> int:
+    """How many of ``frames`` frames a crowd drive keeps: every ``every``-th, and the last."""
+    return (frames - 1) // every + 1 + (1 if (frames - 1) % every else 0)
+
+
+def check_crowd_resources(
+    surface: Any,
+    n: int,
+    frames: int,
+    every: int,
+    *,
+    scratch: Path | None,
+    memory_limit: int | None = None,
+    **crowd_options: Any,
+) -> None:
+    """Refuse a crowd drive whose memory or disk needs (see the module) do not fit."""
+    from surfwalk.resources import check_disk, check_memory
+
+    kept = float(kept_frame_count(frames, every)) * n * KEPT_BYTES_PER_WALKER
+    state = CROWD_UPDATE_MARGIN * n * crowd_bytes_per_walker(surface, **crowd_options)
+    what = f"--crowd {n}"
+    check_memory(
+        state + (0.0 if scratch is not None else kept),
+        what,
+        "use fewer walkers",
+        memory_limit,
+    )
+    if scratch is not None:
+        check_disk(2.0 * kept, scratch, what, "use fewer walkers or a larger --crowd-every")
+
+
+def _frames_array(shape: tuple[int, ...], scratch: Path | None) -> NDArray[np.float32]:
+    """An empty float32 array: in memory, or mapped from an unnamed file in ``scratch`` whose
+    space is reserved first (a full disk is then an OSError here, not a SIGBUS later)."""
+    if scratch is None:
+        return np.empty(shape, dtype=np.float32)
+    nbytes = max(math.prod(shape) * 4, 1)
+    try:
+        with tempfile.TemporaryFile(dir=scratch, prefix=".crowd-frames-") as f:
+            os.posix_fallocate(f.fileno(), 0, nbytes)
+            return np.memmap(f, dtype=np.float32, mode="r+", shape=shape)
+    except OSError as exc:
+        raise UsageError(
+            f"crowd frames in {scratch}: cannot reserve the space: {exc.strerror}"
+        ) from None
+
+
 def _heading_of(q: NDArray[np.float64]) -> NDArray[np.float64]:
     """Yaw (rad) of upright orientations (n, 4) w,x,y,z: the rotation about +Z."""
     return 2.0 * np.arctan2(q[:, 3], q[:, 0])
@@ -74,10 +177,13 @@ def run_crowd_drive(
     duration: float | None = None,
     progress: ProgressFn | None = None,
     clock: Callable[[], float] | None = None,
+    max_frames: int = MAX_FRAMES,
+    scratch: str | Path | None = None,
     **crowd_options: Any,
 ) -> CrowdTrajectory:
     """Drive ``Crowd(surface, starts, **crowd_options)`` with ``script`` at ``fps``; keep every
-    ``every``-th frame. ``clock`` (seconds, default ``time.perf_counter``) only times the ticks."""
+    ``every``-th frame. ``clock`` (seconds, default ``time.perf_counter``) only times the ticks.
+    ``scratch``: a folder for the kept frames (memory-mapped, see the module); None: in memory."""
     from surfwalk.motion.crowd import Crowd
     from surfwalk.motion.timing import Clock
 
@@ -85,15 +191,16 @@ def run_crowd_drive(
         check_count("crowd size", starts, 1)
     check_count("every", every, 1)
     queue, duration = script_events(script, duration)
-    times = frame_times(duration, fps)
+    times = frame_times(duration, fps, max_frames=max_frames)
     keep = np.zeros(times.shape[0], dtype=bool)
     keep[::every] = True
     keep[-1] = True
     s = int(np.count_nonzero(keep))
     crowd = Crowd(surface, starts, **crowd_options)
     n = len(crowd)
-    position = np.empty((s, n, 3), dtype=np.float32)
-    heading = np.empty((s, n), dtype=np.float32)
+    folder = None if scratch is None else Path(scratch)
+    position = _frames_array((s, n, 3), folder)
+    heading = _frames_array((s, n), folder)
     tick_ms = np.empty(times.shape[0])
     now = clock if clock is not None else Clock().now
     k = j = 0

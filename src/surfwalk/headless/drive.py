@@ -15,7 +15,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from surfwalk.headless.checks import check_frame_times, check_positive
+from surfwalk.headless.checks import MAX_FRAMES, check_frame_times, check_positive
 from surfwalk.headless.feed import event_order, feed_events, script_events
 from surfwalk.headless.frame_times import frame_times
 from surfwalk.headless.trajectory import Trajectory
@@ -129,6 +129,7 @@ def run_drive(
     jitter: float = 0.0,
     seed: int = 0,
     progress: ProgressFn | None = None,
+    max_frames: int = MAX_FRAMES,
 ) -> Trajectory:
     """Drive a new ``Walker`` on ``surface`` with ``script`` at ``fps`` frames per second.
 
@@ -151,7 +152,7 @@ def run_drive(
     for name, value in checks:
         check_positive(name, value)
     events, duration = script_events(script, duration)
-    times = frame_times(duration, fps, jitter, seed)
+    times = frame_times(duration, fps, jitter, seed, max_frames)
     extra: dict[str, Any] = {} if step_height is None else {"step_height": step_height}
     walker = Walker(
         surface,

@@ -13,12 +13,21 @@ from pathlib import Path
 from typing import Any
 
 from surfwalk.errors import UsageError
-from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY, CrowdTrajectory, run_crowd_drive
+from surfwalk.headless.checks import MAX_FRAMES
+from surfwalk.headless.crowd import (
+    DEFAULT_SAMPLE_EVERY,
+    CrowdTrajectory,
+    check_crowd_resources,
+    run_crowd_drive,
+)
 from surfwalk.headless.drive import ProgressFn, run_drive
+from surfwalk.headless.feed import script_events
+from surfwalk.headless.frame_times import frame_count
 from surfwalk.headless.out_dir import check_out_dir, prepare_out_dir
 from surfwalk.headless.trajectory import Trajectory
 from surfwalk.motion.script import Script
 from surfwalk.outputs import check_output
+from surfwalk.resources import memory_limit
 
 CSV_NAME = "trajectory.csv"
 PNG_NAME = "trajectory.png"
@@ -55,6 +64,8 @@ class DriveSession:
     crowd: int = 0
     crowd_every: int = DEFAULT_SAMPLE_EVERY
     frames: FrameSpec | None = None
+    max_frames: int = MAX_FRAMES
+    memory_limit_gb: float | None = None
 
 
 @dataclass
@@ -79,9 +90,25 @@ def _frames_writer() -> Any:
     return write_frames
 
 
+def _crowd_options(s: DriveSession) -> dict[str, Any]:
+    return {k: v for k, v in s.motion.items() if v is not None}
+
+
 def _check_outputs(s: DriveSession) -> None:
-    """Refuse a directory or link at an output's name before the drive (see surfwalk.outputs)."""
+    """Refuse too many frames, or a directory or link at an output's name, before the drive."""
+    _, duration = script_events(s.script, s.duration)
+    frames = frame_count(duration, s.fps, s.max_frames)
     check_out_dir(s.out)
+    if s.crowd:
+        check_crowd_resources(
+            s.surface,
+            s.crowd,
+            frames,
+            s.crowd_every,
+            scratch=s.out,
+            memory_limit=None if s.memory_limit_gb is None else memory_limit(s.memory_limit_gb),
+            **_crowd_options(s),
+        )
     if s.frames is not None:
         check_out_dir(s.out / FRAMES_DIR, "--frames")
     if s.out.is_dir():
@@ -97,7 +124,12 @@ def run_session(session: DriveSession, progress: ProgressFactory = _no_progress)
     _check_outputs(s)
     out = prepare_out_dir(s.out)  # the first change on disk: everything above is checked
     drive_options: dict[str, Any] = dict(
-        s.motion, duration=s.duration, start=s.start, jitter=s.jitter, seed=s.seed
+        s.motion,
+        duration=s.duration,
+        start=s.start,
+        jitter=s.jitter,
+        seed=s.seed,
+        max_frames=s.max_frames,
     )
     with progress("driving") as p:
         traj = run_drive(s.surface, s.script, s.fps, progress=p, **drive_options)
@@ -122,7 +154,6 @@ def run_session(session: DriveSession, progress: ProgressFactory = _no_progress)
         )
     crowd = None
     if s.crowd:
-        crowd_options = {k: v for k, v in s.motion.items() if v is not None}
         with progress("crowd") as p:
             crowd = run_crowd_drive(
                 s.surface,
@@ -132,7 +163,9 @@ def run_session(session: DriveSession, progress: ProgressFactory = _no_progress)
                 every=s.crowd_every,
                 duration=s.duration,
                 progress=p,
-                **crowd_options,
+                max_frames=s.max_frames,
+                scratch=out,
+                **_crowd_options(s),
             )
         crowd.info["terrain"] = s.terrain
         written.append(crowd.write_npz(out / CROWD_NAME))

@@ -52,6 +52,12 @@ STATUS_CODE: dict[str, int] = {name: code for code, name in enumerate(STATUSES)}
 MODE_NAMES: tuple[str, ...] = ("none", "linear", "exponential")
 LEDGE_POLICIES: tuple[str, ...] = ("fall", "block")
 ORIENT_POLICIES: tuple[str, ...] = ("upright", "surface")
+#: Highest key event rate (Hz): far above any keyboard's repeat (30 Hz) and the lecture's 12; more
+#: only multiplies the work of every held key (``--event-rate 1e9`` grew to 1.9 GB on frame 2).
+MAX_EVENT_RATE_HZ = 1000.0
+#: Largest |height| and |step| (m). Positions stay far from overflow (squares of coordinates are
+#: formed in camera and distance maths) and a step still resolves to 1e-7 m.
+MAX_LENGTH_M = 1e9
 #: ``assumed_fps`` may be this word: the frame-counted split uses the measured frame rate.
 MEASURED = "measured"
 
@@ -100,8 +106,11 @@ class MotionParams:
     def __post_init__(self) -> None:
         _check_finite(self, "height")
         _check_finite(self, "step")
+        for name in ("height", "step"):
+            _check_at_most(self, name, MAX_LENGTH_M, "m")
         _check_finite(self, "turn")
         _check_positive(self, "event_rate")
+        _check_at_most(self, "event_rate", MAX_EVENT_RATE_HZ, "Hz")
         _check_choice(self, "mode", MODE_NAMES)
         _check_bool(self, "per_frame")
         if self.assumed_fps != MEASURED:
@@ -199,6 +208,13 @@ def _check_positive(p: MotionParams, name: str) -> None:
     v = _number(p, name)
     if not (math.isfinite(v) and v > 0.0):
         raise UsageError(f"{name}: must be a positive finite number, got {v!r}")
+
+
+def _check_at_most(p: MotionParams, name: str, high: float, unit: str) -> None:
+    v = getattr(p, name)
+    if abs(v) > high:
+        size = " in size" if v < 0 else ""
+        raise UsageError(f"{name}: must be at most {high:g} {unit}{size}, got {v!r}")
 
 
 def _check_at_least(p: MotionParams, name: str, low: float, inf_ok: bool = False) -> None:
