@@ -1,0 +1,290 @@
+"""The audit's bad inputs (issue 9) through the real command line, each in its own process.
+
+Every case must end with exit status 2, exactly one line on stderr naming the argument or file
+and what is wrong, no traceback, and nothing changed outside --out (and inside it, every file
+that was there before is still there, unchanged, with no temporary file left behind).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import signal
+import subprocess
+import sys
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+#: Seconds before a case that blocks (the FIFO of old) fails instead of hanging the suite.
+CASE_TIMEOUT_S = 120
+TINY_DISK = "64k"
+PREVIOUS_CSV = "t,x\n0.0,1.0\n"  # a previous run's output, which every failure must keep
+
+Entry = tuple[str, ...]
+
+
+def _env() -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO / "src"), env.get("PYTHONPATH")]))
+    return env
+
+
+def surfwalk(
+    cwd: Path, *args: str, prefix: tuple[str, ...] = ()
+) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [*prefix, sys.executable, "-m", "surfwalk", *args],
+        cwd=cwd,
+        env=_env(),
+        capture_output=True,
+        text=True,
+        timeout=CASE_TIMEOUT_S,
+    )
+
+
+def _tree(root: Path) -> dict[str, Entry]:
+    """Every path under ``root`` (links not followed) with its kind and content digest."""
+    out: dict[str, Entry] = {}
+    for dirpath, dirnames, filenames in os.walk(root):
+        for name in dirnames + filenames:
+            p = Path(dirpath) / name
+            rel = str(p.relative_to(root))
+            if p.is_symlink():
+                out[rel] = ("link", os.readlink(p))
+            elif p.is_dir():
+                out[rel] = ("dir", oct(p.stat().st_mode & 0o777))
+            elif p.is_file():
+                out[rel] = ("file", hashlib.sha256(p.read_bytes()).hexdigest())
+            else:
+                out[rel] = ("other",)
+    return out
+
+
+def assert_one_line_error(run: subprocess.CompletedProcess[str], words: list[str]) -> None:
+    assert "Traceback" not in run.stderr, run.stderr
+    lines = run.stderr.splitlines()
+    assert len(lines) == 1, run.stderr
+    assert run.returncode == 2, run.stderr
+    assert lines[0].startswith("surfwalk"), lines[0]
+    assert " error: " in lines[0]
+    for word in words:
+        assert word in lines[0], (word, lines[0])
+
+
+def assert_nothing_else_touched(before: dict[str, Entry], after: dict[str, Entry]) -> None:
+    """Everything that was there is unchanged; new entries only inside out/ and none hidden."""
+    changed = {k: (v, after.get(k)) for k, v in before.items() if after.get(k) != v}
+    assert not changed, changed
+    new = sorted(set(after) - set(before))
+    assert all(k == "out" or k.startswith("out/") for k in new), new
+    assert not [k for k in new if Path(k).name.startswith(".")], new
+
+
+@dataclass(frozen=True)
+class Case:
+    """A command line, the files it needs (made by ``setup`` in the case's folder), the words."""
+
+    args: tuple[str, ...]
+    words: tuple[str, ...]
+    setup: Callable[[Path], None] | None = None
+
+
+def _previous_out(tmp: Path) -> Path:
+    out = tmp / "out"
+    out.mkdir()
+    (out / "trajectory.csv").write_text(PREVIOUS_CSV)
+    return out
+
+
+def _link_at_csv(tmp: Path) -> None:
+    (tmp / "precious.csv").write_text("not yours\n")
+    out = tmp / "out"
+    out.mkdir()
+    (out / "trajectory.csv").symlink_to(tmp / "precious.csv")
+
+
+def _dir_at(name: str) -> Callable[[Path], None]:
+    def setup(tmp: Path) -> None:
+        out = _previous_out(tmp)
+        if name == "trajectory.csv":
+            (out / name).unlink()
+        (out / name).mkdir()
+        (out / name / "kept.txt").write_text("kept")
+
+    return setup
+
+
+def _file_at_frames(tmp: Path) -> None:
+    (_previous_out(tmp) / "frames").write_text("a file where frames/ would go")
+
+
+def _fifo(tmp: Path) -> None:
+    os.mkfifo(tmp / "keys.fifo")
+
+
+def _heightmap(tmp: Path) -> None:
+    np.save(tmp / "hm.npy", np.arange(16.0).reshape(4, 4))
+
+
+def _triangle(tmp: Path) -> None:
+    (tmp / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+
+
+DRIVE = ("drive", "--out", "out", "--no-plot", "--quiet")
+
+CASES: dict[str, Case] = {
+    # 2. outputs
+    "symlink at trajectory.csv": Case(
+        DRIVE, ("trajectory.csv", "symbolic link", "remove it"), _link_at_csv
+    ),
+    "directory at trajectory.csv": Case(
+        DRIVE, ("trajectory.csv", "is a directory"), _dir_at("trajectory.csv")
+    ),
+    "directory at trajectory.png": Case(
+        ("drive", "--out", "out", "--quiet"),
+        ("trajectory.png", "is a directory"),
+        _dir_at("trajectory.png"),
+    ),
+    "directory at crowd.npz": Case(
+        (*DRIVE, "--crowd", "10"), ("crowd.npz", "is a directory"), _dir_at("crowd.npz")
+    ),
+    "a file at frames/": Case(
+        (*DRIVE, "--frames"), ("--frames", "not a directory"), _file_at_frames
+    ),
+    # 4. crowd memory
+    "--crowd 100000000": Case(
+        (*DRIVE, "--crowd", "100000000"),
+        ("--crowd 100000000", "GB of memory", "of the memory available", "--memory-limit"),
+    ),
+    "--crowd 10000000 with 2 GB": Case(
+        (*DRIVE, "--crowd", "10000000", "--memory-limit", "2"),
+        ("--crowd 10000000", "more than the --memory-limit of 2 GB", "fewer walkers"),
+    ),
+    # 5. rates
+    "--event-rate 1e9": Case((*DRIVE, "--event-rate", "1e9"), ("event_rate", "at most 1000 Hz")),
+    "--fps 1e6": Case((*DRIVE, "--fps", "1e6"), ("--fps", "at most 1000 Hz")),
+    "--fps 1000 for a day": Case(
+        (*DRIVE, "--fps", "1000", "--duration", "86400"),
+        ("86,400,001 frames", "limit 1,000,000", "--max-frames"),
+    ),
+    # 6. scripts
+    "--script @FIFO": Case(
+        (*DRIVE, "--script", "@keys.fifo"), ("keys.fifo", "not a regular file"), _fifo
+    ),
+    "--script @/dev/zero": Case((*DRIVE, "--script", "@/dev/zero"), ("not a regular file",)),
+    "--script 'w 1e12s'": Case((*DRIVE, "--script", "w 1e12s"), ("item 1", "at most 86400 s")),
+    "--duration 1e12": Case((*DRIVE, "--duration", "1e12"), ("--duration", "at most 86400 s")),
+    # 9. huge values
+    "--height 1e308": Case((*DRIVE, "--height", "1e308"), ("height", "at most 1e+09 m")),
+    "--step 1e300": Case((*DRIVE, "--step", "1e300"), ("step", "at most 1e+09 m")),
+    # 10. options that do not apply
+    "info --z-scale 0": Case(
+        ("info", "hm.npy", "--z-scale", "0"), ("--z-scale", "non-zero"), _heightmap
+    ),
+    "drive hills --cell-size 5": Case(
+        (*DRIVE, "--terrain", "hills", "--cell-size", "5"),
+        ("--cell-size", "not the built-in terrain 'hills'"),
+    ),
+    "info hills --z-scale 2": Case(
+        ("info", "hills", "--z-scale", "2"), ("--z-scale", "not the built-in terrain 'hills'")
+    ),
+    "view hills --origin 1 2": Case(
+        ("view", "--terrain", "hills", "--origin", "1", "2"),
+        ("--origin", "not the built-in terrain 'hills'"),
+    ),
+    "mesh --cell-size 5": Case(
+        (*DRIVE, "--terrain", "tri.obj", "--cell-size", "5"), ("tri.obj", "cell_size"), _triangle
+    ),
+    "heightmap --up y": Case(
+        (*DRIVE, "--terrain", "hm.npy", "--up", "y"),
+        ("hm.npy", "up applies to mesh files"),
+        _heightmap,
+    ),
+    # 11. messages
+    "view --size 100000x100000": Case(
+        ("view", "--size", "100000x100000"), ("--size", "at most 16384")
+    ),
+    "drive --frame-size 100000x100000": Case(
+        (*DRIVE, "--frames", "--frame-size", "100000x100000"), ("--frame-size", "at most 16384")
+    ),
+    "an unknown option": Case((*DRIVE, "--no-such-option"), ("--no-such-option", "--help")),
+}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_bad_input_is_one_line_exit_2_and_touches_nothing(name: str, tmp_path: Path) -> None:
+    case = CASES[name]
+    if case.setup is not None:
+        case.setup(tmp_path)
+    before = _tree(tmp_path)
+    run = surfwalk(tmp_path, *case.args)
+    assert_one_line_error(run, list(case.words))
+    assert "display" not in run.stderr  # refused before any window was tried
+    assert_nothing_else_touched(before, _tree(tmp_path))
+
+
+def test_the_link_target_outside_out_is_untouched(tmp_path: Path) -> None:
+    _link_at_csv(tmp_path)
+    run = surfwalk(tmp_path, *DRIVE)
+    assert run.returncode == 2
+    assert (tmp_path / "precious.csv").read_text() == "not yours\n"
+
+
+@pytest.fixture
+def tiny_disk(tmp_path: Path) -> Iterator[Path]:
+    """A real 64 KiB file system mounted at out/ (tmpfs; mounting needs root, as CI runs)."""
+    if os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root (CI runs the tests as root)")
+    out = tmp_path / "out"
+    out.mkdir()
+    subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", f"size={TINY_DISK}", "tmpfs", str(out)], check=True
+    )
+    try:
+        yield out
+    finally:
+        subprocess.run(["umount", str(out)], check=True)
+
+
+def test_a_full_disk_keeps_the_previous_csv(tiny_disk: Path, tmp_path: Path) -> None:
+    (tiny_disk / "trajectory.csv").write_text(PREVIOUS_CSV)
+    before = _tree(tmp_path)
+    run = surfwalk(tmp_path, *DRIVE)  # the default tour: 1,201 rows, some 230 KB of CSV
+    assert_one_line_error(run, ["trajectory.csv", "cannot write: no space left on the device"])
+    assert_nothing_else_touched(before, _tree(tmp_path))
+
+
+def test_no_permission_in_out_is_one_line(tmp_path: Path) -> None:
+    out = _previous_out(tmp_path)
+    out.chmod(0o555)
+    before = _tree(tmp_path)
+    # root writes anywhere: the child drops the capability that lets it (util-linux setpriv)
+    prefix = ("setpriv", "--bounding-set=-dac_override,-fowner") if os.geteuid() == 0 else ()
+    run = surfwalk(tmp_path, *DRIVE, prefix=prefix)
+    assert_one_line_error(run, ["--out out", "ermission denied"])
+    assert_nothing_else_touched(before, _tree(tmp_path))
+    out.chmod(0o755)
+
+
+def test_ctrl_c_during_a_drive_keeps_the_previous_outputs(tmp_path: Path) -> None:
+    out = _previous_out(tmp_path)
+    (out / "trajectory.png").write_bytes(b"previous plot")
+    before = _tree(tmp_path)
+    child = subprocess.Popen(
+        [sys.executable, "-m", "surfwalk", "drive", "--out", "out", "--duration", "3000",
+         "--progress"],
+        cwd=tmp_path, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    assert child.stderr is not None
+    first = child.stderr.readline()  # "driving:   0% (1/180001)": the drive is under way
+    assert first.startswith("driving:"), first
+    child.send_signal(signal.SIGINT)
+    _, err = child.communicate(timeout=CASE_TIMEOUT_S)
+    assert child.returncode == 130 and err.strip().splitlines()[-1] == "surfwalk drive: interrupted"
+    assert "Traceback" not in err
+    assert_nothing_else_touched(before, _tree(tmp_path))
