@@ -281,8 +281,10 @@ def test_ctrl_c_during_a_drive_keeps_the_previous_outputs(tmp_path: Path) -> Non
         cwd=tmp_path, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     assert child.stderr is not None
-    first = child.stderr.readline()  # "driving:   0% (1/180001)": the drive is under way
-    assert first.startswith("driving:"), first
+    line = "not yet"
+    while line and not line.startswith("driving"):  # progress of the drive: it is under way
+        line = child.stderr.readline()
+    assert line.startswith("driving"), "the drive never started"
     child.send_signal(signal.SIGINT)
     _, err = child.communicate(timeout=CASE_TIMEOUT_S)
     assert child.returncode == 130 and err.strip().splitlines()[-1] == "surfwalk drive: interrupted"

@@ -10,8 +10,9 @@ import os
 # effect only if set before numba's first parallel kernel runs, so it is set here, on import.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-from surfwalk.camera import CameraRig, FollowCamera, OrbitCamera
+from surfwalk.camera import CameraRig, FollowCamera, OrbitCamera, SpringArmCamera
 from surfwalk.errors import DisplayError, ScriptError, SurfaceError, SurfwalkError, UsageError
+from surfwalk.export.gltf import write_drive_glb
 from surfwalk.motion import (
     ACTIONS,
     MODES,
@@ -66,6 +67,7 @@ __all__ = [
     "OrbitCamera",
     "Script",
     "ScriptError",
+    "SpringArmCamera",
     "Surface",
     "SurfaceError",
     "SurfwalkError",
@@ -86,4 +88,5 @@ __all__ = [
     "resolve_terrain",
     "slerp",
     "terrain",
+    "write_drive_glb",
 ]

@@ -30,6 +30,7 @@ from surfwalk.errors import UsageError
 from surfwalk.headless.checks import MAX_FRAMES, check_count
 from surfwalk.headless.feed import feed_events, script_events
 from surfwalk.headless.frame_times import frame_times
+from surfwalk.motion.params import STATUSES, MotionParams, params_from
 from surfwalk.motion.script import Script, ScriptEvent
 from surfwalk.outputs import atomic_path
 
@@ -48,13 +49,14 @@ ProgressFn = Callable[[int, int], None]
 @dataclass
 class CrowdTrajectory:
     """Kept frames of a crowd drive: ``t`` (S,), ``position`` (S, N, 3) float32 metres,
-    ``heading`` (S, N) float32 radians (walkers of a crowd stay upright), ``status`` (N,) at the
-    end, ``tick_ms`` (F,) wall time of each ``update`` call (every frame, kept or not)."""
+    ``heading`` (S, N) float32 radians (yaw of the body's x axis), ``status`` (S, N) int8 codes
+    into ``surfwalk.STATUSES`` (``statuses`` in the .npz), ``tick_ms`` (F,) wall time of each
+    ``update`` call (every frame, kept or not)."""
 
     t: NDArray[np.float64]
     position: NDArray[np.float32]
     heading: NDArray[np.float32]
-    status: NDArray[np.str_]
+    status: NDArray[np.int8]
     tick_ms: NDArray[np.float64]
     info: dict[str, Any] = field(default_factory=dict)
 
@@ -66,6 +68,7 @@ class CrowdTrajectory:
             "position": self.position,
             "heading": self.heading,
             "status": self.status,
+            "statuses": np.asarray(STATUSES),
             "tick_ms": self.tick_ms,
         }
         arrays.update({f"info_{k}": np.asarray(v) for k, v in self.info.items()})
@@ -101,14 +104,14 @@ def _array_bytes(obj: Any) -> int:
     return sum(seen.values())
 
 
-def crowd_bytes_per_walker(surface: Any, **crowd_options: Any) -> float:
+def crowd_bytes_per_walker(surface: Any, params: MotionParams | None = None) -> float:
     """Bytes of state a ``Crowd`` keeps per walker: measured on two small crowds (the difference,
     so fixed costs cancel), after a press and an update."""
     from surfwalk.motion.crowd import Crowd
 
     sizes = []
     for n in PROBE_WALKERS:
-        crowd = Crowd(surface, n, **crowd_options)
+        crowd = Crowd(surface, n, params=params)
         crowd.press("forward", 0.0)
         crowd.update(0.5)
         sizes.append(_array_bytes(crowd))
@@ -127,14 +130,14 @@ def check_crowd_resources(
     every: int,
     *,
     scratch: Path | None,
+    params: MotionParams | None = None,
     memory_limit: int | None = None,
-    **crowd_options: Any,
 ) -> None:
     """Refuse a crowd drive whose memory or disk needs (see the module) do not fit."""
     from surfwalk.resources import check_disk, check_memory
 
     kept = float(kept_frame_count(frames, every)) * n * KEPT_BYTES_PER_WALKER
-    state = CROWD_UPDATE_MARGIN * n * crowd_bytes_per_walker(surface, **crowd_options)
+    state = CROWD_UPDATE_MARGIN * n * crowd_bytes_per_walker(surface, params)
     what = f"--crowd {n}"
     check_memory(
         state + (0.0 if scratch is not None else kept),
@@ -163,8 +166,10 @@ def _frames_array(shape: tuple[int, ...], scratch: Path | None) -> NDArray[np.fl
 
 
 def _heading_of(q: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Yaw (rad) of upright orientations (n, 4) w,x,y,z: the rotation about +Z."""
-    return 2.0 * np.arctan2(q[:, 3], q[:, 0])
+    """Yaw (rad) of orientations (n, 4) w,x,y,z: the direction of the rotated body x axis in XY
+    (for an upright one, its rotation about +Z)."""
+    w, x, y, z = q.T
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def run_crowd_drive(
@@ -173,17 +178,19 @@ def run_crowd_drive(
     starts: int | ArrayLike,
     fps: float = 60.0,
     *,
+    params: MotionParams | None = None,
     every: int = DEFAULT_SAMPLE_EVERY,
     duration: float | None = None,
     progress: ProgressFn | None = None,
     clock: Callable[[], float] | None = None,
     max_frames: int = MAX_FRAMES,
     scratch: str | Path | None = None,
-    **crowd_options: Any,
+    **options: Any,
 ) -> CrowdTrajectory:
-    """Drive ``Crowd(surface, starts, **crowd_options)`` with ``script`` at ``fps``; keep every
-    ``every``-th frame. ``clock`` (seconds, default ``time.perf_counter``) only times the ticks.
-    ``scratch``: a folder for the kept frames (memory-mapped, see the module); None: in memory."""
+    """Drive ``Crowd(surface, starts, params)`` (``options``: MotionParams fields on top) with
+    ``script`` at ``fps``; keep every ``every``-th frame. ``clock`` (seconds, default
+    ``time.perf_counter``) only times the ticks. ``scratch``: a folder for the kept frames
+    (memory-mapped, see the module); None: in memory."""
     from surfwalk.motion.crowd import Crowd
     from surfwalk.motion.timing import Clock
 
@@ -196,11 +203,12 @@ def run_crowd_drive(
     keep[::every] = True
     keep[-1] = True
     s = int(np.count_nonzero(keep))
-    crowd = Crowd(surface, starts, **crowd_options)
+    crowd = Crowd(surface, starts, params=params_from(params, options, "run_crowd_drive"))
     n = len(crowd)
     folder = None if scratch is None else Path(scratch)
     position = _frames_array((s, n, 3), folder)
     heading = _frames_array((s, n), folder)
+    status = np.empty((s, n), dtype=np.int8)
     tick_ms = np.empty(times.shape[0])
     now = clock if clock is not None else Clock().now
     k = j = 0
@@ -212,6 +220,7 @@ def run_crowd_drive(
         if keep[i]:
             position[j] = crowd.positions
             heading[j] = _heading_of(crowd.orientations)
+            status[j] = crowd.status_codes
             j += 1
         if progress is not None:
             progress(i + 1, times.shape[0])
@@ -220,7 +229,7 @@ def run_crowd_drive(
         times[keep].copy(),
         position,
         heading,
-        np.asarray(crowd.status),
+        status,
         tick_ms,
         info=info,
     )
