@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from surfwalk.motion import ACTIONS, Walker
 from surfwalk.motion.crowd import Crowd
-from surfwalk.motion.params import MODE_NAMES, MotionParams
+from surfwalk.motion.params import MODE_NAMES, STATUSES, MotionParams
 from surfwalk.surface import Surface, terrain
 
 #: Examples per property: enough to mix modes, keys and hitches; few enough for seconds.
@@ -159,4 +159,4 @@ def test_a_crowd_moves_as_separate_walkers(
             _check_pose(surface, crowd.positions[i], crowd.orientations[i], where)
             assert np.linalg.norm(crowd.positions[i] - walker.position) <= SAME_POSE_TOL, where
             assert _rotation_gap(crowd.orientations[i], walker.orientation) <= SAME_POSE_TOL, where
-            assert crowd.status[i] == walker.status, where
+            assert STATUSES[int(crowd.status[i])] == walker.status, where

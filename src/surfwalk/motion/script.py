@@ -20,10 +20,13 @@ directory is refused (reading one could block forever or never end).
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import math
 import os
 import re
 import stat
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Literal, NamedTuple
 
@@ -71,7 +74,13 @@ class Script(NamedTuple):
 
 def parse_script(text: str, source: str = "--script") -> Script:
     """Parse script text; ``source`` names it in error messages (an argument or a file name)."""
+    with _no_cyclic_gc():
+        return _parse(text, source)
+
+
+def _parse(text: str, source: str) -> Script:
     items: list[ScriptItem] = []
+    parsed: dict[str, ScriptItem] = {}  # a repeated item is parsed once (items are immutable)
     number = 0
     several_lines = "\n" in text.strip()
     for line_no, line in enumerate(text.splitlines(), start=1):
@@ -81,10 +90,13 @@ def parse_script(text: str, source: str = "--script") -> Script:
             if not chunk:
                 continue
             number += 1
-            where = f"{source}: item {number}"
-            if several_lines:
-                where += f" (line {line_no})"
-            items.append(_parse_item(chunk, where))
+            item = parsed.get(chunk)
+            if item is None:
+                where = f"{source}: item {number}"
+                if several_lines:
+                    where += f" (line {line_no})"
+                item = parsed[chunk] = _parse_item(chunk, where)
+            items.append(item)
     if not items:
         raise ScriptError(f"{source}: empty script (expected items like 'w 3s, a 0.5s')")
     duration = math.fsum(i.duration for i in items)
@@ -180,15 +192,30 @@ def _events(items: list[ScriptItem]) -> list[ScriptEvent]:
     t = 0.0
     elapsed = _RunningSum()
     for item in items:
-        for action in sorted(held - item.actions):
-            events.append(ScriptEvent(t, "release", action))
-        for action in sorted(item.actions - held):
-            events.append(ScriptEvent(t, "press", action))
-        held = item.actions
+        if item.actions != held:
+            for action in sorted(held - item.actions):
+                events.append(ScriptEvent(t, "release", action))
+            for action in sorted(item.actions - held):
+                events.append(ScriptEvent(t, "press", action))
+            held = item.actions
         t = elapsed.add(item.duration)  # exact: "w 0.1s" x 10 ends at 1.0, not 0.9999999999999999
     for action in sorted(held):
         events.append(ScriptEvent(t, "release", action))
     return events
+
+
+@contextlib.contextmanager
+def _no_cyclic_gc() -> Iterator[None]:
+    """Pause the cyclic garbage collector: a parse makes only acyclic tuples and strings, and
+    the collector's passes over them (hundreds of thousands for a 1 MB script) took more than
+    half of the parse."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 class _RunningSum:
