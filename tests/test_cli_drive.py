@@ -151,6 +151,12 @@ BAD_ARGS = [
     (["--sim-fps", "30,x"], "--sim-fps"),
     (["--mode", "all"], "--mode"),
     (["--replay", "/nonexistent/rec.jsonl"], "rec.jsonl"),
+    # options a lab run would ignore
+    (["--compare", "--crowd", "5"], "--crowd: does nothing with --compare"),
+    (["--compare", "--frames"], "--frames: does nothing with --compare"),
+    (["--sim-fps", "--fps", "30"], "--fps: does nothing with --sim-fps"),
+    (["--replay", "rec.jsonl", "--script", "w 1s"], "--script: does nothing with --replay"),
+    (["--replay", "rec.jsonl", "--jitter", "0.5"], "--jitter: does nothing with --replay"),
 ]
 
 

@@ -40,6 +40,13 @@ DEFAULT_SIM_FPS = "30,60,144"
 #: Default size (pixels) of rendered frames, and every how many frames one is rendered.
 DEFAULT_FRAME_SIZE = "640x360"
 DEFAULT_FRAME_EVERY = 2
+#: The options that do nothing in a lab run, by the option that starts it (argument dests).
+_PLAIN_ONLY = ("crowd", "crowd_every", "frames", "frame_size", "frame_every")
+NOT_WITH: dict[str, tuple[str, ...]] = {
+    "compare": _PLAIN_ONLY,
+    "sim_fps": (*_PLAIN_ONLY, "fps", "no_plot"),
+    "replay": (*_PLAIN_ONLY, "script", "fps", "duration", "jitter", "seed"),
+}
 
 
 def register(subparsers: Any) -> None:
@@ -186,6 +193,7 @@ def register(subparsers: Any) -> None:
     add_motion_arguments(p, note="with --replay, the recording's options")
     add_file_options(p)
     p.set_defaults(func=run)
+    p.set_defaults(drive_defaults=vars(p.parse_args([])))  # to tell which options were given
 
 
 def run(args: argparse.Namespace) -> int:
@@ -193,6 +201,7 @@ def run(args: argparse.Namespace) -> int:
     from surfwalk.headless.out_dir import check_out_dir
     from surfwalk.motion.script import load_script
 
+    _check_applies(args)
     modes = _modes(args)  # before the motion options: --mode all is not a MotionParams mode
     fps = check_positive("--fps", _float("--fps", args.fps))
     duration = None
@@ -386,6 +395,18 @@ def _run_replay(
     )
     _say(args, lines)
     return 0
+
+
+def _check_applies(args: argparse.Namespace) -> None:
+    """An option that a lab run would ignore (``NOT_WITH``), given with it: UsageError."""
+    defaults = getattr(args, "drive_defaults", {})
+    for lab, ignored in NOT_WITH.items():
+        if getattr(args, lab) in (None, False):
+            continue
+        for name in ignored:
+            if name in defaults and getattr(args, name) != defaults[name]:
+                flag, with_flag = (f"--{n.replace('_', '-')}" for n in (name, lab))
+                raise UsageError(f"{flag}: does nothing with {with_flag}")
 
 
 def _say(args: argparse.Namespace, lines: list[str]) -> None:
