@@ -91,7 +91,7 @@ class MotionParams:
         1.0, "m", "ground is searched at most this far above the previous ground (inf: from above)"
     )
     max_slope: float = _f(
-        math.radians(45.0), "rad", "steepest walkable ground (pi/2: no limit)", cli="deg"
+        math.radians(45.0), "rad", "steepest walkable ground (a right angle: no limit)", cli="deg"
     )
     max_step_up: float = _f(0.45, "m", "highest discontinuous rise climbed (inf: no limit)")
     max_step_down: float = _f(0.45, "m", "largest drop followed; larger is a ledge (inf: none)")
@@ -99,7 +99,7 @@ class MotionParams:
     gravity: float = _f(9.81, "m/s^2", "acceleration of a fall")
     z_smoothing: float = _f(0.1, "s", "time constant of vertical pops (0: shown at once)")
     radius: float | None = _f(
-        None, "m", "footprint radius kept from edges, ledges and obstacles (None: = height)"
+        None, "m", "footprint radius kept from edges, ledges and obstacles (none: the height)"
     )
     slide: bool = _f(True, "", "a refused step slides along the blocking boundary")
     collide: bool = _f(True, "", "non-walkable faces block the walker's sphere")

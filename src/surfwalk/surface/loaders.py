@@ -78,6 +78,8 @@ def _one_line(exc: BaseException) -> str:
 def _check_file(path: Path, suffixes: Sequence[str]) -> str:
     """The lower-case suffix of an existing file, or a SurfaceError."""
     suffix = path.suffix.lower()
+    if path.is_dir():
+        raise SurfaceError(f"{path}: is a directory, not a mesh or heightmap file")
     if suffix not in suffixes:
         known = " ".join(suffixes)
         shown = suffix or "(none)"

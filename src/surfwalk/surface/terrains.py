@@ -172,7 +172,8 @@ def resolve_terrain(arg: str | Path, **load_options: Any) -> Surface:
     if isinstance(arg, str) and arg in _BUILDERS:
         given = sorted(k for k, v in load_options.items() if v is not None)
         if given:
-            raise SurfaceError(f"{arg}: {', '.join(given)} apply to terrain files, not built-ins")
+            flags = ", ".join("--" + k.replace("_", "-") for k in given)
+            raise SurfaceError(f"{flags}: only for terrain files, not the built-in {arg!r}")
         return terrain(arg)
     path = Path(arg)
     if not path.exists() and path.suffix == "":
