@@ -8,6 +8,7 @@ that was there before is still there, unchanged, with no temporary file left beh
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import signal
 import subprocess
@@ -135,9 +136,54 @@ def _triangle(tmp: Path) -> None:
     (tmp / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
 
 
+def _gltf_with_buffer(uri: str) -> Callable[[Path], None]:
+    """models/model.gltf whose one buffer is ``uri``; secret.bin outside models/ would parse."""
+
+    def setup(tmp: Path) -> None:
+        (tmp / "secret.bin").write_bytes(np.array([0, 0, 0, 1, 0, 0, 0, 0, -1], "<f4").tobytes())
+        (tmp / "models").mkdir()
+        (tmp / "models" / "outside.bin").symlink_to(tmp / "secret.bin")
+        accessor = {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                    "min": [0, 0, -1], "max": [1, 0, 0]}  # fmt: skip
+        doc = {
+            "asset": {"version": "2.0"},
+            "scenes": [{"nodes": [0]}],
+            "nodes": [{"mesh": 0}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+            "buffers": [{"uri": uri, "byteLength": 36}],
+            "bufferViews": [{"buffer": 0, "byteLength": 36}],
+            "accessors": [accessor],
+        }
+        (tmp / "models" / "model.gltf").write_text(json.dumps(doc))
+
+    return setup
+
+
+def _empty(name: str) -> Callable[[Path], None]:
+    return lambda tmp: (tmp / name).write_bytes(b"")
+
+
 DRIVE = ("drive", "--out", "out", "--no-plot", "--quiet")
+OUTSIDE = ("model.gltf", "outside the file's folder")
 
 CASES: dict[str, Case] = {
+    # 1. glTF reads only its own folder (the surface engineer's fix)
+    "glTF buffer /etc/passwd": Case(
+        ("info", "models/model.gltf"), (*OUTSIDE, "/etc/passwd"), _gltf_with_buffer("/etc/passwd")
+    ),
+    "glTF buffer ../secret.bin": Case(
+        (*DRIVE, "--terrain", "models/model.gltf"), OUTSIDE, _gltf_with_buffer("../secret.bin")
+    ),
+    "glTF buffer file://": Case(
+        ("info", "models/model.gltf"), OUTSIDE, _gltf_with_buffer("file:///etc/passwd")
+    ),
+    "glTF buffer through a symlink out": Case(
+        ("info", "models/model.gltf"), OUTSIDE, _gltf_with_buffer("outside.bin")
+    ),
+    # 11. messages that name the file
+    "an empty .gltf": Case(
+        ("info", "model.gltf"), ("model.gltf", "empty file"), _empty("model.gltf")
+    ),
     # 2. outputs
     "symlink at trajectory.csv": Case(
         DRIVE, ("trajectory.csv", "symbolic link", "remove it"), _link_at_csv
@@ -290,3 +336,18 @@ def test_ctrl_c_during_a_drive_keeps_the_previous_outputs(tmp_path: Path) -> Non
     assert child.returncode == 130 and err.strip().splitlines()[-1] == "surfwalk drive: interrupted"
     assert "Traceback" not in err
     assert_nothing_else_touched(before, _tree(tmp_path))
+
+
+@pytest.mark.parametrize(
+    ("name", "data"),
+    [
+        ("latin1.obj", "# café\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".encode("latin-1")),
+        ("bom.obj", b"\xef\xbb\xbfv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+    ],
+)
+def test_valid_obj_text_in_other_encodings_loads(name: str, data: bytes, tmp_path: Path) -> None:
+    """Not bad input at all (item 8): Latin-1 text and a UTF-8 byte-order mark both load."""
+    (tmp_path / name).write_bytes(data)
+    run = surfwalk(tmp_path, "info", name)
+    assert run.returncode == 0 and run.stderr == "", run.stderr
+    assert "triangles     1" in run.stdout
