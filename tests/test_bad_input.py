@@ -13,7 +13,7 @@ import os
 import signal
 import subprocess
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,7 +23,6 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 #: Seconds before a case that blocks (the FIFO of old) fails instead of hanging the suite.
 CASE_TIMEOUT_S = 120
-TINY_DISK = "64k"
 PREVIOUS_CSV = "t,x\n0.0,1.0\n"  # a previous run's output, which every failure must keep
 
 Entry = tuple[str, ...]
@@ -281,24 +280,10 @@ def test_the_link_target_outside_out_is_untouched(tmp_path: Path) -> None:
     assert (tmp_path / "precious.csv").read_text() == "not yours\n"
 
 
-@pytest.fixture
-def tiny_disk(tmp_path: Path) -> Iterator[Path]:
-    """A real 64 KiB file system mounted at out/ (tmpfs; mounting needs root, as CI runs)."""
-    if os.geteuid() != 0:
-        pytest.skip("mounting a tmpfs needs root (CI runs the tests as root)")
-    out = tmp_path / "out"
-    out.mkdir()
-    subprocess.run(
-        ["mount", "-t", "tmpfs", "-o", f"size={TINY_DISK}", "tmpfs", str(out)], check=True
-    )
-    try:
-        yield out
-    finally:
-        subprocess.run(["umount", str(out)], check=True)
-
-
-def test_a_full_disk_keeps_the_previous_csv(tiny_disk: Path, tmp_path: Path) -> None:
-    (tiny_disk / "trajectory.csv").write_text(PREVIOUS_CSV)
+def test_a_full_disk_keeps_the_previous_csv(
+    tiny_disk: Callable[[Path], Path], tmp_path: Path
+) -> None:
+    (tiny_disk(tmp_path / "out") / "trajectory.csv").write_text(PREVIOUS_CSV)
     before = _tree(tmp_path)
     run = surfwalk(tmp_path, *DRIVE)  # the default tour: 1,201 rows, some 230 KB of CSV
     assert_one_line_error(run, ["trajectory.csv", "cannot write: no space left on the device"])

@@ -12,7 +12,7 @@ import os
 import signal
 import subprocess
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +30,6 @@ from surfwalk.outputs import (
 )
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
-TINY_DISK = "64k"
 
 
 def _only(folder: Path) -> list[str]:
@@ -121,31 +120,18 @@ def test_a_missing_folder_is_named(tmp_path: Path) -> None:
         check_output(tmp_path / "nope" / "r.jsonl", label="--record")
 
 
-@pytest.fixture
-def tiny_disk(tmp_path: Path) -> Iterator[Path]:
-    """A real 64 KiB file system (tmpfs), mounted for the test and unmounted after."""
-    mnt = tmp_path / "disk"
-    mnt.mkdir()
-    if os.geteuid() != 0:
-        pytest.skip("mounting a tmpfs needs root (CI runs the tests as root)")
-    subprocess.run(
-        ["mount", "-t", "tmpfs", "-o", f"size={TINY_DISK}", "tmpfs", str(mnt)], check=True
-    )
-    try:
-        yield mnt
-    finally:
-        subprocess.run(["umount", str(mnt)], check=True)
-
-
-def test_a_full_disk_is_one_clear_error_and_the_previous_file_survives(tiny_disk: Path) -> None:
-    out = tiny_disk / "trajectory.csv"
+def test_a_full_disk_is_one_clear_error_and_the_previous_file_survives(
+    tiny_disk: Callable[[Path], Path], tmp_path: Path
+) -> None:
+    disk = tiny_disk(tmp_path / "disk")
+    out = disk / "trajectory.csv"
     out.write_text("previous good run\n")
     with pytest.raises(OutputError, match=r"trajectory\.csv: cannot write: no space left"):
         with atomic_open(out) as f:
             for _ in range(1000):
                 f.write("x" * 1000 + "\n")  # 1 MB into 64 KiB
     assert out.read_text() == "previous good run\n"
-    assert _only(tiny_disk) == ["trajectory.csv"]
+    assert _only(disk) == ["trajectory.csv"]
 
 
 def test_no_space_from_any_writer_becomes_the_same_error(tmp_path: Path) -> None:
@@ -187,7 +173,7 @@ def test_a_permission_error_is_one_clear_error(tmp_path: Path) -> None:
 
 
 def _env() -> dict[str, str]:
-    return {**os.environ, "PYTHONPATH": SRC, "NUMBA_CACHE_DIR": "/tmp"}
+    return {**os.environ, "PYTHONPATH": SRC}
 
 
 def test_ctrl_c_while_writing_keeps_the_previous_file(tmp_path: Path) -> None:

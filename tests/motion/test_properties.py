@@ -22,7 +22,7 @@ from surfwalk.motion.params import MODE_NAMES, STATUSES, MotionParams
 from surfwalk.surface import Surface, terrain
 
 #: Examples per property: enough to mix modes, keys and hitches; few enough for seconds.
-EXAMPLES = 25
+EXAMPLES = 40
 #: Walker and Crowd agree to this (m, rad): the same arithmetic, in another order at most.
 SAME_POSE_TOL = 1e-9
 UNIT_QUAT_TOL = 1e-12
@@ -136,26 +136,15 @@ def _check_pose(surface: Surface, position: np.ndarray, q: np.ndarray, where: st
 @pytest.mark.parametrize("name", list(SURFACES))
 @SETTINGS
 @given(session=sessions(), params=params_strategy)
-def test_walker_poses_are_finite_unit_and_on_the_surface(
-    name: str, session: Session, params: MotionParams
-) -> None:
-    surface = SURFACES[name]
-    for tf, walker, _ in _drive(surface, session, params):
-        where = f"t={tf}"
-        _check_pose(surface, walker.position, walker.orientation, where)
-        _check_pose(surface, walker.target_position, walker.target_orientation, where)
-
-
-@pytest.mark.parametrize("name", list(SURFACES))
-@SETTINGS
-@given(session=sessions(), params=params_strategy)
-def test_a_crowd_moves_as_separate_walkers(
+def test_poses_are_finite_unit_on_the_surface_and_the_same_in_a_crowd(
     name: str, session: Session, params: MotionParams
 ) -> None:
     surface = SURFACES[name]
     for tf, walker, crowd in _drive(surface, session, params):
+        _check_pose(surface, walker.position, walker.orientation, f"t={tf}, walker")
+        _check_pose(surface, walker.target_position, walker.target_orientation, f"t={tf}, target")
         for i in range(len(crowd)):
-            where = f"t={tf}, walker {i}"
+            where = f"t={tf}, crowd walker {i}"
             _check_pose(surface, crowd.positions[i], crowd.orientations[i], where)
             assert np.linalg.norm(crowd.positions[i] - walker.position) <= SAME_POSE_TOL, where
             assert _rotation_gap(crowd.orientations[i], walker.orientation) <= SAME_POSE_TOL, where

@@ -31,7 +31,6 @@ import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from types import TracebackType
 from typing import Any
 
 import numpy as np
@@ -61,33 +60,20 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
-class Recorder:
-    """Writes frame records to ``path`` (JSON lines, flushed per line; see the module)."""
+class Recorder(AtomicStream):
+    """Writes frame records to ``path`` (JSON lines, flushed per line; see the module).
+
+    ``close()`` (or leaving a ``with`` block) puts the file in place of ``path``.
+    """
 
     def __init__(self, path: str | Path) -> None:
-        self.path = Path(path)
-        self._stream = AtomicStream(self.path, label="--record")
+        super().__init__(path, label="--record")
         self.frames = 0
 
     def write(self, record: Mapping[str, Any]) -> None:
         """Append one frame's record as a line and flush it."""
-        self._stream.write_line(json.dumps(_jsonable(record), allow_nan=False))
+        self.write_line(json.dumps(_jsonable(record), allow_nan=False))
         self.frames += 1
-
-    def close(self) -> None:
-        """Close the file and put it in place of ``path`` (safe to call twice)."""
-        self._stream.close()
-
-    def __enter__(self) -> Recorder:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
 
 def session_fields(terrain: str, params: Any) -> dict[str, Any]:
