@@ -7,10 +7,12 @@ import math
 from typing import Any
 
 from surfwalk.errors import UsageError
+from surfwalk.surface.limits import GB
 
 
 def add_file_options(parser: argparse.ArgumentParser) -> None:
-    """Add --cell-size, --z-scale, --origin, --up, --key and --walkable (for --terrain PATH)."""
+    """Add --cell-size, --z-scale, --origin, --up, --key, --walkable and --max-memory (they apply
+    to --terrain PATH)."""
     g = parser.add_argument_group("terrain files")
     g.add_argument(
         "--cell-size",
@@ -33,6 +35,12 @@ def add_file_options(parser: argparse.ArgumentParser) -> None:
         "--up", choices=("y", "z"), help="mesh files: the file's up axis (default z; glTF: y)"
     )
     g.add_argument("--key", help=".npz files: the array to read (default: the first)")
+    g.add_argument(
+        "--max-memory",
+        type=float,
+        metavar="GB",
+        help="heightmap files: memory a heightmap may need (default: half the available memory)",
+    )
     g.add_argument(
         "--walkable",
         metavar="NODE|START:STOP",
@@ -61,6 +69,11 @@ def file_options(args: argparse.Namespace) -> dict[str, Any]:
         if not all(math.isfinite(o) for o in origin):
             raise UsageError(f"--origin: must be finite, got {origin[0]} {origin[1]}")
         out["origin"] = (origin[0], origin[1])
+    max_memory = getattr(args, "max_memory", None)
+    if max_memory is not None:
+        if not (math.isfinite(max_memory) and max_memory > 0):
+            raise UsageError(f"--max-memory: must be a positive number of GB, got {max_memory}")
+        out["max_memory"] = max_memory * GB
     for name in ("up", "key", "walkable"):
         value = getattr(args, name, None)
         if value is not None:

@@ -3,7 +3,8 @@
 A file is read raw (before the checks a Surface makes), so NaN vertices or faces past the vertex
 array are reported, not fatal to the command. Exit status: 0 when the surface can be used
 (problems such as open edges are only listed), 1 when it cannot (NaN vertices, bad face indices,
-a bad heightmap). A file that cannot be read at all (missing, unknown format, corrupt) is a
+a bad heightmap, or no ground to stand on: ``Surface.ground_problem``, the rule ``drive`` and
+``view`` apply). A file that cannot be read at all (missing, unknown format, corrupt) is a
 one-line error (exit 2, from the CLI).
 """
 
@@ -18,7 +19,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from surfwalk.commands._terrain import add_file_options
+from surfwalk.commands._terrain import add_file_options, file_options
 from surfwalk.errors import SurfaceError
 from surfwalk.surface.surface import Surface
 
@@ -46,13 +47,15 @@ def register(subparsers: Any) -> None:
 def run(args: argparse.Namespace, out: TextIO | None = None) -> int:
     """Print the report for ``args.terrain``; return the exit status."""
     stream = sys.stdout if out is None else out
+    options = file_options(args)  # checked as drive and view check them
     lines, usable = report_lines(
         args.terrain,
         cell_size=getattr(args, "cell_size", None),
-        z_scale=getattr(args, "z_scale", None) or 1.0,
-        up=getattr(args, "up", None),
-        key=getattr(args, "key", None),
-        walkable=getattr(args, "walkable", None),
+        z_scale=options.get("z_scale", 1.0),
+        up=options.get("up"),
+        key=options.get("key"),
+        walkable=options.get("walkable"),
+        max_memory=options.get("max_memory"),
     )
     stream.write("\n".join(lines) + "\n")
     return EXIT_OK if usable else EXIT_UNUSABLE
@@ -80,6 +83,7 @@ def report_lines(
     up: str | None = None,
     key: str | None = None,
     walkable: str | None = None,
+    max_memory: float | None = None,
 ) -> tuple[list[str], bool]:
     """The report's lines for a terrain name or file, and whether the surface is usable."""
     from surfwalk.surface import loaders, terrains
@@ -103,7 +107,7 @@ def report_lines(
         if cell_size is not None and len(cell_size) not in (1, 2):
             raise SurfaceError(f"--cell-size: give DX or DX DY, got {len(cell_size)} numbers")
         if suffix in loaders.HEIGHTMAP_SUFFIXES:
-            z = loaders.read_heightmap(path, key=key)
+            z = loaders.read_heightmap(path, key=key, max_memory=max_memory)
             if z.ndim != 2 or min(z.shape) < 2:
                 heightmap_problem = f"heightmap must be 2-D and at least 2x2, got shape {z.shape}"
             elif not np.isfinite(z).all():
@@ -114,7 +118,12 @@ def report_lines(
                 return [*lines, f"    - {heightmap_problem}"], False
             size = None if cell_size is None else (cell_size * 2)[:2]
             surface = loaders.load_surface(
-                path, cell_size=size, z_scale=z_scale, key=key, walkable=walkable
+                path,
+                cell_size=size,
+                z_scale=z_scale,
+                key=key,
+                walkable=walkable,
+                max_memory=max_memory,
             )
             vertices, faces = surface.vertices, surface.faces
         elif suffix in loaders.MESH_SUFFIXES:
@@ -156,13 +165,16 @@ def report_lines(
                 "walkable", f"{walk:,} of {len(mask):,} triangles ({len(mask) - walk:,} obstacles)"
             )
         )
-    if surface is not None:
+    ground_problem = None if surface is None else surface.ground_problem()
+    if surface is not None and ground_problem is None:
         x, y, heading = surface.default_start
         lines.append(_row("start", f"({x:.6g}, {y:.6g}), heading {math.degrees(heading):.4g}°"))
     problems = report.problems()
+    if ground_problem is not None:  # the rule drive and view apply (Surface.check_usable)
+        problems.insert(0, f"{ground_problem} (cannot be used)")
     if problems:
         lines.append("  problems:")
         lines.extend(f"    - {p}" for p in problems)
     else:
         lines.append("  problems:     none found")
-    return lines, not report.fatal
+    return lines, not report.fatal and ground_problem is None

@@ -14,6 +14,8 @@ import numpy as np
 from numba import njit, prange
 from numba.core.errors import NumbaWarning
 
+from surfwalk.surface.heightfield import UNIT_FAST_MAX, UNIT_FAST_MIN
+
 # numba tries TBB first and warns when the installed TBB is too old, then uses OpenMP or its
 # own work queue anyway; the warning says nothing a surfwalk user can act on.
 warnings.filterwarnings("ignore", message=".*TBB threading layer", category=NumbaWarning)
@@ -109,6 +111,22 @@ def _exact_edge_sign(p1x, p1y, p2x, p2y, px, py):  # pragma: no cover
     return 0
 
 
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def unit_vector(x, y, z):  # pragma: no cover
+    """(x, y, z) / |(x, y, z)| for a non-zero finite vector, without overflow or underflow: a
+    squared length outside (UNIT_FAST_MIN, UNIT_FAST_MAX) is first divided by the largest
+    component (heightfield.unit_vector is the same in plain Python)."""
+    l2 = x * x + y * y + z * z
+    if not (UNIT_FAST_MIN < l2 < UNIT_FAST_MAX):
+        m = max(abs(x), abs(y), abs(z))
+        x /= m
+        y /= m
+        z /= m
+        l2 = x * x + y * y + z * z
+    inv = 1.0 / math.sqrt(l2)
+    return x * inv, y * inv, z * inv
+
+
 # ---------------------------------------------------------------------------------------------
 # Heightfield (see heightfield.py for the convention and the reasoning; the same steps here)
 # ---------------------------------------------------------------------------------------------
@@ -169,11 +187,8 @@ def _hf_point(z, dx, dy, x0, y0, x, y, z_ref):  # pragma: no cover
         face += 1
     if not zz <= z_ref:
         return np.nan, np.nan, np.nan, np.nan, -1
-    nx = -gx * wy
-    ny = -gy * wx
-    nz = wx * wy
-    inv = 1.0 / math.sqrt(nx * nx + ny * ny + nz * nz)
-    return zz, nx * inv, ny * inv, nz * inv, face
+    nx, ny, nz = unit_vector(-gx * wy, -gy * wx, wx * wy)
+    return zz, nx, ny, nz, face
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -491,10 +506,9 @@ def _face_normal(tri, t):  # pragma: no cover
     nx = e1y * e2z - e1z * e2y
     ny = e1z * e2x - e1x * e2z
     nz = e1x * e2y - e1y * e2x
-    inv = 1.0 / math.sqrt(nx * nx + ny * ny + nz * nz)
     if nz < 0.0:
-        inv = -inv
-    return nx * inv, ny * inv, nz * inv
+        return unit_vector(-nx, -ny, -nz)
+    return unit_vector(nx, ny, nz)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

@@ -57,6 +57,25 @@ def one_thread_unless(parallel: bool) -> Iterator[int]:
         numba.set_num_threads(before)
 
 
+UNIT_FAST_MIN = 1e-290
+UNIT_FAST_MAX = 1e290
+"""unit_vector uses a squared length between these as it is; outside, the vector is first divided
+by its largest component (no underflow to 0, no overflow to inf: never a NaN normal)."""
+
+
+def unit_vector(x: float, y: float, z: float) -> tuple[float, float, float]:
+    """_kernels.unit_vector in plain Python, operation for operation."""
+    l2 = x * x + y * y + z * z
+    if not (UNIT_FAST_MIN < l2 < UNIT_FAST_MAX):
+        m = max(abs(x), abs(y), abs(z))
+        x /= m
+        y /= m
+        z /= m
+        l2 = x * x + y * y + z * z
+    inv = 1.0 / math.sqrt(l2)
+    return x * inv, y * inv, z * inv
+
+
 def _check_grid(z: NDArray[Any], dx: float, dy: float, x0: float, y0: float) -> None:
     if z.ndim != 2 or z.shape[0] < 2 or z.shape[1] < 2:
         raise UsageError(f"heightfield: z must be a 2-D array of at least 2x2, got shape {z.shape}")
@@ -225,11 +244,7 @@ class HeightfieldIndex:
         if not z <= z_ref:
             return NO_GROUND
         # normal of the plane z = gx/wx * x + gy/wy * y, scaled by wx*wy
-        nx = -gx * wy
-        ny = -gy * wx
-        nz = wx * wy
-        inv = 1.0 / math.sqrt(nx * nx + ny * ny + nz * nz)
-        return (z, nx * inv, ny * inv, nz * inv, face)
+        return (z, *unit_vector(-gx * wy, -gy * wx, wx * wy), face)
 
     def query_batch(
         self, x: ArrayLike, y: ArrayLike, z_ref: ArrayLike, *, parallel: bool | None = None

@@ -17,8 +17,8 @@ The format follows the file's suffix (case-insensitive):
   grayscale, 8-bit (mode L) or 16-bit (I;16); the height is ``z_scale * pixel value`` (raw
   integers 0..255 or 0..65535, not normalised). An RGB(A) or palette PNG is accepted only when
   its three channels are equal (gray stored as colour); alpha is ignored; a real colour image
-  is an error. A heightmap with NaN or inf values is an error.
-
+  is an error. A heightmap with NaN or inf values is an error. Its size is checked from the
+  file's header against a memory limit before it is decoded (surface/heightmaps.py, limits.py).
 - ``walkable``: which faces are ground (the others are obstacles): a face range
   ``"START:STOP"`` for any file, or, for glTF/GLB, the name of a node or mesh (its child nodes
   included; several names comma-separated). See surface/walkable.py.
@@ -40,12 +40,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from surfwalk.errors import SurfaceError
+from surfwalk.surface.files import check_file, one_line
 from surfwalk.surface.gltf_uris import check_gltf_uris
+from surfwalk.surface.heightmaps import HEIGHTMAP_SUFFIXES, read_heightmap
 from surfwalk.surface.surface import Start, Surface
 from surfwalk.surface.walkable import Walkable, face_range_text
 
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
-HEIGHTMAP_SUFFIXES = (".npy", ".npz", ".png")
 Y_UP_SUFFIXES = (".glb", ".gltf")
 UP_AXES = ("y", "z")
 UTF8_BOM = b"\xef\xbb\xbf"
@@ -61,32 +62,6 @@ KNOWN_STARTS: dict[str, Start] = {
     # ralph_world_all.ply
     "77d4eee7aa59b9a0ac6660eaa500e61a70aaec271fc1ca426036d6c068db5419": (-107.575, 26.6066, 0.0),
 }
-
-#: PIL modes read directly as grayscale heights.
-_GRAY_MODES = ("L", "I;16", "I;16B", "I;16L", "I;16N", "I", "F")
-#: PIL modes accepted only when their colour channels are equal.
-_COLOUR_MODES = ("RGB", "RGBA", "LA", "P", "PA")
-
-
-def _one_line(exc: BaseException) -> str:
-    """An exception as one short line (trimesh and numpy messages can span lines)."""
-    text = str(exc).strip().splitlines()
-    first = text[0] if text else ""
-    return f"{type(exc).__name__}: {first}" if first else type(exc).__name__
-
-
-def _check_file(path: Path, suffixes: Sequence[str]) -> str:
-    """The lower-case suffix of an existing file, or a SurfaceError."""
-    suffix = path.suffix.lower()
-    if suffix not in suffixes:
-        known = " ".join(suffixes)
-        shown = suffix or "(none)"
-        raise SurfaceError(f"{path}: unknown file format {shown!r} (known: {known})")
-    if not path.exists():
-        raise SurfaceError(f"{path}: no such file")
-    if not path.is_file():
-        raise SurfaceError(f"{path}: not a file")
-    return suffix
 
 
 def default_up(path: str | Path) -> str:
@@ -126,7 +101,7 @@ def read_scene(
     import trimesh
 
     p = Path(path)
-    suffix = _check_file(p, MESH_SUFFIXES)
+    suffix = check_file(p, MESH_SUFFIXES)
     axis = default_up(p) if up is None else up
     if axis not in UP_AXES:
         raise SurfaceError(f"{p}: up must be one of {', '.join(UP_AXES)}, got {up!r}")
@@ -142,7 +117,7 @@ def read_scene(
     try:
         scene = trimesh.load_scene(source, file_type=suffix[1:], resolver=resolver, process=False)
     except Exception as exc:  # trimesh raises many kinds on a corrupt file
-        raise SurfaceError(f"{p}: cannot read as {suffix[1:].upper()}: {_one_line(exc)}") from exc
+        raise SurfaceError(f"{p}: cannot read as {suffix[1:].upper()}: {one_line(exc)}") from exc
     parts_v: list[NDArray[np.float64]] = []
     parts_f: list[NDArray[np.int64]] = []
     parts: list[MeshPart] = []
@@ -224,69 +199,6 @@ def obj_text(path: Path) -> str:
         return data.decode("latin-1")
 
 
-def read_heightmap(path: str | Path, key: str | None = None) -> NDArray[np.float64]:
-    """The raw 2-D array of a heightmap file as float64 (not checked for NaN; any ndim)."""
-    p = Path(path)
-    suffix = _check_file(p, HEIGHTMAP_SUFFIXES)
-    if key is not None and suffix != ".npz":
-        raise SurfaceError(f"{p}: key applies to .npz files only")
-    if suffix == ".png":
-        data = _read_png(p)
-    else:
-        data = _read_numpy(p, suffix, key)
-    if data.dtype.kind not in "iuf":
-        raise SurfaceError(f"{p}: heightmap must hold numbers, got dtype {data.dtype}")
-    return np.asarray(data, dtype=np.float64)
-
-
-def _read_numpy(p: Path, suffix: str, key: str | None) -> NDArray[Any]:
-    try:
-        loaded = np.load(p, allow_pickle=False)
-    except Exception as exc:  # ValueError (pickled/corrupt), OSError, EOFError, zipfile errors
-        raise SurfaceError(f"{p}: cannot read as {suffix[1:]}: {_one_line(exc)}") from exc
-    if suffix == ".npy":
-        if not isinstance(loaded, np.ndarray):
-            raise SurfaceError(f"{p}: not a .npy array file")
-        return loaded
-    if not isinstance(loaded, np.lib.npyio.NpzFile):
-        raise SurfaceError(f"{p}: not a .npz archive")
-    with loaded as archive:
-        names = list(archive.files)
-        if not names:
-            raise SurfaceError(f"{p}: .npz archive holds no arrays")
-        if key is not None and key not in names:
-            raise SurfaceError(f"{p}: no array {key!r} in the archive (it has: {', '.join(names)})")
-        try:
-            return np.asarray(archive[names[0] if key is None else key])
-        except Exception as exc:  # object arrays (pickle refused), corrupt members
-            raise SurfaceError(f"{p}: cannot read array from .npz: {_one_line(exc)}") from exc
-
-
-def _read_png(p: Path) -> NDArray[Any]:
-    from PIL import Image
-
-    try:
-        with Image.open(p) as img:
-            img.load()
-            mode = img.mode
-            if mode in _GRAY_MODES:
-                return np.array(img)
-            if mode not in _COLOUR_MODES:
-                raise SurfaceError(f"{p}: PNG mode {mode} is not a grayscale heightmap")
-            rgb = np.array(img.convert("RGBA" if mode in ("P", "PA") else img.mode))
-    except SurfaceError:
-        raise
-    except Exception as exc:  # PIL.UnidentifiedImageError, truncated or corrupt data
-        raise SurfaceError(f"{p}: cannot read as PNG: {_one_line(exc)}") from exc
-    if mode in ("LA",):
-        return rgb[..., 0]
-    if not (np.array_equal(rgb[..., 0], rgb[..., 1]) and np.array_equal(rgb[..., 0], rgb[..., 2])):
-        raise SurfaceError(
-            f"{p}: PNG is a colour image (mode {mode}); a heightmap must be grayscale (8 or 16 bit)"
-        )
-    return rgb[..., 0]
-
-
 def known_start(path: str | Path) -> Start | None:
     """The start pose recorded for this exact file (by sha256), or None."""
     digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()
@@ -303,6 +215,7 @@ def load_surface(
     key: str | None = None,
     name: str | None = None,
     walkable: Walkable = None,
+    max_memory: float | None = None,
 ) -> Surface:
     """A Surface from a file; the suffix decides mesh or heightmap (see the module docstring).
 
@@ -325,13 +238,15 @@ def load_surface(
         The faces that are ground; the others are obstacles (surface/walkable.py). A string is a
         face range ``"START:STOP"`` or the name of a glTF/GLB node or mesh (a node's children
         included; several names separated by commas). Default: every face.
+    max_memory : float, heightmaps only
+        Bytes a heightmap may need (default: half the available memory; surface/limits.py).
     """
     p = Path(path)
     label = str(p)
     display = p.name if name is None else name
     suffix = p.suffix.lower()
     if suffix not in MESH_SUFFIXES + HEIGHTMAP_SUFFIXES:
-        _check_file(p, MESH_SUFFIXES + HEIGHTMAP_SUFFIXES)
+        check_file(p, MESH_SUFFIXES + HEIGHTMAP_SUFFIXES)
     try:
         scale = float(z_scale)
     except (TypeError, ValueError):
@@ -341,7 +256,7 @@ def load_surface(
     if suffix in HEIGHTMAP_SUFFIXES:
         if up is not None:
             raise SurfaceError(f"{label}: up applies to mesh files only")
-        z = read_heightmap(p, key=key)
+        z = read_heightmap(p, key=key, max_memory=max_memory)
         n_faces = 2 * max(z.shape[0] - 1, 0) * max(z.shape[1] - 1, 0) if z.ndim == 2 else 0
         return Surface.from_heightmap(
             z,
@@ -352,9 +267,11 @@ def load_surface(
             label=label,
             walkable=walkable_from_file(walkable, [], n_faces, p),
         )
-    if cell_size is not None or origin is not None or key is not None:
-        _check_file(p, MESH_SUFFIXES)
-        raise SurfaceError(f"{label}: cell_size, origin and key apply to heightmaps only")
+    if cell_size is not None or origin is not None or key is not None or max_memory is not None:
+        check_file(p, MESH_SUFFIXES)
+        raise SurfaceError(
+            f"{label}: cell_size, origin, key and max_memory apply to heightmaps only"
+        )
     vertices, faces, parts = read_scene(p, up=up)
     if scale != 1.0:
         vertices = vertices * np.array([1.0, 1.0, scale])

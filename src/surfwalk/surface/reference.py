@@ -199,5 +199,15 @@ def upward_face_normals(vertices: ArrayLike, faces: ArrayLike) -> NDArray[np.flo
     c = verts[np.asarray(faces, dtype=np.int64).reshape(-1, 3)]
     n = np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0])
     n[n[:, 2] < 0] *= -1.0
+    return unit_rows(n, np.nan)
+
+
+def unit_rows(a: NDArray[np.float64], zero: float) -> NDArray[np.float64]:
+    """Each row of a (k, 3) divided by its length, computed without overflow or underflow
+    (divided by its largest component first); rows of zeros become ``zero``."""
+    scale = np.abs(a).max(axis=1, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return n / np.linalg.norm(n, axis=1, keepdims=True)
+        b = a / scale
+        out = b / np.sqrt(np.einsum("ij,ij->i", b, b))[:, None]
+    out[scale[:, 0] == 0] = zero
+    return out

@@ -36,6 +36,13 @@ if TYPE_CHECKING:
 #: heightmap and the XY grid index otherwise; "reference" is the exact brute-force numpy path.
 GROUND_METHODS = ("auto", "heightfield", "grid", "reference")
 
+MAX_COORDINATE_M = 1e100
+"""Largest vertex coordinate (m): edge functions and heights multiply three coordinates, which
+must stay below 1.8e308 (double precision)."""
+
+MIN_CELL_SIZE_M = 1e-100
+"""Smallest heightmap cell size (m): the heightfield normal multiplies two cell sizes."""
+
 Start = tuple[float, float, float]
 """(x, y, heading): a start position (m) and heading (rad, counter-clockwise from +x)."""
 
@@ -215,6 +222,7 @@ class Surface:
         self._vertices = vertices
         self._faces = faces
         self._name = name
+        self._label = label
         self._heightfield = heightfield
         self._walkable = walkable_mask(walkable, len(faces), label)
         self._start = None if default_start is None else _as_start(default_start, label)
@@ -292,9 +300,14 @@ class Surface:
         scale = float(z_scale)
         if not math.isfinite(scale):
             raise SurfaceError(f"{label}: z_scale must be finite, got {z_scale}")
+        if min(dx, dy) < MIN_CELL_SIZE_M:
+            raise SurfaceError(
+                f"{label}: cell_size must be at least {MIN_CELL_SIZE_M:g} m, got {(dx, dy)}"
+            )
         vertices, faces = heightfield_mesh(zz, dx, dy, x0, y0, scale)
         if not np.isfinite(vertices).all():
             raise SurfaceError(f"{label}: heightmap times z_scale overflows")
+        _check_magnitude(vertices, label)
         surface = cls.__new__(cls)
         grid_z = vertices[:, 2].reshape(zz.shape)  # a view: the same numbers as the mesh
         grid_z.setflags(write=False)
@@ -340,6 +353,36 @@ class Surface:
         mask = self._walkable
         obstacle = np.zeros(len(self._faces), bool) if mask is None else ~mask
         return ObstacleIndex(self._vertices, self._faces, obstacle)
+
+    def ground_problem(self) -> str | None:
+        """Why a walker can stand nowhere on this surface (e.g. every triangle is vertical), or
+        None when some walkable triangle has an area seen from above. The one usability rule of
+        ``surfwalk info``, ``drive`` and ``view``."""
+        seen = self._face_cross[:, 2] != 0.0  # a non-zero area seen from above
+        m = len(self._faces)
+        mask = self._walkable
+        if mask is None:
+            if seen.any():
+                return None
+            return (
+                f"no ground: its {m:,} triangle(s) are all vertical or degenerate "
+                "(no area seen from above)"
+            )
+        if not mask.any():
+            return f"no ground: none of the {m:,} triangles is walkable"
+        if (seen & mask).any():
+            return None
+        return (
+            f"no ground: its {int(mask.sum()):,} walkable triangle(s) are all vertical or "
+            "degenerate (no area seen from above)"
+        )
+
+    def check_usable(self) -> None:
+        """Raise a SurfaceError naming the surface (its file) when :meth:`ground_problem` says
+        a walker can stand nowhere on it."""
+        problem = self.ground_problem()
+        if problem is not None:
+            raise SurfaceError(f"{self._label}: {problem}")
 
     def _walkable_ids(self) -> NDArray[np.int64] | None:
         """Indices of the walkable faces, or None when every face is."""
@@ -389,10 +432,7 @@ class Surface:
         Not turned up: a face wound clockwise seen from above points down here. Ground hits
         report the normal turned up.
         """
-        cross = self._face_cross
-        length = np.linalg.norm(cross, axis=1, keepdims=True)
-        out = np.zeros_like(cross)
-        np.divide(cross, length, out=out, where=length > 0)
+        out = reference.unit_rows(self._face_cross, 0.0)
         out.setflags(write=False)
         return out
 
@@ -406,10 +446,8 @@ class Surface:
         cross = self._face_cross  # already weighted by twice the face area
         for corner in range(3):
             np.add.at(acc, self._faces[:, corner], cross)
-        length = np.linalg.norm(acc, axis=1, keepdims=True)
-        out = np.zeros_like(acc)
-        out[:, 2] = 1.0
-        np.divide(acc, length, out=out, where=length > 0)
+        out = reference.unit_rows(acc, 0.0)
+        out[~np.any(acc != 0.0, axis=1), 2] = 1.0
         out.setflags(write=False)
         return out
 
@@ -484,6 +522,7 @@ class Surface:
         """The highest ground under (x, y) at or below z_ref, or None where there is none.
 
         ``method`` selects the query path (see GROUND_METHODS); all give the same answer.
+        Arguments that are not numbers raise a UsageError.
         """
         # the per-frame call: the default path skips the method lookup once its index exists
         query = self._auto_query
@@ -491,7 +530,12 @@ class Surface:
             query = self._index(method).query
             if method == "auto":
                 self._auto_query = query
-        z, nx, ny, nz, face = query(float(x), float(y), float(z_ref))
+        try:
+            z, nx, ny, nz, face = query(float(x), float(y), float(z_ref))
+        except (TypeError, ValueError):
+            raise UsageError(
+                f"ground: x, y and z_ref must be numbers, got x={x!r}, y={y!r}, z_ref={z_ref!r}"
+            ) from None
         if face < 0:
             return None
         # tuple.__new__ is GroundHit(z, normal, face) without the keyword handling (2x faster)
@@ -556,6 +600,17 @@ def _as_start(start: Start | Sequence[float], name: str) -> Start:
     return (x, y, heading)
 
 
+def _check_magnitude(v: NDArray[np.float64], name: str) -> None:
+    """Refuse coordinates beyond MAX_COORDINATE_M (their products would overflow)."""
+    big = np.abs(v) > MAX_COORDINATE_M
+    if big.any():
+        i, axis = np.argwhere(big)[0]
+        raise SurfaceError(
+            f"{name}: vertex {int(i)} has {'xyz'[axis]} = {v[i, axis]:g} m, beyond the "
+            f"±{MAX_COORDINATE_M:g} m a surface may span (the ground arithmetic would overflow)"
+        )
+
+
 def _validated(
     vertices: ArrayLike, faces: ArrayLike, name: str
 ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
@@ -580,6 +635,7 @@ def _validated(
         raise SurfaceError(
             f"{name}: {len(bad)} vertex(es) are NaN or infinite (first: vertex {int(bad[0])})"
         )
+    _check_magnitude(v, name)
     if f_in.dtype.kind == "u" and f_in.max() > np.iinfo(np.int64).max:
         raise SurfaceError(f"{name}: face index {int(f_in.max())} is past the {len(v)} vertices")
     f = np.array(f_in, dtype=np.int64)

@@ -165,7 +165,8 @@ def terrain(name: str, **options: Any) -> Surface:
 def resolve_terrain(arg: str | Path, **load_options: Any) -> Surface:
     """A built-in terrain name or a file path (as the CLI's ``--terrain`` takes) as a Surface.
 
-    ``load_options`` go to :func:`surfwalk.surface.loaders.load_surface` for a path.
+    ``load_options`` go to :func:`surfwalk.surface.loaders.load_surface` for a path. A file on
+    which a walker can stand nowhere (``Surface.ground_problem``) is a SurfaceError naming it.
     """
     from surfwalk.surface.loaders import load_surface
 
@@ -176,4 +177,6 @@ def resolve_terrain(arg: str | Path, **load_options: Any) -> Surface:
         raise SurfaceError(
             f"--terrain {arg}: not a built-in terrain ({', '.join(TERRAINS)}) and no such file"
         )
-    return load_surface(path, **load_options)
+    surface = load_surface(path, **load_options)
+    surface.check_usable()  # the rule info applies: a walker must be able to stand somewhere
+    return surface
