@@ -21,12 +21,23 @@ from surfwalk.commands._motion_options import (
     motion_params_from_args,
 )
 from surfwalk.commands._terrain import add_file_options, file_options
+from surfwalk.commands.view import MAX_SIDE_PX
 from surfwalk.errors import UsageError
 from surfwalk.export.gltf import DEFAULT_CROWD_CAP
-from surfwalk.headless.checks import check_count, check_jitter, check_positive
+from surfwalk.headless.checks import (
+    MAX_FPS_HZ,
+    MAX_FRAMES,
+    check_count,
+    check_duration,
+    check_fps,
+    check_jitter,
+    check_positive,
+)
 from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY
 from surfwalk.headless.feed import SETTLE_S
 from surfwalk.headless.modes import ALL, mode_labels
+from surfwalk.motion.script import MAX_DURATION_S
+from surfwalk.resources import MEMORY_USE_FRACTION
 
 #: The default tour of ``hills`` (19 s of keys, 20 s with the settle time), from the terrain's start
 #: (0, 0) facing east: forward down the slope, back up, a 180 degree turn left in place, forward
@@ -70,7 +81,12 @@ def register(subparsers: Any) -> None:
         "@FILE reads the script from FILE (commas or newlines between items, '#' comments); "
         "without '@' the argument is always the script text itself" + d,
     )
-    opt("--fps", default=f"{DEFAULT_FPS:g}", metavar="HZ", help="frames per second" + d)
+    opt(
+        "--fps",
+        default=f"{DEFAULT_FPS:g}",
+        metavar="HZ",
+        help=f"frames per second, at most {MAX_FPS_HZ:g}" + d,
+    )
     opt(
         "--start",
         default=None,
@@ -82,7 +98,21 @@ def register(subparsers: Any) -> None:
         "--duration",
         default=None,
         metavar="S",
-        help=f"seconds to drive (default: the script's length + {SETTLE_S:g} s to settle)",
+        help=f"seconds to drive, at most {MAX_DURATION_S:g} (one day; default: the script's "
+        f"length + {SETTLE_S:g} s to settle)",
+    )
+    opt(
+        "--max-frames",
+        default=str(MAX_FRAMES),
+        metavar="N",
+        help="refuse a drive of more frames than this (duration x fps)" + d,
+    )
+    opt(
+        "--memory-limit",
+        default=None,
+        metavar="GB",
+        help="memory a --crowd drive may plan to use (default: "
+        f"{MEMORY_USE_FRACTION:.0%}% of the memory available)",
     )
     opt(
         "--jitter",
@@ -194,10 +224,16 @@ def run(args: argparse.Namespace) -> int:
     from surfwalk.motion.script import load_script
 
     modes = _modes(args)  # before the motion options: --mode all is not a MotionParams mode
-    fps = check_positive("--fps", _float("--fps", args.fps))
+    fps = check_fps("--fps", _float("--fps", args.fps))
     duration = None
     if args.duration is not None:
-        duration = check_positive("--duration", _float("--duration", args.duration))
+        duration = check_duration(
+            "--duration", check_positive("--duration", _float("--duration", args.duration))
+        )
+    max_frames = check_count("--max-frames", _int("--max-frames", args.max_frames), 1)
+    memory_gb = None
+    if args.memory_limit is not None:
+        memory_gb = check_positive("--memory-limit", _float("--memory-limit", args.memory_limit))
     jitter = check_jitter("--jitter", _float("--jitter", args.jitter))
     seed = check_count("--seed", _int("--seed", args.seed), 0)
     frame_size = _frame_size(args.frame_size) if args.frames else None
@@ -246,6 +282,8 @@ def run(args: argparse.Namespace) -> int:
         crowd=crowd_n,
         crowd_every=crowd_every,
         frames=None if frame_size is None else FrameSpec(frame_size, frame_every),
+        max_frames=max_frames,
+        memory_limit_gb=memory_gb,
         gltf=args.gltf,
         gltf_crowd_cap=gltf_cap,
         **common,
@@ -447,6 +485,8 @@ def _frame_size(text: str) -> tuple[int, int]:
         raise UsageError(f"--frame-size {text!r}: expected WIDTHxHEIGHT, e.g. 640x360") from None
     if w <= 0 or h <= 0:
         raise UsageError(f"--frame-size {text!r}: width and height must be > 0")
+    if w > MAX_SIDE_PX or h > MAX_SIDE_PX:
+        raise UsageError(f"--frame-size {text!r}: width and height must be at most {MAX_SIDE_PX}")
     return w, h
 
 

@@ -55,6 +55,7 @@ def run(args: argparse.Namespace, out: TextIO | None = None) -> int:
         up=options.get("up"),
         key=options.get("key"),
         walkable=options.get("walkable"),
+        origin=options.get("origin"),
         max_memory=options.get("max_memory"),
     )
     stream.write("\n".join(lines) + "\n")
@@ -83,6 +84,7 @@ def report_lines(
     up: str | None = None,
     key: str | None = None,
     walkable: str | None = None,
+    origin: tuple[float, float] | None = None,
     max_memory: float | None = None,
 ) -> tuple[list[str], bool]:
     """The report's lines for a terrain name or file, and whether the surface is usable."""
@@ -123,6 +125,7 @@ def report_lines(
                 z_scale=z_scale,
                 key=key,
                 walkable=walkable,
+                origin=origin,
                 max_memory=max_memory,
             )
             vertices, faces = surface.vertices, surface.faces
