@@ -8,11 +8,12 @@ that was there before is still there, unchanged, with no temporary file left beh
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import signal
 import subprocess
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,7 +23,6 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 #: Seconds before a case that blocks (the FIFO of old) fails instead of hanging the suite.
 CASE_TIMEOUT_S = 120
-TINY_DISK = "64k"
 PREVIOUS_CSV = "t,x\n0.0,1.0\n"  # a previous run's output, which every failure must keep
 
 Entry = tuple[str, ...]
@@ -135,9 +135,54 @@ def _triangle(tmp: Path) -> None:
     (tmp / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
 
 
+def _gltf_with_buffer(uri: str) -> Callable[[Path], None]:
+    """models/model.gltf whose one buffer is ``uri``; secret.bin outside models/ would parse."""
+
+    def setup(tmp: Path) -> None:
+        (tmp / "secret.bin").write_bytes(np.array([0, 0, 0, 1, 0, 0, 0, 0, -1], "<f4").tobytes())
+        (tmp / "models").mkdir()
+        (tmp / "models" / "outside.bin").symlink_to(tmp / "secret.bin")
+        accessor = {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                    "min": [0, 0, -1], "max": [1, 0, 0]}  # fmt: skip
+        doc = {
+            "asset": {"version": "2.0"},
+            "scenes": [{"nodes": [0]}],
+            "nodes": [{"mesh": 0}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+            "buffers": [{"uri": uri, "byteLength": 36}],
+            "bufferViews": [{"buffer": 0, "byteLength": 36}],
+            "accessors": [accessor],
+        }
+        (tmp / "models" / "model.gltf").write_text(json.dumps(doc))
+
+    return setup
+
+
+def _empty(name: str) -> Callable[[Path], None]:
+    return lambda tmp: (tmp / name).write_bytes(b"")
+
+
 DRIVE = ("drive", "--out", "out", "--no-plot", "--quiet")
+OUTSIDE = ("model.gltf", "outside the file's folder")
 
 CASES: dict[str, Case] = {
+    # 1. glTF reads only its own folder (the surface engineer's fix)
+    "glTF buffer /etc/passwd": Case(
+        ("info", "models/model.gltf"), (*OUTSIDE, "/etc/passwd"), _gltf_with_buffer("/etc/passwd")
+    ),
+    "glTF buffer ../secret.bin": Case(
+        (*DRIVE, "--terrain", "models/model.gltf"), OUTSIDE, _gltf_with_buffer("../secret.bin")
+    ),
+    "glTF buffer file://": Case(
+        ("info", "models/model.gltf"), OUTSIDE, _gltf_with_buffer("file:///etc/passwd")
+    ),
+    "glTF buffer through a symlink out": Case(
+        ("info", "models/model.gltf"), OUTSIDE, _gltf_with_buffer("outside.bin")
+    ),
+    # 11. messages that name the file
+    "an empty .gltf": Case(
+        ("info", "model.gltf"), ("model.gltf", "empty file"), _empty("model.gltf")
+    ),
     # 2. outputs
     "symlink at trajectory.csv": Case(
         DRIVE, ("trajectory.csv", "symbolic link", "remove it"), _link_at_csv
@@ -235,24 +280,10 @@ def test_the_link_target_outside_out_is_untouched(tmp_path: Path) -> None:
     assert (tmp_path / "precious.csv").read_text() == "not yours\n"
 
 
-@pytest.fixture
-def tiny_disk(tmp_path: Path) -> Iterator[Path]:
-    """A real 64 KiB file system mounted at out/ (tmpfs; mounting needs root, as CI runs)."""
-    if os.geteuid() != 0:
-        pytest.skip("mounting a tmpfs needs root (CI runs the tests as root)")
-    out = tmp_path / "out"
-    out.mkdir()
-    subprocess.run(
-        ["mount", "-t", "tmpfs", "-o", f"size={TINY_DISK}", "tmpfs", str(out)], check=True
-    )
-    try:
-        yield out
-    finally:
-        subprocess.run(["umount", str(out)], check=True)
-
-
-def test_a_full_disk_keeps_the_previous_csv(tiny_disk: Path, tmp_path: Path) -> None:
-    (tiny_disk / "trajectory.csv").write_text(PREVIOUS_CSV)
+def test_a_full_disk_keeps_the_previous_csv(
+    tiny_disk: Callable[[Path], Path], tmp_path: Path
+) -> None:
+    (tiny_disk(tmp_path / "out") / "trajectory.csv").write_text(PREVIOUS_CSV)
     before = _tree(tmp_path)
     run = surfwalk(tmp_path, *DRIVE)  # the default tour: 1,201 rows, some 230 KB of CSV
     assert_one_line_error(run, ["trajectory.csv", "cannot write: no space left on the device"])
@@ -290,3 +321,18 @@ def test_ctrl_c_during_a_drive_keeps_the_previous_outputs(tmp_path: Path) -> Non
     assert child.returncode == 130 and err.strip().splitlines()[-1] == "surfwalk drive: interrupted"
     assert "Traceback" not in err
     assert_nothing_else_touched(before, _tree(tmp_path))
+
+
+@pytest.mark.parametrize(
+    ("name", "data"),
+    [
+        ("latin1.obj", "# café\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".encode("latin-1")),
+        ("bom.obj", b"\xef\xbb\xbfv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+    ],
+)
+def test_valid_obj_text_in_other_encodings_loads(name: str, data: bytes, tmp_path: Path) -> None:
+    """Not bad input at all (item 8): Latin-1 text and a UTF-8 byte-order mark both load."""
+    (tmp_path / name).write_bytes(data)
+    run = surfwalk(tmp_path, "info", name)
+    assert run.returncode == 0 and run.stderr == "", run.stderr
+    assert "triangles     1" in run.stdout
