@@ -13,9 +13,12 @@ from surfwalk.cli import main
         # a directory as --terrain: said so, not "unknown file format '(none)'"
         (["--terrain", "{tmp}"], "is a directory"),
         (["--terrain", "{tmp}/meshes.ply"], "is a directory"),
-        # a file option with a built-in terrain names the option, not the field
-        (["--cell-size", "5"], "--cell-size: only for terrain files, not the built-in 'hills'"),
-        (["--walkable", "0:10"], "--walkable: only for terrain files"),
+        # a file option with a built-in terrain names the option (as `info` does), not the field
+        (
+            ["--cell-size", "5"],
+            "--cell-size: for terrain files only, not the built-in terrain 'hills'",
+        ),
+        (["--walkable", "0:10"], "--walkable: for terrain files only"),
     ],
 )
 def test_drive_bad_terrain_is_one_line_naming_it(tmp_path, capsys, args, wanted):

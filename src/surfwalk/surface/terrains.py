@@ -174,7 +174,7 @@ def resolve_terrain(arg: str | Path, **load_options: Any) -> Surface:
         given = sorted(k for k, v in load_options.items() if v is not None)
         if given:
             flags = ", ".join("--" + k.replace("_", "-") for k in given)
-            raise SurfaceError(f"{flags}: only for terrain files, not the built-in {arg!r}")
+            raise SurfaceError(f"{flags}: for terrain files only, not the built-in terrain {arg!r}")
         return terrain(arg)
     path = Path(arg)
     if not path.exists() and path.suffix == "":
