@@ -39,9 +39,19 @@ _numba_cache.register()
 from surfwalk.surface._kernels import _hf_point, grid_query  # noqa: E402 (after the locator)
 from surfwalk.surface._obstacle_kernels import obstacle_nearest  # noqa: E402
 
-#: Options of the per-walker helpers: inlined by LLVM; numba's private ``_nrt=False`` (no
-#: reference counting of the array arguments once per walker, which doubled the tick).
-_INLINE: dict[str, Any] = {"cache": True, "error_model": "numpy", "forceinline": True}
+#: Options of the per-walker helpers: inlined by LLVM (``forceinline``; numba's own
+#: ``inline="always"`` compiles for minutes), and numba's private ``_nrt=False``: no reference
+#: counting of the array arguments once per walker and helper (atomic operations that doubled
+#: the tick). The helpers allocate nothing.
+_INLINE: dict[str, Any] = {
+    "cache": True,
+    "error_model": "numpy",
+    "forceinline": True,
+    "_nrt": False,
+}
+#: The rules' helpers, called (not inlined) from the tick: each is inlined once, into itself, not
+#: at every call site (inlining them everywhere made the first compile take minutes).
+_CALLED: dict[str, Any] = {"cache": True, "error_model": "numpy", "_nrt": False}
 
 # The lecture's constants as literals numba folds (interpolation.py names them):
 _POS_FACTOR = 0.08  # LECTURE_POSITION_FACTOR
@@ -359,7 +369,7 @@ def _tan(nz: float) -> float:
 # ----------------------------------------------------------------------------------- rules
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_CALLED)
 def _accept(
     prm: Any, kind: int, hz: Any, gb: Any, ob: Any, px: float, py: float, gp: float,
     tan_p: float, qx: float, qy: float,
@@ -405,7 +415,7 @@ def _accept(
     return ST_OK, gq, nx, ny, nz, falls
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_CALLED)
 def _footprint(
     prm: Any, kind: int, hz: Any, gb: Any, x: float, y: float, g: float, tan_g: float, r: float
 ) -> int:
@@ -499,7 +509,7 @@ def _move(
     return code, px, py, math.nan, nx, ny, nz, False
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_CALLED)
 def _find_pop(F: Any, i: int, tc: float, prm: Any, kind: int, hz: Any, gb: Any) -> None:
     """Where on the new segment the ground rises by a discontinuity (a step climbed), and by how
     much: bisection on the segment for the jump; sets the pending pop (F_POP_*) if there is one.

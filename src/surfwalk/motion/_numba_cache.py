@@ -3,7 +3,7 @@
 numba's cache checks only the file a kernel is defined in (its modification time and size): a
 kernel of motion/_kernels.py that calls (and inlines) the ground queries of surface/_kernels.py
 would keep running a stale copy of them after surface/_kernels.py changed. The locator below is
-numba's in-tree one (cache files in the package's ``__pycache__``) with one change: the stamp
+numba's own (``NUMBA_CACHE_DIR`` when set, else the package's ``__pycache__``) with one change: the stamp
 that validates the cache is a hash of the *contents* of every file in ``SOURCES`` (the kernel
 file and each file it calls into), so an edit to any of them recompiles. It applies only to
 functions defined in motion/_kernels.py; every other cached function is located as numba does.
@@ -39,10 +39,19 @@ def sources_hash() -> str:
     return h.hexdigest()
 
 
-class SourcesHashLocator(caching.InTreeCacheLocator):
-    """numba's in-tree locator, validated by the hash of ``SOURCES`` (motion/_kernels.py only)."""
+class _SourcesHashStamp:
+    """The stamp of every function of motion/_kernels.py: the hash of ``SOURCES``."""
 
     _stamp: str | None = None
+
+    def get_source_stamp(self) -> Any:
+        if _SourcesHashStamp._stamp is None:
+            _SourcesHashStamp._stamp = sources_hash()
+        return _SourcesHashStamp._stamp
+
+
+class SourcesHashLocator(_SourcesHashStamp, caching.InTreeCacheLocator):
+    """numba's in-tree locator (``__pycache__``), validated by the hash of ``SOURCES``."""
 
     @classmethod
     def from_function(cls, py_func: Any, py_file: str) -> Any:
@@ -50,14 +59,21 @@ class SourcesHashLocator(caching.InTreeCacheLocator):
             return None
         return super().from_function(py_func, py_file)
 
-    def get_source_stamp(self) -> Any:
-        if SourcesHashLocator._stamp is None:
-            SourcesHashLocator._stamp = sources_hash()
-        return SourcesHashLocator._stamp
+
+class SourcesHashUserLocator(_SourcesHashStamp, caching.UserProvidedCacheLocator):
+    """numba's ``NUMBA_CACHE_DIR`` locator, validated by the hash of ``SOURCES``."""
+
+    @classmethod
+    def from_function(cls, py_func: Any, py_file: str) -> Any:
+        if Path(py_file).resolve() != KERNEL_FILE:
+            return None
+        return super().from_function(py_func, py_file)
 
 
 def register() -> None:
-    """Put the locator first in numba's list (idempotent)."""
+    """Put the locators first in numba's list, NUMBA_CACHE_DIR's first, as numba does
+    (idempotent)."""
     classes = caching.CacheImpl._locator_classes
-    if SourcesHashLocator not in classes:
-        classes.insert(0, SourcesHashLocator)
+    for cls in (SourcesHashLocator, SourcesHashUserLocator):
+        if cls not in classes:
+            classes.insert(0, cls)
