@@ -21,12 +21,23 @@ from surfwalk.commands._motion_options import (
     motion_params_from_args,
 )
 from surfwalk.commands._terrain import add_file_options, file_options
+from surfwalk.commands.view import MAX_SIDE_PX
 from surfwalk.errors import UsageError
 from surfwalk.export.gltf import DEFAULT_CROWD_CAP
-from surfwalk.headless.checks import check_count, check_jitter, check_positive
+from surfwalk.headless.checks import (
+    MAX_FPS_HZ,
+    MAX_FRAMES,
+    check_count,
+    check_duration,
+    check_fps,
+    check_jitter,
+    check_positive,
+)
 from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY
 from surfwalk.headless.feed import SETTLE_S
 from surfwalk.headless.modes import ALL, mode_labels
+from surfwalk.motion.script import MAX_DURATION_S
+from surfwalk.resources import MEMORY_USE_FRACTION
 
 #: The default tour of ``hills`` (19 s of keys, 20 s with the settle time), from the terrain's start
 #: (0, 0) facing east: forward down the slope, back up, a 180 degree turn left in place, forward
@@ -40,6 +51,13 @@ DEFAULT_SIM_FPS = "30,60,144"
 #: Default size (pixels) of rendered frames, and every how many frames one is rendered.
 DEFAULT_FRAME_SIZE = "640x360"
 DEFAULT_FRAME_EVERY = 2
+#: The options that do nothing in a lab run, by the option that starts it (argument dests).
+_PLAIN_ONLY = ("crowd", "crowd_every", "frames", "frame_size", "frame_every")
+NOT_WITH: dict[str, tuple[str, ...]] = {
+    "compare": _PLAIN_ONLY,
+    "sim_fps": (*_PLAIN_ONLY, "fps", "no_plot"),
+    "replay": (*_PLAIN_ONLY, "script", "fps", "duration", "jitter", "seed"),
+}
 
 
 def register(subparsers: Any) -> None:
@@ -70,7 +88,12 @@ def register(subparsers: Any) -> None:
         "@FILE reads the script from FILE (commas or newlines between items, '#' comments); "
         "without '@' the argument is always the script text itself" + d,
     )
-    opt("--fps", default=f"{DEFAULT_FPS:g}", metavar="HZ", help="frames per second" + d)
+    opt(
+        "--fps",
+        default=f"{DEFAULT_FPS:g}",
+        metavar="HZ",
+        help=f"frames per second, at most {MAX_FPS_HZ:g}" + d,
+    )
     opt(
         "--start",
         default=None,
@@ -82,7 +105,21 @@ def register(subparsers: Any) -> None:
         "--duration",
         default=None,
         metavar="S",
-        help=f"seconds to drive (default: the script's length + {SETTLE_S:g} s to settle)",
+        help=f"seconds to drive, at most {MAX_DURATION_S:g} (one day; default: the script's "
+        f"length + {SETTLE_S:g} s to settle)",
+    )
+    opt(
+        "--max-frames",
+        default=str(MAX_FRAMES),
+        metavar="N",
+        help="refuse a drive of more frames than this (duration x fps)" + d,
+    )
+    opt(
+        "--memory-limit",
+        default=None,
+        metavar="GB",
+        help="memory a --crowd drive may plan to use (default: "
+        f"{MEMORY_USE_FRACTION:.0%}% of the memory available)",
     )
     opt(
         "--jitter",
@@ -186,6 +223,7 @@ def register(subparsers: Any) -> None:
     add_motion_arguments(p, note="with --replay, the recording's options")
     add_file_options(p)
     p.set_defaults(func=run)
+    p.set_defaults(drive_defaults=vars(p.parse_args([])))  # to tell which options were given
 
 
 def run(args: argparse.Namespace) -> int:
@@ -193,11 +231,18 @@ def run(args: argparse.Namespace) -> int:
     from surfwalk.headless.out_dir import check_out_dir
     from surfwalk.motion.script import load_script
 
+    _check_applies(args)
     modes = _modes(args)  # before the motion options: --mode all is not a MotionParams mode
-    fps = check_positive("--fps", _float("--fps", args.fps))
+    fps = check_fps("--fps", _float("--fps", args.fps))
     duration = None
     if args.duration is not None:
-        duration = check_positive("--duration", _float("--duration", args.duration))
+        duration = check_duration(
+            "--duration", check_positive("--duration", _float("--duration", args.duration))
+        )
+    max_frames = check_count("--max-frames", _int("--max-frames", args.max_frames), 1)
+    memory_gb = None
+    if args.memory_limit is not None:
+        memory_gb = check_positive("--memory-limit", _float("--memory-limit", args.memory_limit))
     jitter = check_jitter("--jitter", _float("--jitter", args.jitter))
     seed = check_count("--seed", _int("--seed", args.seed), 0)
     frame_size = _frame_size(args.frame_size) if args.frames else None
@@ -246,6 +291,8 @@ def run(args: argparse.Namespace) -> int:
         crowd=crowd_n,
         crowd_every=crowd_every,
         frames=None if frame_size is None else FrameSpec(frame_size, frame_every),
+        max_frames=max_frames,
+        memory_limit_gb=memory_gb,
         gltf=args.gltf,
         gltf_crowd_cap=gltf_cap,
         **common,
@@ -388,6 +435,18 @@ def _run_replay(
     return 0
 
 
+def _check_applies(args: argparse.Namespace) -> None:
+    """An option that a lab run would ignore (``NOT_WITH``), given with it: UsageError."""
+    defaults = getattr(args, "drive_defaults", {})
+    for lab, ignored in NOT_WITH.items():
+        if getattr(args, lab) in (None, False):
+            continue
+        for name in ignored:
+            if name in defaults and getattr(args, name) != defaults[name]:
+                flag, with_flag = (f"--{n.replace('_', '-')}" for n in (name, lab))
+                raise UsageError(f"{flag}: does nothing with {with_flag}")
+
+
 def _say(args: argparse.Namespace, lines: list[str]) -> None:
     if not args.quiet:
         print("\n".join(lines))
@@ -447,6 +506,8 @@ def _frame_size(text: str) -> tuple[int, int]:
         raise UsageError(f"--frame-size {text!r}: expected WIDTHxHEIGHT, e.g. 640x360") from None
     if w <= 0 or h <= 0:
         raise UsageError(f"--frame-size {text!r}: width and height must be > 0")
+    if w > MAX_SIDE_PX or h > MAX_SIDE_PX:
+        raise UsageError(f"--frame-size {text!r}: width and height must be at most {MAX_SIDE_PX}")
     return w, h
 
 

@@ -13,13 +13,22 @@ from pathlib import Path
 from typing import Any
 
 from surfwalk.errors import UsageError
-from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY, CrowdTrajectory, run_crowd_drive
+from surfwalk.headless.checks import MAX_FRAMES
+from surfwalk.headless.crowd import (
+    DEFAULT_SAMPLE_EVERY,
+    CrowdTrajectory,
+    check_crowd_resources,
+    run_crowd_drive,
+)
 from surfwalk.headless.drive import ProgressFn, run_drive
+from surfwalk.headless.feed import script_events
+from surfwalk.headless.frame_times import frame_count
 from surfwalk.headless.out_dir import check_out_dir, prepare_out_dir
 from surfwalk.headless.trajectory import Trajectory
 from surfwalk.motion.params import MotionParams
 from surfwalk.motion.script import Script
 from surfwalk.outputs import check_output
+from surfwalk.resources import memory_limit
 
 CSV_NAME = "trajectory.csv"
 PNG_NAME = "trajectory.png"
@@ -57,6 +66,8 @@ class DriveSession:
     crowd: int = 0
     crowd_every: int = DEFAULT_SAMPLE_EVERY
     frames: FrameSpec | None = None
+    max_frames: int = MAX_FRAMES
+    memory_limit_gb: float | None = None
     gltf: bool = False
     """Also write drive.glb (``Trajectory.to_gltf``: terrain, walker, target, sampled crowd)."""
     gltf_crowd_cap: int | None = None
@@ -86,8 +97,20 @@ def _frames_writer() -> Any:
 
 
 def _check_outputs(s: DriveSession) -> None:
-    """Refuse a directory or link at an output's name before the drive (see surfwalk.outputs)."""
+    """Refuse too many frames, or a directory or link at an output's name, before the drive."""
+    _, duration = script_events(s.script, s.duration)
+    frames = frame_count(duration, s.fps, s.max_frames)
     check_out_dir(s.out)
+    if s.crowd:
+        check_crowd_resources(
+            s.surface,
+            s.crowd,
+            frames,
+            s.crowd_every,
+            scratch=s.out,
+            params=s.params,
+            memory_limit=None if s.memory_limit_gb is None else memory_limit(s.memory_limit_gb),
+        )
     if s.frames is not None:
         check_out_dir(s.out / FRAMES_DIR, "--frames")
     if s.out.is_dir():
@@ -104,7 +127,11 @@ def run_session(session: DriveSession, progress: ProgressFactory = _no_progress)
     _check_outputs(s)
     out = prepare_out_dir(s.out)  # the first change on disk: everything above is checked
     drive_options: dict[str, Any] = dict(
-        duration=s.duration, start=s.start, jitter=s.jitter, seed=s.seed
+        duration=s.duration,
+        start=s.start,
+        jitter=s.jitter,
+        seed=s.seed,
+        max_frames=s.max_frames,
     )
     with progress("driving") as p:
         traj = run_drive(s.surface, s.script, s.fps, params=s.params, progress=p, **drive_options)
@@ -140,6 +167,8 @@ def run_session(session: DriveSession, progress: ProgressFactory = _no_progress)
                 every=s.crowd_every,
                 duration=s.duration,
                 progress=p,
+                max_frames=s.max_frames,
+                scratch=out,
             )
         crowd.info["terrain"] = s.terrain
         written.append(crowd.write_npz(out / CROWD_NAME))
