@@ -49,9 +49,12 @@ _INLINE: dict[str, Any] = {
     "forceinline": True,
     "_nrt": False,
 }
-#: The rules' helpers, called (not inlined) from the tick: each is inlined once, into itself, not
-#: at every call site (inlining them everywhere made the first compile take minutes).
-_CALLED: dict[str, Any] = {"cache": True, "error_model": "numpy", "_nrt": False}
+#: The helpers that query the ground keep reference counting: the ground queries of surface/
+#: may allocate (its exact edge test does), which numba refuses without it.
+_INLINE_QUERY: dict[str, Any] = {"cache": True, "error_model": "numpy", "forceinline": True}
+#: The rules' helpers, called (not inlined) from the tick: each is compiled once, not inlined at
+#: every call site (inlining them everywhere made the first compile take minutes).
+_CALLED: dict[str, Any] = {"cache": True, "error_model": "numpy"}
 
 # The lecture's constants as literals numba folds (interpolation.py names them):
 _POS_FACTOR = 0.08  # LECTURE_POSITION_FACTOR
@@ -340,7 +343,7 @@ def _mode_pose(F: Any, ints: Any, i: int, t: float, prm: Any) -> None:
 # ----------------------------------------------------------------------------------- ground
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_INLINE_QUERY)
 def _ground(
     kind: int, hz: Any, gb: Any, x: float, y: float, z_ref: float
 ) -> tuple[float, float, float, float]:
@@ -453,7 +456,7 @@ def _footprint(
     return ST_OK
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_INLINE_QUERY)
 def _move(
     prm: Any, kind: int, hz: Any, gb: Any, ob: Any, px: float, py: float, gp: float,
     tan_p: float, dx: float, dy: float,
@@ -587,7 +590,7 @@ def _apply_pop(F: Any, i: int, t_pop: float, prm: Any) -> None:
 # ----------------------------------------------------------------------------------- events
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_INLINE_QUERY)
 def _event(
     i: int, te: float, a: int, prm: Any, yaw: Any, F: Any, ints: Any, kind: int, hz: Any,
     gb: Any, ob: Any,
@@ -687,7 +690,7 @@ def _event(
 # ------------------------------------------------------------------------------------- pose
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_INLINE_QUERY)
 def _pose(i: int, t: float, prm: Any, F: Any, ints: Any, kind: int, hz: Any, gb: Any) -> None:
     """The shown pose at t: the mode's pose, a fall, the on-ground re-projection, smoothing."""
     _mode_pose(F, ints, i, t, prm)
@@ -748,7 +751,7 @@ def _cap_events(
             knext[r, i] = tp + first / rate
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_INLINE_QUERY)
 def _tick_walker(
     i: int, prm: Any, yaw: Any, kp: Any, kr: Any, kk: Any, kpend: Any, knext: Any, F: Any,
     ints: Any, hz: Any, gb: Any, ob: Any,
