@@ -204,11 +204,11 @@ CASES: dict[str, Case] = {
     # 4. crowd memory
     "--crowd 100000000": Case(
         (*DRIVE, "--crowd", "100000000"),
-        ("--crowd 100000000", "GB of memory", "of the memory available", "--memory-limit"),
+        ("--crowd 100000000", "GB of memory", "of the memory available now", "--max-memory GB"),
     ),
     "--crowd 10000000 with 2 GB": Case(
-        (*DRIVE, "--crowd", "10000000", "--memory-limit", "2"),
-        ("--crowd 10000000", "more than the --memory-limit of 2 GB", "fewer walkers"),
+        (*DRIVE, "--crowd", "10000000", "--max-memory", "2"),
+        ("--crowd 10000000", "more than 2 GB (the --max-memory limit)", "fewer walkers"),
     ),
     # 5. rates
     "--event-rate 1e9": Case((*DRIVE, "--event-rate", "1e9"), ("event_rate", "at most 1000 Hz")),

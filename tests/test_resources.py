@@ -41,12 +41,12 @@ def test_available_memory_reads_memavailable_and_a_cgroup_limit(
 
 
 def test_a_need_above_the_limit_says_both_and_how_to_change_them() -> None:
-    resources.check_memory(1e9, "--crowd 5", "use fewer walkers", limit=2_000_000_000)
+    resources.check_memory(1e9, "--crowd 5", "use fewer walkers", max_memory=2e9)
     with pytest.raises(UsageError) as info:
-        resources.check_memory(3e9, "--crowd 5", "use fewer walkers", limit=2_000_000_000)
+        resources.check_memory(3e9, "--crowd 5", "use fewer walkers", max_memory=2e9)
     assert str(info.value) == (
-        "--crowd 5: needs about 3 GB of memory, more than the --memory-limit of 2 GB; "
-        "use fewer walkers, or raise --memory-limit GB"
+        "--crowd 5: needs about 3 GB of memory, more than 2 GB (the --max-memory limit); "
+        "use fewer walkers, or raise the limit with --max-memory GB"
     )
 
 
@@ -90,12 +90,12 @@ def test_the_crowd_plan_covers_what_a_crowd_allocates() -> None:
 def test_a_crowd_too_big_for_the_limit_is_refused_before_anything(tmp_path: Path) -> None:
     surface = terrain("hills")
     with pytest.raises(UsageError, match="--crowd 1000000: needs about"):
-        check_crowd_resources(surface, 1_000_000, 1201, 6, scratch=tmp_path, memory_limit=10**8)
+        check_crowd_resources(surface, 1_000_000, 1201, 6, scratch=tmp_path, max_memory=10**8)
     # the same crowd fits in 10 GB with its frames on disk, not in 1 GB with them in memory
-    check_crowd_resources(surface, 1_000_000, 1201, 6, scratch=tmp_path, memory_limit=10**10)
+    check_crowd_resources(surface, 1_000_000, 1201, 6, scratch=tmp_path, max_memory=10**10)
     kept = kept_frame_count(1201, 6) * 1_000_000 * KEPT_BYTES_PER_WALKER
     with pytest.raises(UsageError):
-        check_crowd_resources(surface, 1_000_000, 1201, 6, scratch=None, memory_limit=kept)
+        check_crowd_resources(surface, 1_000_000, 1201, 6, scratch=None, max_memory=kept)
     assert list(tmp_path.iterdir()) == []
 
 

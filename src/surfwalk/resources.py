@@ -2,11 +2,10 @@
 
 A run estimates what it needs (bytes) and :func:`check_memory` / :func:`check_disk` refuse it up
 front with one line that says the need, the limit and how to change either, instead of a
-MemoryError (or the kernel's OOM killer) halfway through.
-
-The memory limit is ``MEMORY_USE_FRACTION`` of the memory available now (Linux: ``MemAvailable``
-in /proc/meminfo, and the cgroup v2 limit when one is set; elsewhere the free physical pages), or
-the number of bytes the user gives (``--memory-limit GB``).
+MemoryError (or the kernel's OOM killer) halfway through. Heightmaps (``surface.limits``) and
+crowds (``headless.crowd``) use the same limit: ``DEFAULT_MEMORY_FRACTION`` of the memory
+available now (Linux: ``MemAvailable`` in /proc/meminfo, and the cgroup v2 limit when one is set;
+elsewhere the free physical pages), or ``max_memory`` bytes (``--max-memory GB``).
 """
 
 from __future__ import annotations
@@ -17,11 +16,14 @@ from pathlib import Path
 
 from surfwalk.errors import UsageError
 
-#: Share of the available memory one run may plan to use (the rest is the system's and the
-#: estimate's margin).
-MEMORY_USE_FRACTION = 0.8
-#: Bytes per gigabyte, as ``--memory-limit`` counts them (10^9).
-BYTES_PER_GB = 1e9
+DEFAULT_MEMORY_FRACTION = 0.5
+"""Share of the available memory one run may plan to use by default."""
+
+FALLBACK_AVAILABLE_BYTES = 2 * 1024**3
+"""Assumed available memory when the system does not say (B)."""
+
+GB = 1e9
+"""Bytes per gigabyte, as ``--max-memory`` counts them."""
 
 _MEMINFO = Path("/proc/meminfo")
 _CGROUP = Path("/sys/fs/cgroup")
@@ -47,36 +49,29 @@ def available_memory() -> int:
         try:
             candidates.append(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
         except (ValueError, OSError, AttributeError):
-            return 0
+            return FALLBACK_AVAILABLE_BYTES
     return min(candidates)
 
 
-def memory_limit(limit_gb: float | None = None) -> int:
-    """The bytes a run may plan to use: ``limit_gb`` GB if given, else the default share."""
-    if limit_gb is not None:
-        return int(limit_gb * BYTES_PER_GB)
-    return int(MEMORY_USE_FRACTION * available_memory())
+def memory_limit(max_memory: float | None) -> tuple[float, str]:
+    """(limit in bytes, where it comes from) for a ``max_memory`` argument (None: default)."""
+    if max_memory is None:
+        return DEFAULT_MEMORY_FRACTION * available_memory(), (
+            f"{DEFAULT_MEMORY_FRACTION:.0%} of the memory available now"
+        )
+    return float(max_memory), "the --max-memory limit"
 
 
-def _gb(n: float) -> str:
-    return f"{n / BYTES_PER_GB:.3g} GB"
-
-
-def check_memory(need: float, what: str, lower: str, limit: int | None = None) -> None:
-    """Refuse ``need`` bytes above ``limit`` (default :func:`memory_limit`).
+def check_memory(need: float, what: str, lower: str, max_memory: float | None = None) -> None:
+    """Refuse ``need`` bytes above :func:`memory_limit` (``max_memory`` bytes, or the default).
 
     ``what`` names the request (``"--crowd 10000000"``), ``lower`` says how to need less.
     """
-    cap = memory_limit() if limit is None else limit
-    if need > cap:
-        shown = (
-            f"{_gb(cap)} ({MEMORY_USE_FRACTION:.0%} of the memory available)"
-            if limit is None
-            else f"the --memory-limit of {_gb(cap)}"
-        )
+    limit, source = memory_limit(max_memory)
+    if need > limit:
         raise UsageError(
-            f"{what}: needs about {_gb(need)} of memory, more than {shown}; {lower}, "
-            "or raise --memory-limit GB"
+            f"{what}: needs about {need / GB:.3g} GB of memory, more than {limit / GB:.3g} GB "
+            f"({source}); {lower}, or raise the limit with --max-memory GB"
         )
 
 
@@ -89,6 +84,6 @@ def check_disk(need: float, folder: Path, what: str, lower: str) -> None:
     free = shutil.disk_usage(existing).free
     if need > free:
         raise UsageError(
-            f"{what}: needs about {_gb(need)} of disk in {folder}, more than the {_gb(free)} "
-            f"free; {lower}"
+            f"{what}: needs about {need / GB:.3g} GB of disk in {folder}, more than the "
+            f"{free / GB:.3g} GB free; {lower}"
         )

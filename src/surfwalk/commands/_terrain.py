@@ -39,7 +39,8 @@ def add_file_options(parser: argparse.ArgumentParser) -> None:
         "--max-memory",
         type=float,
         metavar="GB",
-        help="heightmap files: memory a heightmap may need (default: half the available memory)",
+        help="memory a heightmap file or a --crowd may plan to use (default: half the available "
+        "memory)",
     )
     g.add_argument(
         "--walkable",
@@ -61,6 +62,10 @@ FILE_FLAGS = {
 }
 
 
+#: File options that also apply elsewhere (a --crowd's memory), so a built-in terrain takes them.
+GENERAL_OPTIONS = frozenset({"max_memory"})
+
+
 def file_options(args: argparse.Namespace) -> dict[str, Any]:
     """The given file options as keyword arguments of ``surface.loaders.load_surface``.
 
@@ -69,7 +74,11 @@ def file_options(args: argparse.Namespace) -> dict[str, Any]:
     """
     from surfwalk.surface.terrains import TERRAINS
 
-    given = [flag for name, flag in FILE_FLAGS.items() if getattr(args, name, None) is not None]
+    given = [
+        flag
+        for name, flag in FILE_FLAGS.items()
+        if getattr(args, name, None) is not None and name not in GENERAL_OPTIONS
+    ]
     terrain = getattr(args, "terrain", None)
     if given and terrain in TERRAINS:
         raise UsageError(

@@ -37,7 +37,6 @@ from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY
 from surfwalk.headless.feed import SETTLE_S
 from surfwalk.headless.modes import ALL, mode_labels
 from surfwalk.motion.script import MAX_DURATION_S
-from surfwalk.resources import MEMORY_USE_FRACTION
 
 #: The default tour of ``hills`` (19 s of keys, 20 s with the settle time), from the terrain's start
 #: (0, 0) facing east: forward down the slope, back up, a 180 degree turn left in place, forward
@@ -113,13 +112,6 @@ def register(subparsers: Any) -> None:
         default=str(MAX_FRAMES),
         metavar="N",
         help="refuse a drive of more frames than this (duration x fps)" + d,
-    )
-    opt(
-        "--memory-limit",
-        default=None,
-        metavar="GB",
-        help="memory a --crowd drive may plan to use (default: "
-        f"{MEMORY_USE_FRACTION:.0%}% of the memory available)",
     )
     opt(
         "--jitter",
@@ -240,9 +232,6 @@ def run(args: argparse.Namespace) -> int:
             "--duration", check_positive("--duration", _float("--duration", args.duration))
         )
     max_frames = check_count("--max-frames", _int("--max-frames", args.max_frames), 1)
-    memory_gb = None
-    if args.memory_limit is not None:
-        memory_gb = check_positive("--memory-limit", _float("--memory-limit", args.memory_limit))
     jitter = check_jitter("--jitter", _float("--jitter", args.jitter))
     seed = check_count("--seed", _int("--seed", args.seed), 0)
     frame_size = _frame_size(args.frame_size) if args.frames else None
@@ -292,7 +281,7 @@ def run(args: argparse.Namespace) -> int:
         crowd_every=crowd_every,
         frames=None if frame_size is None else FrameSpec(frame_size, frame_every),
         max_frames=max_frames,
-        memory_limit_gb=memory_gb,
+        max_memory=file_options(args).get("max_memory"),
         gltf=args.gltf,
         gltf_crowd_cap=gltf_cap,
         **common,

@@ -131,7 +131,7 @@ def check_crowd_resources(
     *,
     scratch: Path | None,
     params: MotionParams | None = None,
-    memory_limit: int | None = None,
+    max_memory: float | None = None,
 ) -> None:
     """Refuse a crowd drive whose memory or disk needs (see the module) do not fit."""
     from surfwalk.resources import check_disk, check_memory
@@ -143,7 +143,7 @@ def check_crowd_resources(
         state + (0.0 if scratch is not None else kept),
         what,
         "use fewer walkers",
-        memory_limit,
+        max_memory,
     )
     if scratch is not None:
         check_disk(2.0 * kept, scratch, what, "use fewer walkers or a larger --crowd-every")

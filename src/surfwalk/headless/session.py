@@ -28,7 +28,6 @@ from surfwalk.headless.trajectory import Trajectory
 from surfwalk.motion.params import MotionParams
 from surfwalk.motion.script import Script
 from surfwalk.outputs import check_output
-from surfwalk.resources import memory_limit
 
 CSV_NAME = "trajectory.csv"
 PNG_NAME = "trajectory.png"
@@ -67,7 +66,8 @@ class DriveSession:
     crowd_every: int = DEFAULT_SAMPLE_EVERY
     frames: FrameSpec | None = None
     max_frames: int = MAX_FRAMES
-    memory_limit_gb: float | None = None
+    max_memory: float | None = None
+    """Bytes the crowd may plan to use (None: ``resources.memory_limit``'s default)."""
     gltf: bool = False
     """Also write drive.glb (``Trajectory.to_gltf``: terrain, walker, target, sampled crowd)."""
     gltf_crowd_cap: int | None = None
@@ -109,7 +109,7 @@ def _check_outputs(s: DriveSession) -> None:
             s.crowd_every,
             scratch=s.out,
             params=s.params,
-            memory_limit=None if s.memory_limit_gb is None else memory_limit(s.memory_limit_gb),
+            max_memory=s.max_memory,
         )
     if s.frames is not None:
         check_out_dir(s.out / FRAMES_DIR, "--frames")

@@ -12,47 +12,24 @@ refused with a one-line error that says the limit and how to raise it. The defau
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 from surfwalk.errors import SurfaceError
+from surfwalk.resources import DEFAULT_MEMORY_FRACTION, GB, available_memory, memory_limit
+
+__all__ = [
+    "DEFAULT_MEMORY_FRACTION",
+    "GB",
+    "HEIGHTMAP_BYTES_PER_PIXEL",
+    "available_memory",
+    "check_heightmap_size",
+    "memory_limit",
+]
 
 HEIGHTMAP_BYTES_PER_PIXEL = 200
 """Peak bytes per heightmap pixel of reading it and making a Surface (B): the decoded image,
 its float64 copy, the mesh's vertices (24) and faces (48) and their temporaries, the normals
 (measured: about 170 B per pixel in ``surfwalk drive``)."""
-
-DEFAULT_MEMORY_FRACTION = 0.5
-"""Share of the available memory a heightmap may take by default."""
-
-FALLBACK_AVAILABLE_BYTES = 2 * 1024**3
-"""Assumed available memory when the system does not say (B)."""
-
-GB = 1e9
-
-
-def available_memory() -> int:
-    """Bytes of memory available now (MemAvailable on Linux, else physical pages free)."""
-    try:
-        with open("/proc/meminfo") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    try:
-        return int(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
-    except (ValueError, OSError, AttributeError):
-        return FALLBACK_AVAILABLE_BYTES
-
-
-def memory_limit(max_memory: float | None) -> tuple[float, str]:
-    """(limit in bytes, where it comes from) for a ``max_memory`` argument (None: default)."""
-    if max_memory is None:
-        return DEFAULT_MEMORY_FRACTION * available_memory(), (
-            f"{DEFAULT_MEMORY_FRACTION:.0%} of the memory available now"
-        )
-    return float(max_memory), "the --max-memory limit"
 
 
 def check_heightmap_size(path: Path, shape: tuple[int, ...], max_memory: float | None) -> None:

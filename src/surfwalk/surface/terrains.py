@@ -171,7 +171,8 @@ def resolve_terrain(arg: str | Path, **load_options: Any) -> Surface:
     from surfwalk.surface.loaders import load_surface
 
     if isinstance(arg, str) and arg in _BUILDERS:
-        given = sorted(k for k, v in load_options.items() if v is not None)
+        # max_memory is a budget (for a crowd too), not a file option
+        given = sorted(k for k, v in load_options.items() if v is not None and k != "max_memory")
         if given:
             raise SurfaceError(f"{arg}: {', '.join(given)} apply to terrain files, not built-ins")
         return terrain(arg)
