@@ -164,3 +164,11 @@ def test_walkable_strings_of_files(ralph_ground_path) -> None:
         Surface.load(ralph_ground_path, walkable="terrain")
     with pytest.raises(SurfaceError, match="selects no face"):
         Surface.load(ralph_ground_path, walkable="5000:6000")
+
+
+def test_no_walkable_face_means_no_ground_for_every_method() -> None:
+    # found by tests/surface/test_ground_properties.py: the reference failed on an empty mask
+    s = Surface.from_arrays(np.eye(3), [[0, 1, 2]], walkable=np.array([False]))
+    for method in ("auto", "grid", "reference"):
+        assert s.ground(0.2, 0.2, method=method) is None
+        assert s.ground_batch([[0.2, 0.2]], method=method)[2].tolist() == [-1]

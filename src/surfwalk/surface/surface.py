@@ -115,7 +115,7 @@ class _ReferenceIndex:
         z, n, f = reference.ground_reference(
             self.vertices, self.faces, np.column_stack([x, y]), z_ref
         )
-        return z, n, np.where(f >= 0, self.ids[np.maximum(f, 0)], -1)
+        return z, n, np.append(self.ids, -1)[f]  # f = -1 (no ground) stays -1
 
 
 class _WalkableHeightfield:
@@ -198,7 +198,7 @@ class Surface:
         label = name if label is None else str(label)
         v, f = _validated(vertices, faces, label)
         self._setup(v, f, name, None, default_start, label, walkable)
-        degenerate = int(np.count_nonzero(~self._face_area_nonzero))
+        degenerate = int(np.count_nonzero(~self._face_flags[0]))
         if degenerate:
             warnings.warn(
                 f"{label}: {degenerate} degenerate triangle(s) (zero area) are skipped "
@@ -358,7 +358,7 @@ class Surface:
         """Why a walker can stand nowhere on this surface (e.g. every triangle is vertical), or
         None when some walkable triangle has an area seen from above. The one usability rule of
         ``surfwalk info``, ``drive`` and ``view``."""
-        seen = self._face_cross[:, 2] != 0.0  # a non-zero area seen from above
+        seen = self._face_flags[1]  # a non-zero area seen from above
         m = len(self._faces)
         mask = self._walkable
         if mask is None:
@@ -404,9 +404,9 @@ class Surface:
             (float(hi[0]), float(hi[1]), float(hi[2])),
         )
 
-    @cached_property
     def _face_cross(self) -> NDArray[np.float64]:
-        """(m, 3) cross products (v1 - v0) x (v2 - v0): twice the area times the unit normal."""
+        """(m, 3) cross products (v1 - v0) x (v2 - v0): twice the area times the unit normal.
+        Computed when asked, not kept (24 bytes per face): only the two flags below are."""
         v, f = self._vertices, self._faces
         a = v[f[:, 0]]
         e1 = v[f[:, 1]] - a
@@ -422,8 +422,10 @@ class Surface:
         return out
 
     @cached_property
-    def _face_area_nonzero(self) -> NDArray[np.bool_]:
-        return np.any(self._face_cross != 0.0, axis=1)
+    def _face_flags(self) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """(area non-zero, area seen from above non-zero) per face, from one cross product."""
+        cross = self._face_cross()
+        return np.any(cross != 0.0, axis=1), cross[:, 2] != 0.0
 
     @cached_property
     def face_normals(self) -> NDArray[np.float64]:
@@ -432,7 +434,7 @@ class Surface:
         Not turned up: a face wound clockwise seen from above points down here. Ground hits
         report the normal turned up.
         """
-        out = reference.unit_rows(self._face_cross, 0.0)
+        out = reference.unit_rows(self._face_cross(), 0.0)
         out.setflags(write=False)
         return out
 
@@ -443,7 +445,7 @@ class Surface:
         A vertex whose sum is zero (unused, or only in zero-area faces) gets (0, 0, 1).
         """
         acc = np.zeros_like(self._vertices)
-        cross = self._face_cross  # already weighted by twice the face area
+        cross = self._face_cross()  # already weighted by twice the face area
         for corner in range(3):
             np.add.at(acc, self._faces[:, corner], cross)
         out = reference.unit_rows(acc, 0.0)
@@ -468,7 +470,7 @@ class Surface:
         cx, cy = 0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi)
         if self.ground(cx, cy) is not None:
             return (cx, cy, 0.0)
-        groundable = np.flatnonzero(self._face_cross[:, 2] != 0.0)
+        groundable = np.flatnonzero(self._face_flags[1])
         if self._walkable is not None:
             groundable = groundable[self._walkable[groundable]]
         if len(groundable) == 0:
