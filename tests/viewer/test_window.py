@@ -17,6 +17,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -136,15 +137,15 @@ def display() -> Iterator[str]:
         yield d
 
 
-@pytest.fixture(scope="module")
-def viewer(display: str, tmp_path_factory: pytest.TempPathFactory) -> Iterator[Viewer]:
-    tmp = tmp_path_factory.mktemp("viewer")
+@contextmanager
+def running_viewer(display: str, tmp: Path, *extra: str) -> Iterator[Viewer]:
+    """A `surfwalk view` with --record and F12 shots in ``tmp``, focused, its first frames shown."""
     shots = tmp / "shots"
     shots.mkdir()
     record, out, err = tmp / "record.jsonl", tmp / "stdout.txt", tmp / "stderr.txt"
     args = [
         "--record", str(record), "--size", f"{SIZE[0]}x{SIZE[1]}", "--fps-cap", str(FPS_CAP),
-        "--screenshot-dir", str(shots), "--no-vsync",
+        "--screenshot-dir", str(shots), "--no-vsync", *extra,
     ]  # fmt: skip
     with out.open("wb") as fo, err.open("wb") as fe:
         proc = subprocess.Popen(
@@ -162,6 +163,12 @@ def viewer(display: str, tmp_path_factory: pytest.TempPathFactory) -> Iterator[V
         if proc.poll() is None:
             proc.kill()
         proc.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def viewer(display: str, tmp_path_factory: pytest.TempPathFactory) -> Iterator[Viewer]:
+    with running_viewer(display, tmp_path_factory.mktemp("viewer")) as v:
+        yield v
 
 
 def key_times(recs: list[dict[str, Any]], command: str) -> tuple[float, float]:
@@ -587,3 +594,88 @@ def test_spring_arm_camera_stays_over_a_40_degree_slope_walking_down(
         lecture_eye = obj + np.array([-6.0 * math.cos(heading), -6.0 * math.sin(heading), 2.5])
         lecture_under += lecture_eye[2] < surface.ground(lecture_eye[0], lecture_eye[1]).z
     assert lecture_under == len(recs)
+
+
+# -- the lab (issue 8 §2) -------------------------------------------------------------------------
+
+
+def near_rgb(image: Image.Image, rgb: tuple[int, int, int], box: tuple[int, int, int, int]) -> int:
+    """Pixels within 3 levels of ``rgb`` in ``box`` (left, top, right, bottom)."""
+    a = np.asarray(image.convert("RGB").crop(box), dtype=np.int32)
+    return int(np.all(np.abs(a - np.array(rgb)) <= 3, axis=-1).sum())
+
+
+def test_lab_keys_compare_simulated_rate_and_plots(display: str, tmp_path: Path) -> None:
+    from surfwalk.viewer.hud import rgb255
+    from surfwalk.viewer.lab import COMPARE_RGB
+    from surfwalk.viewer.plots import layout
+
+    with running_viewer(display, tmp_path) as v:
+        r = frame_of(v.tap("c"), "toggle_compare")
+        labels = [c["mode"] for c in r["compare"]]
+        assert labels == ["none", "linear-per-frame", "linear", "exponential-per-frame",
+                          "exponential"]  # fmt: skip
+        v.tap("bracketright")
+        r = frame_of(v.tap("bracketright"), "sim_faster")
+        assert r["sim_fps"] == 30.0
+        start = v.settled_after(r["frame"])[-1]
+        v.hold("w", 1.0)
+        recs = v.settled_after(start["frame"])
+        held = [x for x in recs if x["frame"] > start["frame"]]
+        # Simulated frames at exactly 30 Hz, whatever the display's rate.
+        ups = [u for x in held for u in x["updates"]]
+        np.testing.assert_allclose(np.diff(ups), 1 / 30.0, atol=1e-9)
+        # One set of keys: every compared walker has the main walker's target; the time-based
+        # linear one is the main walker itself (same mode), frame for frame.
+        for x in held:
+            by = {c["mode"]: c for c in x["compare"]}
+            for c in x["compare"]:
+                np.testing.assert_allclose(c["target_position"], x["target_position"], atol=1e-9)
+            np.testing.assert_allclose(by["linear"]["position"], x["position"], atol=1e-12)
+        # The lecture's warning: at 30 Hz the frame-counted split (v = i·12/60) falls behind.
+        max_lag = {k: max(next(c["lag"] for c in x["compare"] if c["mode"] == k) for x in held)
+                   for k in labels}  # fmt: skip
+        assert max_lag["linear-per-frame"] > max_lag["linear"] + 0.3
+        assert max_lag["none"] == 0.0
+        # P: the plots, each walker's line in its colour in the plots' column; the HUD's legend.
+        assert frame_of(v.tap("p"), "toggle_plots")["plots"] is True
+        _, image = screenshot(v)
+        rects = layout(image.size)
+        column = (round(rects[0].left), 0, image.size[0], round(rects[-1].top + rects[-1].height))
+        for label in ("linear", "exponential-per-frame"):
+            assert near_rgb(image, rgb255(COMPARE_RGB[label]), column) > 30, label
+        legend = (0, image.size[1] // 2, image.size[0] // 2, image.size[1])
+        assert count_rgb(image.crop(legend), rgb255(COMPARE_RGB["linear-per-frame"])) > 30
+        r = frame_of(v.tap("bracketleft"), "sim_slower")
+        assert r["sim_fps"] == 15.0
+        v.xdo.tap("Escape")
+        assert v.proc.wait(timeout=WAIT_S) == 0
+        assert "Traceback" not in v.err()
+
+
+def test_replay_retraces_a_recording_exactly(display: str, tmp_path: Path) -> None:
+    original, replayed = tmp_path / "original.jsonl", tmp_path / "replayed.jsonl"
+    proc = run_viewer(
+        ["--script", "w 1s, w+a 0.5s, d 0.3s", "--exit-after-script", "--record", str(original),
+         "--size", "320x180", "--fps-cap", "40", "--compare", "--sim-fps", "jitter",
+         "--per-frame"],
+        display,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    proc = run_viewer(
+        ["--replay", str(original), "--exit-after-script", "--record", str(replayed),
+         "--size", "320x180"],
+        display,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    a, b = read_records(original), read_records(replayed)
+    assert len(a) == len(b) and len(a) > 20
+    assert a[0]["params"]["per_frame"] is True and b[0]["params"] == a[0]["params"]
+    moved = np.linalg.norm(np.subtract(a[-1]["position"], a[0]["position"]))
+    assert moved > 5.0
+    for x, y in zip(a, b, strict=True):
+        assert y["t"] == x["t"] and y["updates"] == x["updates"]
+        np.testing.assert_allclose(y["position"], x["position"], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(y["orientation"], x["orientation"], rtol=0, atol=1e-12)
+        for cx, cy in zip(x["compare"], y["compare"], strict=True):
+            np.testing.assert_allclose(cy["position"], cx["position"], rtol=0, atol=1e-9)

@@ -67,20 +67,26 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument(
         "--terrain",
-        default=DEFAULT_TERRAIN,
+        default=None,
         metavar="NAME|PATH",
-        help=f"hills | jacksboro | PATH (default {DEFAULT_TERRAIN})",
+        help=f"hills | jacksboro | PATH (default {DEFAULT_TERRAIN}, or a replay's own)",
     )
-    p.add_argument("--mode", choices=MODE_NAMES, default=MODE_LINEAR, help="interpolation mode")
+    p.add_argument(
+        "--mode",
+        choices=MODE_NAMES,
+        default=None,
+        help=f"interpolation mode (default {MODE_LINEAR})",
+    )
     p.add_argument(
         "--per-frame",
         action="store_true",
+        default=None,
         help="the lecture's frame-counted interpolation (default: time-based)",
     )
     p.add_argument(
         "--event-rate",
         type=_number(float, 0.0, strict=True),
-        default=LECTURE_EVENT_RATE_HZ,
+        default=None,
         metavar="HZ",
         help=f"key events per second while a key is held (default {LECTURE_EVENT_RATE_HZ:g})",
     )
@@ -147,7 +153,7 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--exit-after-script",
         action="store_true",
-        help="close the window when the script is over (and the motion settled)",
+        help="close the window when the script (and the motion settled) or the replay is over",
     )
     p.add_argument(
         "--crowd",
@@ -178,18 +184,43 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--no-lod", dest="lod", action="store_false", help="draw the terrain at full detail"
     )
+    lab = p.add_argument_group("the lab (compare the lecture's modes)")
+    lab.add_argument(
+        "--compare",
+        nargs="?",
+        const="all",
+        metavar="MODES",
+        help="start with one walker per mode, driven by the same keys (key C): all (default) or "
+        "some of none, linear-per-frame, linear, exponential-per-frame, exponential, "
+        "comma-separated",
+    )
+    lab.add_argument(
+        "--side-by-side",
+        action="store_true",
+        help="compared walkers side by side across the heading (default: overlaid)",
+    )
+    lab.add_argument("--plots", action="store_true", help="start with the live plots shown (key P)")
+    lab.add_argument(
+        "--sim-fps",
+        metavar="RATE",
+        help="step the walkers at a simulated frame rate: 15, 30, 60, 144, 240 or jitter "
+        "(keys [ and ]; default: the display's own)",
+    )
+    lab.add_argument(
+        "--replay",
+        type=Path,
+        metavar="FILE",
+        help="replay a --record file: its key events at their times, the walker updated at the "
+        "recorded times (its terrain, start and options unless given here)",
+    )
     add_file_options(p)
     p.set_defaults(func=run)
 
 
 def _motion_from_args(args: argparse.Namespace, base: Any) -> Any:
     """``base`` (the terrain's scaled MotionParams) with the options the user gave."""
-    changes: dict[str, Any] = {
-        "mode": args.mode,
-        "per_frame": args.per_frame,
-        "event_rate": args.event_rate,
-    }
-    for name in ("height", "step"):
+    changes: dict[str, Any] = {}
+    for name in ("mode", "per_frame", "event_rate", "height", "step"):
         if getattr(args, name) is not None:
             changes[name] = getattr(args, name)
     if args.turn_deg is not None:
@@ -197,22 +228,57 @@ def _motion_from_args(args: argparse.Namespace, base: Any) -> Any:
     return base.replace(**changes)
 
 
+def _lab_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The ViewOptions of the lab and the replay (a replay brings terrain, start, options)."""
+    from surfwalk.viewer.lab import check_sim_rate, parse_compare
+    from surfwalk.viewer.replay import load_frames, recorded_params
+
+    out: dict[str, Any] = {
+        "compare": args.compare is not None,
+        "compare_modes": parse_compare(args.compare),
+        "side_by_side": args.side_by_side,
+        "plots": args.plots,
+        "terrain": DEFAULT_TERRAIN if args.terrain is None else args.terrain,
+    }
+    if args.sim_fps is not None:
+        word = args.sim_fps.strip().lower()
+        try:
+            out["sim_fps"] = check_sim_rate(float(word))
+        except ValueError:
+            out["sim_fps"] = check_sim_rate(word)
+    if args.replay is not None:
+        frames = load_frames(args.replay)
+        first = frames[0]
+        out["replay"] = frames
+        if args.terrain is None and isinstance(first.get("terrain"), str):
+            out["terrain"] = first["terrain"]
+        if isinstance(first.get("start"), list) and len(first["start"]) == 3:
+            out["start"] = tuple(float(v) for v in first["start"])
+        out["base_params"] = recorded_params(first)
+        compared = first.get("compare")
+        if args.compare is None and isinstance(compared, list) and compared:
+            out["compare"] = True
+            out["compare_modes"] = parse_compare(",".join(str(c["mode"]) for c in compared))
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     """Open the window; 0 on a clean exit (Esc, close button, --max-*, script end)."""
     from surfwalk.motion.script import load_script
 
-    if args.exit_after_script and args.script is None:
-        raise UsageError("--exit-after-script: needs --script")
+    if args.exit_after_script and args.script is None and args.replay is None:
+        raise UsageError("--exit-after-script: needs --script or --replay")
     if not args.screenshot_dir.is_dir():
         raise UsageError(f"--screenshot-dir {args.screenshot_dir}: not a directory")
     if args.record is not None and not args.record.absolute().parent.is_dir():
         raise UsageError(f"--record {args.record}: no such directory {args.record.parent}")
     script = load_script(args.script) if args.script is not None else None
+    lab = _lab_options(args)
 
     from surfwalk.viewer.app import ViewOptions, run_view  # imports moderngl and glfw
 
     options = ViewOptions(
-        terrain=args.terrain,
+        **lab,
         terrain_options=file_options(args),
         motion=lambda base: _motion_from_args(args, base),
         camera=args.camera,

@@ -17,6 +17,7 @@ camera centres it on the walker, keeping its last distance and angles.
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as dt
 import math
 import time
@@ -45,6 +46,7 @@ from surfwalk.motion import MODES, Clock, FpsMeter, Walker
 from surfwalk.motion.crowd import Crowd
 from surfwalk.motion.params import MotionParams
 from surfwalk.motion.script import Script, ScriptEvent
+from surfwalk.motion.walker import default_start_of
 from surfwalk.outputs import atomic_write
 from surfwalk.pose import look_at
 from surfwalk.scale import WalkerScale, scaled_params, suggested_scale
@@ -52,8 +54,10 @@ from surfwalk.surface.terrains import DEFAULT_TERRAIN, resolve_terrain
 from surfwalk.viewer import gl
 from surfwalk.viewer import input as keys
 from surfwalk.viewer.hud import Hud
+from surfwalk.viewer.lab_view import LabView
 from surfwalk.viewer.record import Recorder
 from surfwalk.viewer.renderer import Renderer
+from surfwalk.viewer.replay import ReplayPlayer, frame_events, frame_updates
 from surfwalk.viewer.window import Window
 
 Mat = NDArray[np.float64]
@@ -105,6 +109,16 @@ class ViewOptions:
     max_seconds: float | None = None
     screenshot_dir: Path = Path(".")
     lod: bool = True
+    # The lab (surfwalk.viewer.lab): compared modes (None: all), compare / plots on at the start,
+    # side by side instead of overlaid, the simulated frame rate (0: the display's), a replay.
+    compare_modes: list[tuple[str, bool]] | None = None
+    compare: bool = False
+    side_by_side: bool = False
+    plots: bool = False
+    sim_fps: float | str = 0.0
+    replay: list[dict[str, Any]] | None = None
+    start: tuple[float, float, float] | None = None  # None: the surface's default start
+    base_params: MotionParams | None = None  # None: the terrain's scaled defaults
 
 
 class FrameCap:
@@ -202,14 +216,16 @@ class App:
         terrain_name: str,
         crowd: Crowd | None = None,
         scale: WalkerScale | None = None,
+        params: MotionParams | None = None,
     ) -> None:
         self.window, self.ctx, self.surface, self.walker = window, ctx, surface, walker
         self.options, self.terrain_name, self.crowd = options, terrain_name, crowd
         self.scale = WalkerScale() if scale is None else scale
         self.clock = Clock()
+        self._offset = 0.0  # app time = clock + offset (a replay runs on the recorded times)
         self.fps = FpsMeter()
         self.cap = FrameCap(options.fps_cap, self.clock)
-        self.input = keys.Input(self.clock.now)
+        self.input = keys.Input(self.now)
         window.set_handler(self.input)
         self.rig = CameraRig(
             follow=follow_camera(options.camera, surface, self.scale),
@@ -224,6 +240,22 @@ class App:
         )
         self.renderer = Renderer(ctx, surface, lod=options.lod)
         self.hud = Hud(ctx, scale=window.content_scale)
+        self.params = MotionParams() if params is None else params
+        self.start = default_start_of(surface) if options.start is None else options.start
+        self.lab = LabView(
+            ctx,
+            surface,
+            walker,
+            self.params,
+            pairs=options.compare_modes or list(MODES),
+            compare=options.compare,
+            side_by_side=options.side_by_side,
+            plots=options.plots,
+            sim_rate=options.sim_fps,
+            scale=window.content_scale,
+        )
+        self.replay = None if options.replay is None else ReplayPlayer(options.replay)
+        self._last_frame_t: float | None = None
         self.recorder = Recorder(options.record) if options.record else None
         self.script: ScriptPlayer | None = None
         self.sphere_radius = max(walker.height, 0.0) or 1.0
@@ -237,10 +269,16 @@ class App:
 
     # -- the loop ----------------------------------------------------------------------------------
 
+    def now(self) -> float:
+        """The app's time (s): the clock's, shifted onto the recording's times in a replay."""
+        return self.clock.now() + self._offset
+
     def run(self) -> int:
         """Show frames until Esc, the window's close button, or a --max-* / script limit; 0."""
-        self._t_start = self.clock.now()
-        self.cap.start(self._t_start)
+        if self.replay is not None:
+            self._offset = self.replay.t0 - self.clock.now()
+        self._t_start = self.now()
+        self.cap.start(self.clock.now())
         if self.options.script is not None:
             self.script = ScriptPlayer(self.options.script, self._t_start)
         try:
@@ -249,6 +287,7 @@ class App:
         finally:
             if self.recorder is not None:
                 self.recorder.close()
+            self.lab.release()
             self.hud.release()
             self.renderer.release()
         return 0
@@ -256,20 +295,26 @@ class App:
     def frame(self) -> None:
         """One frame: input → walker → camera → draw → HUD → record → swap → cap."""
         self.window.poll()  # glfw runs the input callbacks here, stamping each key with the clock
-        t = self.clock.now()
         got = self.input.drain()
-        events = [*self._script_events(t), *got.events]
+        t, events, updates = self._frame_input(got.events)
         changed = self.apply(events, got)  # key events to the walker (with their own times)
-        self.walker.update(t)
-        if self.crowd is not None:
-            self.crowd.update(t)
+        for tu in updates:  # once at t, or the simulated frames due by t
+            self.walker.update(tu)
+            if self.crowd is not None:
+                self.crowd.update(tu)
+            self.lab.update(tu)
         self.fps.tick(t)
+        if self._last_frame_t is not None:
+            self.lab.frame_done(t, t - self._last_frame_t)
+        self._last_frame_t = t
         self._extend_trail()
         size = self.window.framebuffer_size  # pixels (HiDPI-aware); 0 x 0 when minimised
         view, proj, eye = self.camera(size, t)
         screenshot = None
         if size[0] > 0 and size[1] > 0:
             self.draw(view, proj, eye)
+            self.lab.draw(view, proj, self.sphere_radius)
+            self.lab.draw_plots(self.hud, t, self._fb_size)
             self.update_hud(t, force=changed)
             self.hud.draw(self._fb_size)
             if self._screenshot_wanted:
@@ -277,7 +322,7 @@ class App:
         else:
             time.sleep(MINIMISED_IDLE_S)  # nothing to show: don't spin
         self._screenshot_wanted = False
-        self.record(t, events, view, proj, eye, screenshot)
+        self.record(t, events, view, proj, eye, screenshot, updates)
         self.window.swap()
         self.frame_index += 1
         self.cap.wait()
@@ -286,12 +331,36 @@ class App:
         o = self.options
         if o.max_frames is not None and self.frame_index >= o.max_frames:
             return True
-        t = self.clock.now() - self._t_start
+        t = self.now() - self._t_start
         if o.max_seconds is not None and t >= o.max_seconds:
             return True
+        if o.exit_after_script and self.replay is not None:
+            return self.replay.done
         if o.exit_after_script and self.script is not None:
-            return self.clock.now() >= self.script.done_at + SCRIPT_SETTLE_S
+            return self.now() >= self.script.done_at + SCRIPT_SETTLE_S
         return False
+
+    def _frame_input(
+        self, live: list[keys.KeyEvent]
+    ) -> tuple[float, list[keys.KeyEvent], list[float]]:
+        """(frame time, events, walker update times): live, or the next recorded frame."""
+        if self.replay is None or self.replay.done:
+            t = self.now()
+            return t, [*self._script_events(t), *live], self.lab.sim.times(t)
+        frame = self.replay.next_frame()
+        t = float(frame["t"])
+        wait = t - self.now()  # the recorded pace
+        if wait > 0.0:
+            time.sleep(wait)
+        if self.replay.done:  # live time goes on from the last recorded frame
+            self._offset = t - self.clock.now()
+        # Live keys during a replay: only the one-shot commands, at the frame's time.
+        one_shot = [
+            keys.KeyEvent(t, e.command, e.kind, e.key)
+            for e in live
+            if e.command not in keys.HELD_COMMANDS
+        ]
+        return t, [*frame_events(frame), *one_shot], frame_updates(frame)
 
     def _script_events(self, t: float) -> list[keys.KeyEvent]:
         if self.script is None:
@@ -326,6 +395,12 @@ class App:
                     self.rig.orbit.target = w.position
                 else:
                     self._reset_follow()
+            elif ev.command == keys.TOGGLE_COMPARE:
+                self.lab.toggle_compare()
+            elif ev.command == keys.TOGGLE_PLOTS:
+                self.lab.toggle_plots()
+            elif ev.command in (keys.SIM_SLOWER, keys.SIM_FASTER):
+                self.lab.sim.step(1 if ev.command == keys.SIM_FASTER else -1)
             elif ev.command == keys.TOGGLE_VSYNC:
                 self.window.vsync = not self.window.vsync
             elif ev.command == keys.TOGGLE_HELP:
@@ -335,6 +410,7 @@ class App:
             elif ev.command == keys.RESET:
                 for member in self._walkers():
                     member.reset()
+                self.lab.reset()
                 self._reset_follow()
                 self.trail.clear()
             elif ev.command == keys.QUIT:
@@ -348,8 +424,9 @@ class App:
             self.rig.follow.reset()
 
     def _walkers(self) -> list[Any]:
-        """The walker, and the crowd when there is one (all driven by the same keys)."""
-        return [self.walker] if self.crowd is None else [self.walker, self.crowd]
+        """The walker, the crowd and the compared walkers (all driven by the same keys)."""
+        crowd = [] if self.crowd is None else [self.crowd]
+        return [self.walker, *crowd, *self.lab.walkers()]
 
     def _mouse(self, got: keys.FrameInput) -> None:
         if self.rig.active != "orbit":
@@ -395,13 +472,14 @@ class App:
         crowd_p = crowd_q = None
         if self.crowd is not None:
             crowd_p, crowd_q = self.crowd.positions, self.crowd.orientations
+        comparing = self.lab.compare is not None  # the compared walkers stand in for it
         self.renderer.draw(
             view,
             proj,
             model=w.model_matrix,
-            target=None if w.settled else w.target_matrix,
+            target=None if w.settled or comparing else w.target_matrix,
             trail=np.array(self.trail) if len(self.trail) >= 2 else None,
-            sphere_radius=self.sphere_radius,
+            sphere_radius=0.0 if comparing else self.sphere_radius,
             crowd_positions=crowd_p,
             crowd_orientations=crowd_q,
             eye=eye,
@@ -432,6 +510,7 @@ class App:
         if self.crowd is not None:
             lines.append(f"crowd     {len(self.crowd)} walkers")
         lines.append(f"status    {w.status}")
+        lines.append(self.lab.hud_line(fps))
         lines.append("H / F1    help")
         return lines
 
@@ -447,6 +526,7 @@ class App:
         """Rebuild the HUD's text (at most every HUD_REFRESH_S unless ``force``)."""
         if force or t - self._hud_t >= HUD_REFRESH_S:
             self.hud.set_status(self.hud_lines())
+            self.hud.set_lab(self.lab.hud_rows())
             self._hud_t = t
         self.hud.set_help(keys.help_lines() if self.show_help else None)
 
@@ -480,14 +560,25 @@ class App:
         proj: Mat,
         eye: Mat,
         screenshot: Path | None,
+        updates: Sequence[float] = (),
     ) -> None:
         """One line of --record (see surfwalk.viewer.record for the fields)."""
         if self.recorder is None:
             return
         w = self.walker
         ground = w.ground
+        session: dict[str, Any] = {}
+        if self.frame_index == 0:
+            session = {
+                "terrain": self.options.terrain,
+                "start": self.start,
+                "params": dataclasses.asdict(self.params),
+            }
         self.recorder.write(
             {
+                **session,
+                "updates": list(updates),
+                **self.lab.record_fields(),
                 "frame": self.frame_index,
                 "t": t,
                 "position": w.position,
@@ -553,7 +644,7 @@ def crowd_starts(surface: Any, centre: tuple[float, float], heading: float, n: i
 
 def motion_params(options: ViewOptions, walker_scale: WalkerScale) -> MotionParams:
     """The walker's options: the terrain's scaled defaults, then what the user asked for."""
-    base = scaled_params(MotionParams(), walker_scale)
+    base = options.base_params or scaled_params(MotionParams(), walker_scale)
     return base if options.motion is None else options.motion(base)
 
 
@@ -591,12 +682,20 @@ def run_view(options: ViewOptions) -> int:
     surface = resolve_terrain(options.terrain, **options.terrain_options)
     scale = suggested_scale(surface, options.terrain)
     params = motion_params(options, scale)
-    walker = Walker(surface, params=params)
+    walker = Walker(surface, start=options.start, params=params)
     crowd = make_crowd(surface, walker, options, params)
     name = terrain_label(options.terrain)
     with Window(f"surfwalk — {name}", options.size, vsync=options.vsync) as window:
         ctx = gl.window_context()
         app = App(
-            window, ctx, surface, walker, options, terrain_name=name, crowd=crowd, scale=scale
+            window,
+            ctx,
+            surface,
+            walker,
+            options,
+            terrain_name=name,
+            crowd=crowd,
+            scale=scale,
+            params=params,
         )
         return app.run()

@@ -9,6 +9,7 @@ there): a monospaced face keeps the changing numbers from jittering sideways.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,6 +38,8 @@ COLUMN_GAP_PX = 24
 #: overlay at 80 %, as it covers the middle of the scene).
 PANEL_RGBA = (0, 0, 0, 153)
 HELP_PANEL_RGBA = (0, 0, 0, 204)
+#: No background (labels drawn straight over a plot).
+CLEAR = (0, 0, 0, 0)
 #: Text colour (RGB 0..255) and the help overlay's key colour.
 TEXT_RGB = (255, 255, 255)
 KEY_RGB = (255, 214, 102)
@@ -56,8 +59,25 @@ def load_font(scale: float = 1.0) -> ImageFont.FreeTypeFont:
     return ImageFont.truetype(str(font_path()), size=max(1, round(FONT_PX * scale)))
 
 
+@dataclass(frozen=True)
+class Colored:
+    """A HUD row in its own colour (RGB 0..255): the lab's compared walkers."""
+
+    text: str
+    rgb: tuple[int, int, int]
+
+
+Row = str | tuple[str, str] | Colored
+
+
+def rgb255(rgb: tuple[float, float, float]) -> tuple[int, int, int]:
+    """An RGB colour 0..1 as 0..255."""
+    r, g, b = (min(255, max(0, round(255 * c))) for c in rgb)
+    return r, g, b
+
+
 def render_panel(
-    rows: Sequence[str | tuple[str, str]],
+    rows: Sequence[Row],
     font: ImageFont.FreeTypeFont,
     *,
     scale: float = 1.0,
@@ -72,11 +92,13 @@ def render_panel(
     pitch = round((ascent + descent) * LINE_SPACING)
     pad = round(PADDING_PX * scale)
     gap = round(COLUMN_GAP_PX * scale)
-    lines: list[str | tuple[str, str]] = [title] if title else []
+    lines: list[Row] = [title] if title else []
     lines.extend(rows)
     key_w = max((font.getlength(r[0]) for r in lines if isinstance(r, tuple)), default=0.0)
     widths = [
-        key_w + gap + font.getlength(r[1]) if isinstance(r, tuple) else font.getlength(r)
+        key_w + gap + font.getlength(r[1])
+        if isinstance(r, tuple)
+        else font.getlength(r.text if isinstance(r, Colored) else r)
         for r in lines
     ]
     width = round(max(widths, default=0.0)) + 2 * pad
@@ -87,10 +109,13 @@ def render_panel(
     )
     # Text goes into coverage masks, then onto the panel as solid colour with that coverage as
     # alpha (drawing anti-aliased text straight onto a transparent image would darken its edges).
-    masks = {rgb: Image.new("L", (width, height), 0) for rgb in (TEXT_RGB, KEY_RGB)}
+    colors = {TEXT_RGB, KEY_RGB} | {r.rgb for r in lines if isinstance(r, Colored)}
+    masks = {rgb: Image.new("L", (width, height), 0) for rgb in colors}
     for i, row in enumerate(lines):
         y = pad + i * pitch
-        if isinstance(row, tuple):
+        if isinstance(row, Colored):
+            ImageDraw.Draw(masks[row.rgb]).text((pad, y), row.text, font=font, fill=255)
+        elif isinstance(row, tuple):
             ImageDraw.Draw(masks[KEY_RGB]).text((pad, y), row[0], font=font, fill=255)
             ImageDraw.Draw(masks[TEXT_RGB]).text(
                 (pad + key_w + gap, y), row[1], font=font, fill=255
@@ -132,6 +157,18 @@ class Hud:
         self._status_lines: tuple[str, ...] = ()
         self._help_rows: tuple[tuple[str, str], ...] | None = None
         self.help_title = "keys"
+        self._lab = _Panel()
+        self._lab_rows: tuple[Colored, ...] = ()
+        self._labels: list[_Panel] = []
+        self._label_rows: tuple[tuple[str, int, int], ...] = ()
+
+    def set_lab(self, rows: Sequence[Colored]) -> None:
+        """The lab's coloured rows (bottom-left panel); empty hides it."""
+        self._lab_rows = tuple(rows)
+
+    def set_labels(self, labels: Sequence[tuple[str, int, int]]) -> None:
+        """Small text labels (text, left px, top px) without a panel (the plots' titles)."""
+        self._label_rows = tuple(labels)
 
     def set_status(self, lines: Sequence[str]) -> None:
         """The HUD's lines (top-left panel)."""
@@ -184,7 +221,7 @@ class Hud:
         margin = round(MARGIN_PX * self.scale)
         lines = self._status_lines
         rows = self._help_rows
-        with self.ctx.scope(enable_only=moderngl.BLEND):
+        with self.ctx.scope(self.ctx.fbo, enable_only=moderngl.BLEND):
             self.ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
             self.ctx.viewport = (0, 0, fw, fh)
             if lines:
@@ -208,10 +245,26 @@ class Hud:
                     if beside + w + margin <= fw:
                         left = max(left, beside)
                 self._quad(self._help, left, max(margin, (fh - h) // 2), (fw, fh))
+            self._draw_lab(margin, (fw, fh))
+
+    def _label_image(self, text: str) -> Image.Image:
+        return render_panel([text], self.font, scale=self.scale, background=CLEAR)
+
+    def _draw_lab(self, margin: int, viewport: tuple[int, int]) -> None:
+        rows = self._lab_rows
+        if rows:
+            self._upload(self._lab, rows, lambda: render_panel(rows, self.font, scale=self.scale))
+            self._quad(self._lab, margin, viewport[1] - margin - self._lab.size[1], viewport)
+        while len(self._labels) < len(self._label_rows):
+            self._labels.append(_Panel())
+        pad = round(PADDING_PX * self.scale)
+        for panel, (text, left, top) in zip(self._labels, self._label_rows, strict=False):
+            self._upload(panel, (text,), functools.partial(self._label_image, text))
+            self._quad(panel, left - pad, top - pad, viewport)
 
     def release(self) -> None:
         """Free the GPU objects."""
-        for panel in (self._status, self._help):
+        for panel in (self._status, self._help, self._lab, *self._labels):
             if panel.texture is not None:
                 panel.texture.release()
                 panel.texture = None

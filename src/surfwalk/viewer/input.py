@@ -32,6 +32,11 @@ TOGGLE_HELP = "toggle_help"
 SCREENSHOT = "screenshot"
 RESET = "reset"
 QUIT = "quit"
+#: The lab's commands (surfwalk.viewer.lab_view).
+TOGGLE_COMPARE = "toggle_compare"
+TOGGLE_PLOTS = "toggle_plots"
+SIM_SLOWER = "sim_slower"
+SIM_FASTER = "sim_faster"
 
 EventKind = Literal["press", "release"]
 
@@ -56,6 +61,10 @@ BINDINGS: tuple[Binding, ...] = (
     Binding((glfw.KEY_M,), "M", CYCLE_MODE, "next interpolation mode"),
     Binding((glfw.KEY_2,), "2", TOGGLE_CAMERA, "follow / orbit camera"),
     Binding((glfw.KEY_V,), "V", TOGGLE_VSYNC, "vsync on / off"),
+    Binding((glfw.KEY_C,), "C", TOGGLE_COMPARE, "compare: one walker per mode, same keys"),
+    Binding((glfw.KEY_P,), "P", TOGGLE_PLOTS, "live plots: v, speed, lag, height, frame time"),
+    Binding((glfw.KEY_LEFT_BRACKET,), "[", SIM_SLOWER, "simulated frame rate down"),
+    Binding((glfw.KEY_RIGHT_BRACKET,), "]", SIM_FASTER, "simulated frame rate up"),
     Binding((glfw.KEY_H, glfw.KEY_F1), "H, F1", TOGGLE_HELP, "this help"),
     Binding((glfw.KEY_F12,), "F12", SCREENSHOT, "save a screenshot (PNG)"),
     Binding((glfw.KEY_R,), "R", RESET, "reset to the start"),

@@ -1,0 +1,298 @@
+"""The lecture as a lab: compared walkers, a simulated frame rate, and the plots' history.
+
+No OpenGL here (viewer/ghosts.py and viewer/plots.py draw what this module computes), so it is
+tested without a window.
+
+* ``CompareSet``: one walker per (mode, per_frame) pair, all driven by the same keys, overlaid on
+  the main walker's start (or side by side), each with a colour; per walker the lag behind its
+  target (m), its speed (m/s) and the lecture's split fraction v of the current key event.
+* ``SimRate``: the walkers are stepped at a simulated frame rate (15, 30, 60, 144, 240 Hz or
+  jittered) instead of once per displayed frame: each displayed frame runs the simulated frames
+  due by its time, so the frame-counted modes speed up and slow down as the lecture warns while
+  the time-based ones do not.
+* ``History``: the last few seconds of each walker's v, speed, lag and height over ground, and of
+  the frame time, in fixed ring buffers (nothing grows per frame).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from surfwalk.errors import UsageError
+from surfwalk.motion import MODES, Walker
+from surfwalk.motion.params import MotionParams
+from surfwalk.pose import quat_angle
+
+Vec = NDArray[np.float64]
+ModePair = tuple[str, bool]
+
+#: The simulated frame rates keys [ and ] step through (Hz); 0 is "the display's own rate" and
+#: JITTER a rate that varies per frame.
+JITTER = "jitter"
+SIM_RATES: tuple[float | str, ...] = (0.0, 15.0, 30.0, 60.0, 144.0, 240.0, JITTER)
+#: The jittered rate: frame intervals uniform in this range (s): 30-120 Hz, 60 Hz on average.
+JITTER_INTERVAL_S = (1.0 / 120.0, 1.0 / 40.0)
+#: Seed of the jittered intervals (a run replays the same jitter).
+JITTER_SEED = 8
+#: At most this many simulated frames run in one displayed frame (after a stall the rest are
+#: dropped and the schedule restarts, as a game loop caps its catch-up steps).
+MAX_SIM_FRAMES_PER_FRAME = 64
+#: Colours (RGB 0..1) of the compared walkers, by mode label: distinct on green and sky.
+COMPARE_RGB: dict[str, tuple[float, float, float]] = {
+    "none": (0.95, 0.95, 0.95),
+    "linear-per-frame": (0.20, 0.45, 1.00),
+    "linear": (0.10, 0.90, 0.95),
+    "exponential-per-frame": (0.95, 0.30, 0.90),
+    "exponential": (1.00, 0.72, 0.10),
+}
+#: Side by side: compared walkers stand this many walker heights apart, across the heading.
+SIDE_SPACING_HEIGHTS = 3.0
+#: Seconds of history the plots show (v: a few key events, so each split's shape shows), and the
+#: ring buffers' capacity (samples: 5 s at 240 Hz with room to spare).
+HISTORY_S = 5.0
+V_HISTORY_S = 1.0
+HISTORY_CAPACITY = 2048
+
+
+def mode_label(mode: str, per_frame: bool) -> str:
+    """``"linear-per-frame"``, ``"exponential"``, ``"none"`` (as drive's trajectory-<label>.csv)."""
+    return mode + ("-per-frame" if per_frame and mode != "none" else "")
+
+
+def parse_compare(text: str | None) -> list[ModePair]:
+    """``--compare`` [LABELS]: None or "all" → every pair of MODES; else comma-separated labels."""
+    pairs = [(m, bool(p)) for m, p in MODES]
+    if text is None or text.strip().lower() == "all":
+        return pairs
+    by_label = {mode_label(m, p): (m, p) for m, p in pairs}
+    out: list[ModePair] = []
+    for word in (w.strip().lower() for w in text.split(",")):
+        if word not in by_label:
+            raise UsageError(
+                f"--compare {text!r}: unknown mode {word!r} (expected all or some of "
+                f"{', '.join(by_label)})"
+            )
+        if by_label[word] not in out:
+            out.append(by_label[word])
+    return out
+
+
+def sim_rate_label(rate: float | str) -> str:
+    """'display', '144 Hz', 'jitter 40-120 Hz'."""
+    if rate == JITTER:
+        lo, hi = JITTER_INTERVAL_S
+        return f"jitter {1.0 / hi:.0f}-{1.0 / lo:.0f} Hz"
+    return "display" if rate == 0.0 else f"{float(rate):g} Hz"
+
+
+def check_sim_rate(rate: float | str) -> float | str:
+    """A simulated rate as given to --sim-fps: one of SIM_RATES other than 0 (display)."""
+    if rate in SIM_RATES and rate != 0.0:
+        return rate
+    choices = ", ".join(f"{r:g}" if isinstance(r, float) else r for r in SIM_RATES[1:])
+    raise UsageError(f"--sim-fps {rate!r}: expected one of {choices}")
+
+
+class SimRate:
+    """When the walkers are updated: once per displayed frame (rate 0) or at a simulated rate.
+
+    ``times(t)`` gives the simulated frame times due at the displayed frame of time ``t`` (s):
+    ``[t]`` at rate 0; else the schedule's times <= t (none when the next is still ahead).
+    """
+
+    def __init__(self, rate: float | str = 0.0) -> None:
+        self._rng = np.random.default_rng(JITTER_SEED)
+        self.rate: float | str = 0.0
+        self._next: float | None = None
+        self.set_rate(rate)
+
+    def set_rate(self, rate: float | str) -> None:
+        """Switch to ``rate`` (one of SIM_RATES); the schedule restarts at the next frame."""
+        if rate not in SIM_RATES:
+            raise UsageError(f"simulated frame rate {rate!r}: expected one of {SIM_RATES}")
+        self.rate = rate
+        self._next = None
+
+    def step(self, direction: int) -> float | str:
+        """The next (+1, key ]) or previous (-1, key [) rate of SIM_RATES, clamped at the ends."""
+        i = SIM_RATES.index(self.rate) + direction
+        self.set_rate(SIM_RATES[min(max(i, 0), len(SIM_RATES) - 1)])
+        return self.rate
+
+    def _interval(self) -> float:
+        if self.rate == JITTER:
+            return float(self._rng.uniform(*JITTER_INTERVAL_S))
+        return 1.0 / float(self.rate)
+
+    def times(self, t: float) -> list[float]:
+        """The simulated frame times due by ``t`` (s), in order."""
+        if self.rate == 0.0:
+            return [t]
+        if self._next is None:
+            self._next = t
+        out: list[float] = []
+        while self._next <= t and len(out) < MAX_SIM_FRAMES_PER_FRAME:
+            out.append(self._next)
+            self._next += self._interval()
+        if self._next <= t:  # a stall: drop what is left and restart from now
+            self._next = t + self._interval()
+        return out
+
+
+@dataclass
+class Probe:
+    """What the HUD and the plots show of one walker, updated after each of its updates.
+
+    ``v`` is the lecture's split fraction of the current key event: 1 - (distance left to the
+    target) / (distance from the previous target to this one), clamped to [0, 1] (by angle for a
+    turn); a walker that falls behind its targets shows 0.
+    """
+
+    lag_m: float = 0.0
+    speed_m_s: float = 0.0
+    v: float = 1.0
+    height_m: float = math.nan  # over the ground
+    _t: float | None = None
+    _position: Vec | None = None
+    _target: tuple[Vec, Vec] | None = None
+    _previous: tuple[Vec, Vec] | None = None
+
+    def reset(self) -> None:
+        """Forget the last update (after the walker was reset)."""
+        self._t = self._position = self._target = self._previous = None
+
+    def update(self, walker: Any, t: float) -> None:
+        """Measure ``walker`` (a Walker) just updated to time ``t`` (s)."""
+        p, q = walker.position, walker.orientation
+        pt, qt = walker.target_position, walker.target_orientation
+        if self._t is not None and self._position is not None and t > self._t:
+            self.speed_m_s = float(np.linalg.norm(p - self._position)) / (t - self._t)
+        if self._target is None:
+            self._previous = (pt.copy(), qt.copy())
+        elif not (np.array_equal(pt, self._target[0]) and np.array_equal(qt, self._target[1])):
+            self._previous = self._target  # a new event: the split runs from the old target
+        self._target = (pt.copy(), qt.copy())
+        self.lag_m = float(np.linalg.norm(pt - p))
+        self.v = self._split(p, q, pt, qt)
+        self.height_m = float(walker.height_over_ground) if walker.ground is not None else math.nan
+        self._t, self._position = t, p.copy()
+
+    def _split(self, p: Vec, q: Vec, pt: Vec, qt: Vec) -> float:
+        assert self._previous is not None
+        p0, q0 = self._previous
+        total = float(np.linalg.norm(pt - p0))
+        if total > 1e-12:
+            return min(max(1.0 - float(np.linalg.norm(pt - p)) / total, 0.0), 1.0)
+        angle = quat_angle(q0, qt)
+        if angle > 1e-12:
+            return min(max(1.0 - quat_angle(q, qt) / angle, 0.0), 1.0)
+        return 1.0
+
+
+class CompareSet:
+    """Walkers, one per (mode, per_frame) pair, each a copy of ``params`` in that mode."""
+
+    def __init__(
+        self,
+        surface: Any,
+        start: tuple[float, float, float],
+        params: MotionParams,
+        pairs: Sequence[ModePair],
+        *,
+        side_by_side: bool = False,
+    ) -> None:
+        x, y, heading = start
+        spacing = SIDE_SPACING_HEIGHTS * max(params.height, 1e-3)
+        self.labels = [mode_label(m, p) for m, p in pairs]
+        self.colors = [COMPARE_RGB[label] for label in self.labels]
+        self.walkers: list[Walker] = []
+        for k, (mode, per_frame) in enumerate(pairs):
+            off = (k - 0.5 * (len(pairs) - 1)) * spacing if side_by_side else 0.0
+            s = (x - off * math.sin(heading), y + off * math.cos(heading), heading)
+            self.walkers.append(
+                Walker(surface, start=s, params=params.replace(mode=mode, per_frame=per_frame))
+            )
+        self.probes = [Probe() for _ in self.walkers]
+
+    def __len__(self) -> int:
+        return len(self.walkers)
+
+    def update(self, t: float) -> None:
+        """Every walker to time ``t`` (s), then its probe."""
+        for w, probe in zip(self.walkers, self.probes, strict=True):
+            w.update(t)
+            probe.update(w, t)
+
+    def reset(self) -> None:
+        """Every walker back to its start."""
+        for w, probe in zip(self.walkers, self.probes, strict=True):
+            w.reset()
+            probe.reset()
+
+    def hud_rows(self) -> list[tuple[str, tuple[float, float, float]]]:
+        """One (text, colour) row per walker: its mode, lag (m) and speed (m/s)."""
+        width = max(len(label) for label in self.labels)
+        return [
+            (f"{label:<{width}}  lag {p.lag_m:6.2f} m  speed {p.speed_m_s:6.2f} m/s", rgb)
+            for label, p, rgb in zip(self.labels, self.probes, self.colors, strict=True)
+        ]
+
+
+#: The plotted quantities of a walker, in panel order (name, unit).
+SERIES: tuple[tuple[str, str], ...] = (
+    ("v", ""),
+    ("speed", "m/s"),
+    ("lag", "m"),
+    ("height", "m"),
+)
+
+
+class History:
+    """Ring buffers of the last HISTORY_S seconds: per walker the SERIES, and the frame time."""
+
+    def __init__(self, walkers: int) -> None:
+        self.walkers = walkers
+        n = HISTORY_CAPACITY
+        self.t = np.full((walkers, n), -math.inf)
+        self.values = np.full((walkers, len(SERIES), n), math.nan)
+        self._i = np.zeros(walkers, dtype=np.int64)
+        self.frame_t = np.full(n, -math.inf)
+        self.frame_ms = np.full(n, math.nan)
+        self._j = 0
+
+    def add(self, walker: int, t: float, probe: Probe) -> None:
+        """One sample of ``walker``'s probe at time ``t`` (s)."""
+        i = self._i[walker] % HISTORY_CAPACITY
+        self.t[walker, i] = t
+        self.values[walker, :, i] = (probe.v, probe.speed_m_s, probe.lag_m, probe.height_m)
+        self._i[walker] += 1
+
+    def add_frame(self, t: float, frame_s: float) -> None:
+        """The displayed frame at time ``t`` (s) took ``frame_s`` s since the previous one."""
+        j = self._j % HISTORY_CAPACITY
+        self.frame_t[j], self.frame_ms[j] = t, 1000.0 * frame_s
+        self._j += 1
+
+    @staticmethod
+    def _window(t: Vec, count: int, now: float, seconds: float) -> NDArray[np.int64]:
+        """Indices of the samples within ``seconds`` of ``now``, oldest first."""
+        n = min(count, HISTORY_CAPACITY)
+        idx = (np.arange(count - n, count) % HISTORY_CAPACITY).astype(np.int64)
+        return idx[t[idx] >= now - seconds]
+
+    def series(self, walker: int, k: int, now: float) -> tuple[Vec, Vec]:
+        """(times, values) of series ``k`` of ``walker`` within its window ending at ``now``."""
+        seconds = V_HISTORY_S if k == 0 else HISTORY_S
+        idx = self._window(self.t[walker], int(self._i[walker]), now, seconds)
+        return self.t[walker, idx], self.values[walker, k, idx]
+
+    def frames(self, now: float) -> tuple[Vec, Vec]:
+        """(times, frame times in ms) within the window ending at ``now``."""
+        idx = self._window(self.frame_t, self._j, now, HISTORY_S)
+        return self.frame_t[idx], self.frame_ms[idx]

@@ -1,0 +1,9 @@
+#version 330 core
+// The live plots: 2-D points in framebuffer pixels (origin top-left), one colour per draw.
+uniform vec2 viewport_px;
+in vec2 in_px;
+
+void main() {
+    gl_Position = vec4(in_px.x / viewport_px.x * 2.0 - 1.0, 1.0 - in_px.y / viewport_px.y * 2.0,
+                       0.0, 1.0);
+}
