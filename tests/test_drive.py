@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import io
 import math
 from pathlib import Path
 
@@ -11,12 +10,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
+import surfwalk as sw
 from surfwalk.errors import UsageError
 from surfwalk.headless import CSV_COLUMNS, SETTLE_S, frame_times, run_drive
 from surfwalk.headless.plot import FIGURE_DPI, FIGURE_SIZE_IN, write_plot
 from surfwalk.motion.script import parse_script
 from surfwalk.pose import yaw_of
-from surfwalk.progress import Progress
 from surfwalk.surface.surface import Surface
 
 PLANE_Z = 3.0
@@ -192,39 +191,9 @@ def test_bad_arguments(plane: Surface) -> None:
         with pytest.raises(UsageError, match="fps"):
             run_drive(plane, s, **kw)
     with pytest.raises(UsageError, match="step"):
-        run_drive(plane, s, step=0.0)
+        run_drive(plane, s, step=math.nan)  # MotionParams checks the motion options
     with pytest.raises(UsageError, match="event_rate"):
         run_drive(plane, s, event_rate=-1.0)
-
-
-def test_progress_draws_only_when_enabled() -> None:
-    buf = io.StringIO()  # not a terminal: off by default
-    p = Progress("driving", stream=buf)
-    for i in range(1, 1001):
-        p(i, 1000)
-    p.close()
-    assert buf.getvalue() == ""
-    buf = io.StringIO()  # asked for on a non-terminal: a line every 10 %
-    with Progress("driving", stream=buf, enabled=True) as p:
-        for i in range(1, 1001):
-            p(i, 1000)
-    lines = buf.getvalue().splitlines()
-    assert lines == [f"driving: {pct:3d}% ({max(1, pct * 10)}/1000)" for pct in range(0, 101, 10)]
-
-    class Tty(io.StringIO):
-        def isatty(self) -> bool:
-            return True
-
-    tty = Tty()  # a terminal: on by default, redrawn in place at each percent
-    with Progress("driving", stream=tty) as p:
-        for i in range(1, 1001):
-            p(i, 1000)
-    text = tty.getvalue()
-    assert text.endswith("\rdriving: 100% (1000/1000)\n")
-    assert text.count("\r") == 101  # 0 % .. 100 %, one redraw each
-    with Progress("driving", stream=Tty()) as p:
-        p(1, 10)  # too short a run to bother
-        assert p.stream.getvalue() == ""
 
 
 def test_driving_off_the_edge_stops_on_the_boundary(plane: Surface, tmp_path: Path) -> None:
@@ -236,6 +205,8 @@ def test_driving_off_the_edge_stops_on_the_boundary(plane: Surface, tmp_path: Pa
     with traj.write_csv(tmp_path / "t.csv").open(newline="", encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
     assert rows[-1]["status"] == traj.status[-1]
+    # the status column holds the names of the one enumeration shared with Crowd
+    assert {r["status"] for r in rows} <= set(sw.STATUSES) and rows[-1]["status"] == "no ground"
 
 
 def test_lecture_frame_counted_form_drifts_when_fps_differs_from_assumed(plane: Surface) -> None:

@@ -17,7 +17,6 @@ camera centres it on the walker, keeping its last distance and angles.
 
 from __future__ import annotations
 
-import dataclasses
 import datetime as dt
 import math
 import time
@@ -55,7 +54,7 @@ from surfwalk.viewer import gl
 from surfwalk.viewer import input as keys
 from surfwalk.viewer.hud import Hud
 from surfwalk.viewer.lab_view import LabView
-from surfwalk.viewer.record import Recorder
+from surfwalk.viewer.record import Recorder, session_fields
 from surfwalk.viewer.renderer import Renderer
 from surfwalk.viewer.replay import ReplayPlayer, frame_events, frame_updates
 from surfwalk.viewer.window import Window
@@ -569,11 +568,7 @@ class App:
         ground = w.ground
         session: dict[str, Any] = {}
         if self.frame_index == 0:
-            session = {
-                "terrain": self.options.terrain,
-                "start": self.start,
-                "params": dataclasses.asdict(self.params),
-            }
+            session = {"start": self.start, **session_fields(self.options.terrain, w.params)}
         self.recorder.write(
             {
                 **session,

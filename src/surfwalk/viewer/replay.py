@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 from pathlib import Path
 from typing import Any
 
@@ -49,13 +48,14 @@ def load_frames(path: Path) -> list[dict[str, Any]]:
 
 
 def recorded_params(frame: dict[str, Any]) -> MotionParams | None:
-    """The MotionParams of a recording's first frame (JSON null stands for inf), or None."""
+    """The MotionParams of a recording's first frame, or None (non-finite numbers are written
+    as the strings "inf" / "-inf", see viewer.record.session_fields)."""
     data = frame.get("params")
     if not isinstance(data, dict):
         return None
     defaults = {f.name: f.default for f in dataclasses.fields(MotionParams)}
     values: dict[str, Any] = {
-        k: (math.inf if v is None and isinstance(defaults.get(k), float) else v)
+        k: (float(v) if v in ("inf", "-inf") and isinstance(defaults.get(k), float) else v)
         for k, v in data.items()
         if k in defaults
     }
