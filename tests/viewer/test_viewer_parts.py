@@ -53,6 +53,10 @@ def test_key_table_binds_every_key_of_the_issue_once() -> None:
         glfw.KEY_F12: keys.SCREENSHOT,
         glfw.KEY_R: keys.RESET,
         glfw.KEY_ESCAPE: keys.QUIT,
+        glfw.KEY_C: keys.TOGGLE_COMPARE,  # the lab (issue 8)
+        glfw.KEY_P: keys.TOGGLE_PLOTS,
+        glfw.KEY_LEFT_BRACKET: keys.SIM_SLOWER,
+        glfw.KEY_RIGHT_BRACKET: keys.SIM_FASTER,
     }
     bound = [(k, b.command) for b in keys.BINDINGS for k in b.keys]
     assert dict(bound) == wanted
