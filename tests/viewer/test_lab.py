@@ -61,9 +61,10 @@ def test_frame_counted_modes_depend_on_the_simulated_rate_and_time_based_do_not(
     # frame-counted (the lecture's v = i·12/60 and 8 % per frame): slower at 30 Hz, so it lags more
     for k in ("linear-per-frame", "exponential-per-frame"):
         assert lags[k][0] > lags[k][1] + 0.1, (k, lags[k])
-    # Every walker's target is the same: 12 events x 0.5 m (the keys are one set).
+    # Every walker's target is the same (the keys are one set): the events at k/12 s up to the
+    # last update at 1 s, k = 0 .. 12, each 0.5 m.
     for w in slow.walkers:
-        assert w.target_position[0] == pytest.approx(12 * STEP_M)
+        assert w.target_position[0] == pytest.approx(13 * STEP_M)
 
 
 def test_probe_measures_speed_lag_and_the_split_fraction() -> None:

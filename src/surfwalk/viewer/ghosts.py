@@ -17,13 +17,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from surfwalk.viewer import meshes
-from surfwalk.viewer.gl import matrix_bytes, program
+from surfwalk.viewer.gl import matrix_bytes, program, set_uniform
 from surfwalk.viewer.renderer import (
     FOG_MAX,
     MARK_RGB,
     SKY_RGB,
     STRIPE_HALF_WIDTH,
-    _set,
     _sun_direction,
 )
 
@@ -62,7 +61,7 @@ class Ghosts:
         self._set("u_alpha", 1.0)
 
     def _set(self, name: str, value: object) -> None:
-        _set(self.program, name, value)
+        set_uniform(self.program, name, value)
 
     def draw(
         self,
