@@ -15,7 +15,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from surfwalk.headless.checks import check_frame_times, check_positive
+from surfwalk.headless.checks import MAX_FRAMES, check_frame_times, check_positive
 from surfwalk.headless.feed import event_order, feed_events, script_events
 from surfwalk.headless.frame_times import frame_times
 from surfwalk.headless.trajectory import Trajectory
@@ -140,6 +140,7 @@ def run_drive(
     jitter: float = 0.0,
     seed: int = 0,
     progress: ProgressFn | None = None,
+    max_frames: int = MAX_FRAMES,
     **options: Any,
 ) -> Trajectory:
     """Drive a new ``Walker(surface, start, params)`` with ``script`` at ``fps`` frames/s.
@@ -155,7 +156,7 @@ def run_drive(
     fps = check_positive("fps", fps)
     p = params_from(params, options, "run_drive")
     events, duration = script_events(script, duration)
-    times = frame_times(duration, fps, jitter, seed)
+    times = frame_times(duration, fps, jitter, seed, max_frames)
     walker = Walker(surface, start=start, params=p)
     traj = drive_walker(walker, events, times, p.height, progress)
     traj.info.update(
