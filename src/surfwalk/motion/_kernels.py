@@ -39,9 +39,22 @@ _numba_cache.register()
 from surfwalk.surface._kernels import _hf_point, grid_query  # noqa: E402 (after the locator)
 from surfwalk.surface._obstacle_kernels import obstacle_nearest  # noqa: E402
 
-#: Options of the per-walker helpers: inlined by LLVM; numba's private ``_nrt=False`` (no
-#: reference counting of the array arguments once per walker, which doubled the tick).
-_INLINE: dict[str, Any] = {"cache": True, "error_model": "numpy", "forceinline": True}
+#: Options of the per-walker helpers: inlined by LLVM (``forceinline``; numba's own
+#: ``inline="always"`` compiles for minutes), and numba's private ``_nrt=False``: no reference
+#: counting of the array arguments once per walker and helper (atomic operations that doubled
+#: the tick). The helpers allocate nothing.
+_INLINE: dict[str, Any] = {
+    "cache": True,
+    "error_model": "numpy",
+    "forceinline": True,
+    "_nrt": False,
+}
+#: The helpers that query the ground keep reference counting: the ground queries of surface/
+#: may allocate (its exact edge test does), which numba refuses without it.
+_INLINE_QUERY: dict[str, Any] = {"cache": True, "error_model": "numpy", "forceinline": True}
+#: The rules' helpers, called (not inlined) from the tick: each is compiled once, not inlined at
+#: every call site (inlining them everywhere made the first compile take minutes).
+_CALLED: dict[str, Any] = {"cache": True, "error_model": "numpy"}
 
 # The lecture's constants as literals numba folds (interpolation.py names them):
 _POS_FACTOR = 0.08  # LECTURE_POSITION_FACTOR
@@ -330,7 +343,7 @@ def _mode_pose(F: Any, ints: Any, i: int, t: float, prm: Any) -> None:
 # ----------------------------------------------------------------------------------- ground
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_INLINE_QUERY)
 def _ground(
     kind: int, hz: Any, gb: Any, x: float, y: float, z_ref: float
 ) -> tuple[float, float, float, float]:
@@ -359,7 +372,7 @@ def _tan(nz: float) -> float:
 # ----------------------------------------------------------------------------------- rules
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_CALLED)
 def _accept(
     prm: Any, kind: int, hz: Any, gb: Any, ob: Any, px: float, py: float, gp: float,
     tan_p: float, qx: float, qy: float,
@@ -405,7 +418,7 @@ def _accept(
     return ST_OK, gq, nx, ny, nz, falls
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_CALLED)
 def _footprint(
     prm: Any, kind: int, hz: Any, gb: Any, x: float, y: float, g: float, tan_g: float, r: float
 ) -> int:
@@ -443,7 +456,7 @@ def _footprint(
     return ST_OK
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_INLINE_QUERY)
 def _move(
     prm: Any, kind: int, hz: Any, gb: Any, ob: Any, px: float, py: float, gp: float,
     tan_p: float, dx: float, dy: float,
@@ -499,7 +512,7 @@ def _move(
     return code, px, py, math.nan, nx, ny, nz, False
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_CALLED)
 def _find_pop(F: Any, i: int, tc: float, prm: Any, kind: int, hz: Any, gb: Any) -> None:
     """Where on the new segment the ground rises by a discontinuity (a step climbed), and by how
     much: bisection on the segment for the jump; sets the pending pop (F_POP_*) if there is one.
@@ -577,7 +590,7 @@ def _apply_pop(F: Any, i: int, t_pop: float, prm: Any) -> None:
 # ----------------------------------------------------------------------------------- events
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_INLINE_QUERY)
 def _event(
     i: int, te: float, a: int, prm: Any, yaw: Any, F: Any, ints: Any, kind: int, hz: Any,
     gb: Any, ob: Any,
@@ -677,7 +690,7 @@ def _event(
 # ------------------------------------------------------------------------------------- pose
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_INLINE_QUERY)
 def _pose(i: int, t: float, prm: Any, F: Any, ints: Any, kind: int, hz: Any, gb: Any) -> None:
     """The shown pose at t: the mode's pose, a fall, the on-ground re-projection, smoothing."""
     _mode_pose(F, ints, i, t, prm)
@@ -738,7 +751,7 @@ def _cap_events(
             knext[r, i] = tp + first / rate
 
 
-@numba.njit(**_INLINE)
+@numba.njit(**_INLINE_QUERY)
 def _tick_walker(
     i: int, prm: Any, yaw: Any, kp: Any, kr: Any, kk: Any, kpend: Any, knext: Any, F: Any,
     ints: Any, hz: Any, gb: Any, ob: Any,
