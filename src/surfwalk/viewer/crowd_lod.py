@@ -178,7 +178,7 @@ class CrowdLod:
         ``positions`` (n, 3) (world), the view ``clip_from_world`` (4, 4), ``focal_px`` pixels per
         unit of y / distance (the projection's y scale times half the viewport's height) and
         spheres of ``radius`` (m). Also kept as ``self.levels``, with the sizes and counts."""
-        p = np.ascontiguousarray(positions, dtype=np.float64).reshape(-1, 3)
+        p = _rows(positions, 3)
         m = np.ascontiguousarray(clip_from_world, dtype=np.float64)
         n = len(p)
         use_prev = len(self.levels) == n
@@ -211,9 +211,12 @@ class CrowdLod:
         frame with a crowd does not stall (the viewer calls it while it sets up; about a second
         from the cache on this machine)."""
         lod = CrowdLod()
-        one = np.zeros((1, 3))
-        lod.classify(one, np.eye(4), 1.0, 1.0)
-        lod.gather(one, None, np.zeros(3), np.empty((1, INSTANCE_FLOATS), np.float32))
+        out = np.empty((1, INSTANCE_FLOATS), np.float32)
+        # Contiguous arrays, and strided views such as a Crowd's (rows of a wider state array).
+        for row in (np.zeros((1, 3)), np.zeros((1, 8))[:, :3]):
+            lod.classify(row, np.eye(4), 1.0, 1.0)
+            lod.gather(row, None, np.zeros(3), out)
+            lod.gather(row, np.zeros((1, 8))[:, 3:7], np.zeros(3), out)
 
     def gather(
         self,
@@ -225,15 +228,19 @@ class CrowdLod:
         """Write the rows of the walkers drawn in the last ``classify`` into ``out`` (k,
         ``INSTANCE_FLOATS``) float32, grouped by level: centre - ``origin`` (3,), quaternion
         (w, x, y, z; None: all facing +x), walker index. Returns k, the walkers drawn."""
-        p = np.ascontiguousarray(positions, dtype=np.float64).reshape(-1, 3)
+        p = _rows(positions, 3)
         has_q = orientations is not None
-        q = (
-            np.ascontiguousarray(orientations, dtype=np.float64).reshape(-1, 4)
-            if has_q
-            else np.zeros((1, 4))
-        )
+        q = _rows(orientations, 4) if orientations is not None else np.zeros((1, 4))
         k = int(self.counts.sum())
         if out.shape[0] < k or out.shape[1] != INSTANCE_FLOATS or out.dtype != np.float32:
             raise ValueError(f"gather: out must be (>= {k}, {INSTANCE_FLOATS}) float32")
         _gather(p, q, has_q, np.asarray(origin, np.float64), self.levels, self.counts, out)
         return k
+
+
+def _rows(a: NDArray[np.float64], width: int) -> NDArray[np.float64]:
+    """``a`` as (n, width) float64, without a copy when it already is one: the passes read strided
+    views as they are (a Crowd's positions are columns of a wider per-walker array; copying
+    100,000 of those rows took longer than both passes)."""
+    arr = np.asarray(a, dtype=np.float64)
+    return arr if arr.ndim == 2 and arr.shape[1] == width else arr.reshape(-1, width)
