@@ -7,10 +7,12 @@ import math
 from typing import Any
 
 from surfwalk.errors import UsageError
+from surfwalk.surface.limits import GB
 
 
 def add_file_options(parser: argparse.ArgumentParser) -> None:
-    """Add --cell-size, --z-scale, --origin, --up, --key and --walkable (for --terrain PATH)."""
+    """Add --cell-size, --z-scale, --origin, --up, --key, --walkable and --max-memory (they apply
+    to --terrain PATH)."""
     g = parser.add_argument_group("terrain files")
     g.add_argument(
         "--cell-size",
@@ -34,6 +36,12 @@ def add_file_options(parser: argparse.ArgumentParser) -> None:
     )
     g.add_argument("--key", help=".npz files: the array to read (default: the first)")
     g.add_argument(
+        "--max-memory",
+        type=float,
+        metavar="GB",
+        help="heightmap files: memory a heightmap may need (default: half the available memory)",
+    )
+    g.add_argument(
         "--walkable",
         metavar="NODE|START:STOP",
         help="the faces that are ground; the others block the walker: a glTF/GLB node or mesh "
@@ -41,8 +49,32 @@ def add_file_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+#: The file options and their flags; none of them applies to a built-in terrain.
+FILE_FLAGS = {
+    "cell_size": "--cell-size",
+    "z_scale": "--z-scale",
+    "origin": "--origin",
+    "up": "--up",
+    "key": "--key",
+    "walkable": "--walkable",
+    "max_memory": "--max-memory",
+}
+
+
 def file_options(args: argparse.Namespace) -> dict[str, Any]:
-    """The given file options as keyword arguments of ``surface.loaders.load_surface``."""
+    """The given file options as keyword arguments of ``surface.loaders.load_surface``.
+
+    Options given with a built-in terrain (``args.terrain``) are refused, not ignored; which
+    option applies to which file format the loader checks.
+    """
+    from surfwalk.surface.terrains import TERRAINS
+
+    given = [flag for name, flag in FILE_FLAGS.items() if getattr(args, name, None) is not None]
+    terrain = getattr(args, "terrain", None)
+    if given and terrain in TERRAINS:
+        raise UsageError(
+            f"{', '.join(given)}: for terrain files only, not the built-in terrain {terrain!r}"
+        )
     out: dict[str, Any] = {}
     cell = getattr(args, "cell_size", None)
     if cell is not None:
@@ -61,6 +93,11 @@ def file_options(args: argparse.Namespace) -> dict[str, Any]:
         if not all(math.isfinite(o) for o in origin):
             raise UsageError(f"--origin: must be finite, got {origin[0]} {origin[1]}")
         out["origin"] = (origin[0], origin[1])
+    max_memory = getattr(args, "max_memory", None)
+    if max_memory is not None:
+        if not (math.isfinite(max_memory) and max_memory > 0):
+            raise UsageError(f"--max-memory: must be a positive number of GB, got {max_memory}")
+        out["max_memory"] = max_memory * GB
     for name in ("up", "key", "walkable"):
         value = getattr(args, name, None)
         if value is not None:
