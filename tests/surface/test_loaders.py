@@ -297,7 +297,7 @@ def bad_files(tmp_path):
 
 def test_every_bad_file_gives_a_one_line_error_naming_it(tmp_path) -> None:
     (tmp_path / "adir.ply").mkdir()
-    cases = [*bad_files(tmp_path), (tmp_path / "adir.ply", "not a file")]
+    cases = [*bad_files(tmp_path), (tmp_path / "adir.ply", "is a directory")]
     for path, message in cases:
         with pytest.raises(SurfaceError) as info:
             Surface.load(path)
