@@ -13,8 +13,8 @@ from PIL import Image
 from surfwalk.cli import main
 from surfwalk.headless import CSV_COLUMNS, run_drive
 from surfwalk.headless.compare_plot import windowed_mean
-from surfwalk.headless.modes import mode_labels, parse_modes
 from surfwalk.headless.study import STUDY_COLUMNS, run_study
+from surfwalk.motion.modes import mode_labels, parse_modes
 from surfwalk.motion.script import parse_script
 from surfwalk.surface.surface import Surface
 

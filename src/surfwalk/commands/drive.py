@@ -35,7 +35,7 @@ from surfwalk.headless.checks import (
 )
 from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY
 from surfwalk.headless.feed import SETTLE_S
-from surfwalk.headless.modes import ALL, mode_labels
+from surfwalk.motion.modes import ALL, mode_labels
 from surfwalk.motion.script import MAX_DURATION_S
 
 #: The default tour of ``hills`` (19 s of keys, 20 s with the settle time), from the terrain's start
@@ -309,7 +309,7 @@ def _run_compare(
     common: dict[str, Any],
 ) -> int:
     from surfwalk.headless.compare import run_compare
-    from surfwalk.headless.modes import parse_modes
+    from surfwalk.motion.modes import parse_modes
 
     pairs = parse_modes(ALL) if modes is None else modes
     with _progress_factory(args)("comparing") as progress:
@@ -388,7 +388,7 @@ def _run_replay(
     changed = sorted(motion_changes_from_args(args))
     if args.compare:
         from surfwalk.headless.compare import compare_modes
-        from surfwalk.headless.modes import parse_modes
+        from surfwalk.motion.modes import parse_modes
 
         def one(p: Any) -> Any:
             return replay(surface, recording, p, keep_mode=True)
@@ -455,7 +455,7 @@ def _progress_factory(args: argparse.Namespace) -> Any:
 
 def _modes(args: argparse.Namespace) -> list[tuple[str, bool]] | None:
     """--modes LIST, or --mode all (taken out of the motion options); None if neither."""
-    from surfwalk.headless.modes import parse_modes
+    from surfwalk.motion.modes import parse_modes
 
     mode = getattr(args, "motion_mode", None)
     if mode is not None and mode.strip().lower() == ALL:

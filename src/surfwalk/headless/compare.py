@@ -11,8 +11,8 @@ from pathlib import Path
 from typing import Any
 
 from surfwalk.headless.drive import ProgressFn, run_drive
-from surfwalk.headless.modes import ModePair, mode_label
 from surfwalk.headless.trajectory import Trajectory
+from surfwalk.motion.modes import ModePair, mode_label
 from surfwalk.motion.params import MotionParams
 from surfwalk.motion.script import Script, ScriptEvent
 

@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from surfwalk.headless.modes import PER_FRAME_SUFFIX, mode_labels
 from surfwalk.headless.relief import draw_relief, map_window
 from surfwalk.headless.trajectory import Trajectory
+from surfwalk.motion.modes import PER_FRAME_SUFFIX, mode_labels
 from surfwalk.outputs import atomic_write
 
 Vec = NDArray[np.float64]

@@ -21,7 +21,7 @@ from typing import Any
 
 from surfwalk.headless.drive import ProgressFn, run_drive
 from surfwalk.headless.feed import script_events
-from surfwalk.headless.modes import ModePair
+from surfwalk.motion.modes import ModePair
 from surfwalk.motion.params import MotionParams
 from surfwalk.motion.script import Script, ScriptEvent
 from surfwalk.outputs import atomic_open

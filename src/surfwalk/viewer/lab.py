@@ -25,12 +25,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from surfwalk.errors import UsageError
-from surfwalk.motion import MODES, Walker
+from surfwalk.motion import Walker
+from surfwalk.motion.modes import ALL, ModePair, mode_label, parse_modes
 from surfwalk.motion.params import MotionParams
 from surfwalk.pose import quat_angle
 
 Vec = NDArray[np.float64]
-ModePair = tuple[str, bool]
 
 #: The simulated frame rates keys [ and ] step through (Hz); 0 is "the display's own rate" and
 #: JITTER a rate that varies per frame.
@@ -60,27 +60,9 @@ V_HISTORY_S = 1.0
 HISTORY_CAPACITY = 2048
 
 
-def mode_label(mode: str, per_frame: bool) -> str:
-    """``"linear-per-frame"``, ``"exponential"``, ``"none"`` (as drive's trajectory-<label>.csv)."""
-    return mode + ("-per-frame" if per_frame and mode != "none" else "")
-
-
 def parse_compare(text: str | None) -> list[ModePair]:
     """``--compare`` [LABELS]: None or "all" → every pair of MODES; else comma-separated labels."""
-    pairs = [(m, bool(p)) for m, p in MODES]
-    if text is None or text.strip().lower() == "all":
-        return pairs
-    by_label = {mode_label(m, p): (m, p) for m, p in pairs}
-    out: list[ModePair] = []
-    for word in (w.strip().lower() for w in text.split(",")):
-        if word not in by_label:
-            raise UsageError(
-                f"--compare {text!r}: unknown mode {word!r} (expected all or some of "
-                f"{', '.join(by_label)})"
-            )
-        if by_label[word] not in out:
-            out.append(by_label[word])
-    return out
+    return parse_modes(ALL if text is None else text, "--compare")
 
 
 def sim_rate_label(rate: float | str) -> str:

@@ -1,4 +1,4 @@
-"""The (mode, per_frame) pairs a comparison or a study drives, by their file-name labels.
+"""The (mode, per_frame) pairs a comparison, a study or the viewer's compare drives, by their labels.
 
 ``linear-per-frame`` is the lecture's frame-counted linear split, ``linear`` the time-based one;
 ``none`` has no frame-counted form. The order is the viewer's M-key cycle (``motion.MODES``).
