@@ -18,7 +18,7 @@ def resolve_start(
             f"{what} {x:g},{y:g}: no ground there (bounds x {x0:g}..{x1:g}, y {y0:g}..{y1:g})"
         )
     if heading is None:
-        from surfwalk.motion.walker import default_start_of
+        from surfwalk.motion.crowd import default_start_of
 
         try:
             heading = default_start_of(surface)[2]

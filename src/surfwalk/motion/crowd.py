@@ -81,6 +81,16 @@ def default_start_of(surface: object) -> tuple[float, float, float]:
     return x, y, h
 
 
+def grounded_start(surface: Any, start: ArrayLike | None) -> Vec:
+    """One walker's ``start`` (None: the surface's default) as (3,), with ground under it, else
+    UsageError naming it."""
+    s = start_array(default_start_of(surface) if start is None else start)
+    hit = surface.ground(float(s[0]), float(s[1]), math.inf)
+    if hit is None or not math.isfinite(hit.z):
+        raise UsageError(f"start: no ground under x={s[0]:g}, y={s[1]:g}")
+    return s
+
+
 def _as_index(which: ArrayLike | None, n: int) -> NDArray[np.int64]:
     """An index array from None (all), a bool mask (n,) or indices."""
     if which is None:

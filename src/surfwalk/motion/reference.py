@@ -72,7 +72,7 @@ from numpy.typing import ArrayLike, NDArray
 from surfwalk import pose
 from surfwalk.errors import UsageError
 from surfwalk.motion import interpolation as interp
-from surfwalk.motion.crowd import ACTIONS, check_action, default_start_of, start_array
+from surfwalk.motion.crowd import ACTIONS, check_action, grounded_start
 from surfwalk.motion.params import STATUSES, MotionParams, params_from
 from surfwalk.motion.pose_views import PoseViews
 from surfwalk.motion.switches import InterpolationSwitches, check_finite
@@ -139,12 +139,7 @@ class ReferenceWalker(PoseViews, InterpolationSwitches):
     ) -> None:
         self.surface = surface
         self._set_params(params_from(params, options, "Walker"))
-        if start is None:
-            start = default_start_of(surface)
-        s = start_array(start)
-        hit = surface.ground(float(s[0]), float(s[1]), math.inf)
-        if hit is None or not math.isfinite(hit.z):
-            raise UsageError(f"start: no ground under x={s[0]:g}, y={s[1]:g}")
+        s = grounded_start(surface, start)
         self._start = (float(s[0]), float(s[1]), float(s[2]))
         self._keys = {a: KeyRepeat(self.event_rate) for a in ACTIONS}
         self.reset()

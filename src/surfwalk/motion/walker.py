@@ -38,7 +38,6 @@ key: a key held through a 10^9 s gap does bounded work, the oldest events are dr
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -53,8 +52,7 @@ from surfwalk.motion.crowd import (
     STATUS_NAMES,
     Crowd,
     check_action,
-    default_start_of,
-    start_array,
+    grounded_start,
 )
 from surfwalk.motion.params import STATUSES, MotionParams, params_from
 from surfwalk.motion.pose_views import PoseViews
@@ -88,10 +86,7 @@ class Walker(PoseViews):
         **options: Any,
     ) -> None:
         p = params_from(params, options, "Walker")
-        s = start_array(default_start_of(surface) if start is None else start)
-        hit = surface.ground(float(s[0]), float(s[1]), math.inf)
-        if hit is None or not math.isfinite(hit.z):
-            raise UsageError(f"start: no ground under x={s[0]:g}, y={s[1]:g}")
+        s = grounded_start(surface, start)
         self._c = Crowd(surface, s[None, :], params=p)
         self._position_initialized = False
 

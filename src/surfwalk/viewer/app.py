@@ -42,10 +42,9 @@ from surfwalk.camera import (
 )
 from surfwalk.errors import OutputError, UsageError
 from surfwalk.motion import MODES, Clock, FpsMeter, Walker
-from surfwalk.motion.crowd import Crowd
+from surfwalk.motion.crowd import Crowd, default_start_of
 from surfwalk.motion.params import MotionParams
 from surfwalk.motion.script import Script, ScriptEvent
-from surfwalk.motion.walker import default_start_of
 from surfwalk.outputs import atomic_write
 from surfwalk.pose import look_at
 from surfwalk.scale import WalkerScale, scaled_params, suggested_scale
