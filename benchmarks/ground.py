@@ -10,6 +10,13 @@ Also: compile and start-up times in fresh processes (cold and warm numba cache),
 build as the first build of a fresh process, and a row for Surface.ground, the per-frame call
 a user makes (a GroundHit with a normal array).
 
+Issue 9's measurement, for every engine on the two big meshes: resident growth and build
+(construction + first query) in a fresh process per run, the engine's libraries (numba's
+runtime and surfwalk's kernels; embreex; Open3D) loaded and used once on a small mesh before
+measuring; and the four goals as same-run ratios (memory vs Embree, build vs Open3D, 1M-ray
+throughput vs the best peer, single call vs Embree; surfwalk's figures are those of the calls
+a user makes, Surface.ground / ground_batch).
+
     PYTHONPATH=src python benchmarks/ground.py [--quick] [--json PATH]
 
 The machine is shared with whatever else runs: the JSON records the load average before and
@@ -242,7 +249,8 @@ class Embree(Method):
 
         self.z_top = float(mesh.vertices[:, 2].max()) + RAY_START_ABOVE_M
         self.scene = rtcore_scene.EmbreeScene()
-        TriangleMesh(self.scene, mesh.vertices[mesh.faces].astype(np.float32))
+        # the indexed form (shared float32 vertices, int32 indices): Embree's lean one
+        TriangleMesh(self.scene, mesh.vertices.astype(np.float32), mesh.faces.astype(np.int32))
         self._run(np.zeros(1), np.zeros(1))  # Embree builds its BVH on the first query
 
     def _run(self, xs: NDArray[np.float64], ys: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -547,6 +555,126 @@ def fresh_builds(side: int) -> dict[str, Any]:
     return out
 
 
+FRESH_RUNS = 3
+"""Fresh processes per (mesh, engine) for resident growth and build (medians reported)."""
+FRESH_MIN_FACES = 100_000
+"""Meshes with at least this many triangles get the fresh-process measurement (--quick: all)."""
+WARM_UP_SIDE = 11
+"""Vertices per side of the grid each engine builds and queries before the measurement."""
+
+
+def _engine(name: str) -> Method:
+    """The engine of a fresh-process measurement: what a user builds."""
+    if name == "surfwalk":
+        return SurfwalkSurface()
+    if name == "embree":
+        return Embree(1)
+    return Open3D()
+
+
+def _peak_rss_reset() -> None:
+    """Reset the process's peak resident size (VmHWM) to its current one (Linux >= 4.0)."""
+    with open("/proc/self/clear_refs", "w") as f:
+        f.write("5")
+
+
+def _peak_rss_bytes() -> int:
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) * 1024
+    return 0
+
+
+def fresh_child(engine: str, folder: Path) -> dict[str, Any]:
+    """One fresh-process measurement (run by main in a child process): load the mesh, build
+    and query the engine once on a small grid (libraries and kernels loaded), then resident
+    growth and time of the build (construction + first query) on the mesh."""
+    import gc
+
+    from meshes import regular_grid
+
+    mesh = BenchMesh("fresh", np.load(folder / "vertices.npy"), np.load(folder / "faces.npy"), None)
+    warm = _engine(engine)
+    warm.build(regular_grid(WARM_UP_SIDE, "warm-up"))
+    warm.single()(1.5, 2.5)
+    del warm
+    method = _engine(engine)
+    gc.collect()
+    rss0 = _rss_bytes()
+    _peak_rss_reset()
+    t0 = time.perf_counter()
+    method.build(mesh)
+    build_s = time.perf_counter() - t0
+    return {
+        "build_s": build_s,
+        "growth_mb": (_rss_bytes() - rss0) / 1e6,
+        "peak_growth_mb": (_peak_rss_bytes() - rss0) / 1e6,
+    }
+
+
+def fresh_engines(mesh: BenchMesh, engines: list[str]) -> dict[str, Any]:
+    """Resident growth and build of every engine on the mesh, FRESH_RUNS fresh processes each
+    (interleaved: engine after engine, so a change of load hits them alike)."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(HERE.parent / "src") + os.pathsep + env.get("PYTHONPATH", "")
+    runs: dict[str, list[dict[str, Any]]] = {e: [] for e in engines}
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        np.save(folder / "vertices.npy", mesh.vertices)
+        np.save(folder / "faces.npy", mesh.faces)
+        for _ in range(FRESH_RUNS):
+            for e in engines:
+                res = subprocess.run(
+                    [sys.executable, __file__, "--fresh-child", e, str(folder)],
+                    env=env,
+                    capture_output=True,
+                    text=True,
+                    check=True,
+                )
+                runs[e].append(json.loads(res.stdout.strip().splitlines()[-1]))
+    out: dict[str, Any] = {}
+    for e, rs in runs.items():
+        out[e] = {
+            key: float(np.median([r[key] for r in rs]))
+            for key in ("build_s", "growth_mb", "peak_growth_mb")
+        }
+        out[e]["build_s_min"] = min(r["build_s"] for r in rs)
+        out[e]["runs"] = rs
+    return out
+
+
+def goals(rows: list[Row], fresh: dict[str, Any], mesh: str) -> dict[str, Any]:
+    """Issue 9's four ratios on one mesh, all from this run (None where a peer is missing)."""
+    by = {r.method: r for r in rows if r.mesh == mesh}
+    ours = by.get(SurfwalkSurface.name)
+    peers = [r for r in by.values() if r.method.startswith(("Embree", "Open3D"))]
+    embree1 = by.get(Embree(1).name)
+
+    def ratio(a: float | None, b: float | None) -> float | None:
+        return None if a is None or not b else a / b
+
+    best_peer = max((r.mrays_1m or 0.0 for r in peers), default=0.0)
+    return {
+        "memory_vs_embree": ratio(
+            fresh.get("surfwalk", {}).get("growth_mb"), fresh.get("embree", {}).get("growth_mb")
+        ),
+        "build_vs_open3d": ratio(
+            fresh.get("surfwalk", {}).get("build_s"), fresh.get("open3d", {}).get("build_s")
+        ),
+        "throughput_vs_best_peer": ratio(ours.mrays_1m if ours else None, best_peer),
+        "single_call_vs_embree": ratio(
+            ours.single_us if ours else None, embree1.single_us if embree1 else None
+        ),
+        "goals": {
+            "memory_vs_embree": "<= 1",
+            "build_vs_open3d": "<= 0.5",
+            "throughput_vs_best_peer": ">= 3",
+            "single_call_vs_embree": "<= 0.5",
+        },
+    }
+
+
 def compile_times() -> dict[str, Any]:
     """First use of every kernel in a fresh process: cache empty, then cache warm."""
     out: dict[str, Any] = {}
@@ -600,12 +728,54 @@ def print_row(r: Row) -> None:
     )
 
 
+def _importable(engine: str) -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("embreex" if engine == "embree" else "open3d") is not None
+
+
+def print_fresh(fresh: dict[str, Any]) -> None:
+    print(
+        f"fresh process per run (median of {FRESH_RUNS}; libraries and kernels loaded first): "
+        "resident growth and build = construction + first query"
+    )
+    print(
+        f"{'mesh':<40} {'engine':<10} {'growth MB':>10} {'peak MB':>8} {'build s':>8} {'min s':>8}"
+    )
+    for mesh, engines in fresh.items():
+        for e, r in engines.items():
+            print(
+                f"{mesh:<40} {e:<10} {r['growth_mb']:10.1f} {r['peak_growth_mb']:8.1f} "
+                f"{r['build_s']:8.3f} {r['build_s_min']:8.3f}",
+                flush=True,
+            )
+
+
+def print_goals(all_goals: dict[str, Any]) -> None:
+    print("issue 9 goals, same-run ratios (surfwalk = Surface.ground / ground_batch):")
+    for mesh, g in all_goals.items():
+        parts = []
+        for key, want in g["goals"].items():
+            v = g[key]
+            parts.append(f"{key} {'-' if v is None else f'{v:.2f}'} (goal {want})")
+        print(f"  {mesh}: " + "; ".join(parts), flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     global BIG_BATCH, SMALL_REPEATS, SINGLE_CALLS, SPECIAL_POINTS, BIG_REPEATS
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small meshes and batches")
     ap.add_argument("--json", type=Path, default=HERE / "results" / "ground.json")
+    ap.add_argument(
+        "--fresh-only",
+        action="store_true",
+        help="only the fresh-process resident growth and build of every engine",
+    )
+    ap.add_argument("--fresh-child", nargs=2, metavar=("ENGINE", "DIR"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.fresh_child:
+        print(json.dumps(fresh_child(args.fresh_child[0], Path(args.fresh_child[1]))))
+        return 0
     if args.quick:
         BIG_BATCH, SMALL_REPEATS, SINGLE_CALLS, SPECIAL_POINTS, BIG_REPEATS = (
             100_000,
@@ -620,26 +790,35 @@ def main(argv: list[str] | None = None) -> int:
         f"load average {result['load_before'][0]:.2f}",
         flush=True,
     )
-    result["compile"] = compile_times()
-    print("compile / start-up:", json.dumps(result["compile"]), flush=True)
-    result["fresh_build"] = fresh_builds(201 if args.quick else 1001)
-    fb = result["fresh_build"]
-    print(
-        f"first build in a fresh process ({fb['triangles']:,}-triangle grid, cache warm, "
-        f"min / median of {fb['runs']}): "
-        f"{fb['numba-started']['first_build_s_min']:.3f} / "
-        f"{fb['numba-started']['first_build_s_median']:.3f} s with numba's runtime started; "
-        f"{fb['numba-starts-in-build']['first_build_s_min']:.3f} / "
-        f"{fb['numba-starts-in-build']['first_build_s_median']:.3f} s when the build starts it",
-        flush=True,
-    )
-    print(
-        f"{'mesh':<16} {'method':<44} {'build s':>8} {'M/s 1k':>8} {'M/s 1M':>8} "
-        f"{'call µs':>8} {'walk µs':>8} {'mem MB':>8} {'misses':>7} {'max err':>9}"
-    )
+    if not args.fresh_only:
+        result["compile"] = compile_times()
+        print("compile / start-up:", json.dumps(result["compile"]), flush=True)
+        result["fresh_build"] = fresh_builds(201 if args.quick else 1001)
+        fb = result["fresh_build"]
+        print(
+            f"first build in a fresh process ({fb['triangles']:,}-triangle grid, cache warm, "
+            f"min / median of {fb['runs']}): "
+            f"{fb['numba-started']['first_build_s_min']:.3f} / "
+            f"{fb['numba-started']['first_build_s_median']:.3f} s with numba's runtime "
+            f"started; {fb['numba-starts-in-build']['first_build_s_min']:.3f} / "
+            f"{fb['numba-starts-in-build']['first_build_s_median']:.3f} s when the build "
+            "starts it",
+            flush=True,
+        )
+        print(
+            f"{'mesh':<16} {'method':<44} {'build s':>8} {'M/s 1k':>8} {'M/s 1M':>8} "
+            f"{'call µs':>8} {'walk µs':>8} {'mem MB':>8} {'misses':>7} {'max err':>9}"
+        )
     rows: list[Row] = []
+    result["fresh"] = {}
+    result["goals"] = {}
     meshes = benchmark_meshes(args.quick)
     for mesh in meshes:
+        if args.quick or mesh.faces.shape[0] >= FRESH_MIN_FACES:
+            engines = ["surfwalk"] + [e for e in ("embree", "open3d") if _importable(e)]
+            result["fresh"][mesh.name] = fresh_engines(mesh, engines)
+        if args.fresh_only:
+            continue
         reference = reference_for(mesh)
         for method in methods_for(mesh):
             if isinstance(method, str):
@@ -654,6 +833,10 @@ def main(argv: list[str] | None = None) -> int:
             f"points in {reference['seconds']:.1f} s)",
             flush=True,
         )
+    print_fresh(result["fresh"])
+    for name, fresh in result["fresh"].items():
+        result["goals"][name] = goals(rows, fresh, name)
+    print_goals(result["goals"])
     result["load_after"] = os.getloadavg()
     result["rows"] = [asdict(r) for r in rows]
     result["notes"] = {

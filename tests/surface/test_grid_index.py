@@ -9,6 +9,7 @@ import pytest
 from scipy.spatial import Delaunay
 
 from surfwalk.errors import SurfaceError
+from surfwalk.surface import _kernels
 from surfwalk.surface.grid_index import GridIndex
 from surfwalk.surface.reference import ground_reference
 
@@ -94,8 +95,12 @@ def test_points_on_cell_boundaries_always_hit():
 def test_index_reports_its_size():
     v, f = square(0.0, 0.0, 1.0, 0.0)
     index = GridIndex(v, f)
-    assert index.nbytes == index.tri.nbytes + index.ints.nbytes + index.params.nbytes
-    assert index.tri.shape == (2, 9)
+    # its own arrays and its copy of the vertices (a Surface shares its own: not counted)
+    assert index.nbytes == index.ints.nbytes + index.params.nbytes + index.vertices.nbytes
+    assert index.corners.shape == (2, 3)
+    shared = GridIndex(index.vertices, f, share_vertices=True)
+    assert shared.vertices is index.vertices
+    assert shared.nbytes == index.nbytes - index.vertices.nbytes
     # every triangle is listed in every cell its box touches, and nowhere else
     assert index.cell_counts().sum() == index.n_refs >= 2
     assert sorted(index.face_id.tolist()) == [0, 1]
@@ -126,10 +131,11 @@ def test_cells_list_exactly_the_triangles_whose_padded_box_they_touch():
     ny, nx = index.shape
     face_id = index.face_id
     assert sorted(face_id.tolist()) == list(range(len(f)))
-    # rows are the triangles' vertices relative to the centre, in face_id order
+    # rows are the triangles' vertex indices, in face_id order; the vertices are a copy
+    np.testing.assert_array_equal(index.corners, f[face_id])
+    np.testing.assert_array_equal(index.vertices, v)
+    assert not np.shares_memory(index.vertices, v)
     rel = v[f[face_id]] - np.array([index.cx, index.cy, 0.0])
-    np.testing.assert_array_equal(index.tri[:, 0:6], rel[:, :, :2].reshape(-1, 6))
-    np.testing.assert_array_equal(index.tri[:, 6:9], rel[:, :, 2])
     # rows are sorted by the cell of their centroid
     centroid = rel[:, :, :2].mean(axis=1)
     key = np.floor((centroid[:, 1] - gy0) * inv_s) * nx + np.floor((centroid[:, 0] - gx0) * inv_s)
@@ -137,7 +143,7 @@ def test_cells_list_exactly_the_triangles_whose_padded_box_they_touch():
     # decode every cell's list (uint16 offsets from its base row) and compare with box overlap
     n_cells = nx * ny + 1
     cells = index.ints[: 2 * n_cells + 2]
-    ids16 = index.ints[int(p[8]) :].view(np.uint16)
+    ids16 = index.ints[int(p[_kernels.P_IDS]) :].view(np.uint16)
     pad = 1e-9 * 30.0 * 2  # any pad below a cell's fraction: boxes are compared with slack
     lo = rel[:, :, :2].min(axis=1)
     hi = rel[:, :, :2].max(axis=1)

@@ -127,6 +127,21 @@ def unit_vector(x, y, z):  # pragma: no cover
     return x * inv, y * inv, z * inv
 
 
+@njit(cache=True, nogil=True, error_model="numpy")
+def face_flags(v, f, area, seen):  # pragma: no cover
+    """area[t] = the cross product (v1 - v0) x (v2 - v0) of face t is not 0, seen[t] = its z
+    is not 0 (an area seen from above): Surface._face_flags in one pass, no temporaries. The
+    same operations as Surface._face_cross, so the same numbers."""
+    for t in range(f.shape[0]):
+        ia, ib, ic = f[t, 0], f[t, 1], f[t, 2]
+        ax, ay, az = v[ia, 0], v[ia, 1], v[ia, 2]
+        e1x, e1y, e1z = v[ib, 0] - ax, v[ib, 1] - ay, v[ib, 2] - az
+        e2x, e2y, e2z = v[ic, 0] - ax, v[ic, 1] - ay, v[ic, 2] - az
+        cz = e1x * e2y - e1y * e2x
+        seen[t] = cz != 0.0
+        area[t] = (cz != 0.0) | (e1y * e2z - e1z * e2y != 0.0) | (e1z * e2x - e1x * e2z != 0.0)
+
+
 # ---------------------------------------------------------------------------------------------
 # Heightfield (see heightfield.py for the convention and the reasoning; the same steps here)
 # ---------------------------------------------------------------------------------------------
@@ -215,35 +230,41 @@ def hf_batch(z, dx, dy, x0, y0, xs, ys, zr, out_z, out_n, out_f):  # pragma: no 
 
 
 # ---------------------------------------------------------------------------------------------
-# Uniform XY grid of triangles (see grid_index.py). Vertices are stored as (x - cx, y - cy, z);
-# params P = [gx0, gy0, inv_s, nx, ny]: the grid's corner (relative), 1 / cell size, cell counts.
+# Uniform XY grid of triangles (see grid_index.py). A triangle is stored as its three vertex
+# indices (``corners``, int32) into the mesh's own vertex array ``verts`` (n, 3) float64, whose
+# points are read as (x - cx, y - cy, z) about the centre (cx, cy); params P = [gx0, gy0, inv_s,
+# nx, ny, ...]: the grid's corner (relative), 1 / cell size, cell counts.
 # ---------------------------------------------------------------------------------------------
 
-P_GX0, P_GY0, P_INV_S, P_NX, P_NY, P_CX, P_CY, P_FACE_ID, P_IDS, P_WIDE, P_BOUND = range(11)
-N_PARAMS = 11
+P_GX0, P_GY0, P_INV_S, P_NX, P_NY, P_CX, P_CY, P_FACE_ID, P_CORNERS, P_IDS, P_WIDE, P_BOUND = range(
+    12
+)
+N_PARAMS = 12
 """params also hold the centre (cx, cy), the error bound of the edge functions (P_BOUND, m^2,
 see vertical_hit) and the layout of the one int32 array ``ints``:
 
-    [cells (2 n + 2) | face_id (m) | ids]
+    [cells (2 n + 2) | face_id (m) | corners (3 m) | ids]
 
 ``cells`` interleaves, per grid cell c (n = nx*ny + 1 cells, the last one the empty 'outside'
 cell), the start of its list and a base row: cells[2c] = start, cells[2c + 1] = base,
-cells[2c + 2] = end. ``ids`` lists the triangle rows of every cell as uint16 offsets from the
+cells[2c + 2] = end. Row r is the triangle ``corners[3r : 3r + 3]`` (vertex indices), face
+``face_id[r]`` of the caller. ``ids`` lists the rows of every cell as uint16 offsets from the
 cell's base (two per int32 slot; rows listed in one cell are close together because triangles
 are stored in cell order), or, when some cell spans more than 65,535 rows (P_WIDE = 1), as
-absolute int32 rows. Three array arguments per compiled call instead of six (numba's dispatcher
-unboxes each array argument), and 2 bytes per list entry instead of 4."""
+absolute int32 rows. Few array arguments per compiled call (numba's dispatcher unboxes each
+one), and 2 bytes per list entry instead of 4."""
 
 UINT16_SPAN = 65_535
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _unpack(ints, params):  # pragma: no cover
-    """(cells, (ids32, ids16, wide), face_id) views of the packed int32 array."""
+    """(cells, (ids32, ids16, wide), face_id, corners) views of the packed int32 array."""
     b = int(params[P_FACE_ID])
-    c = int(params[P_IDS])
-    ids = ints[c:]
-    return ints[:b], (ids, ids.view(np.uint16), params[P_WIDE] != 0.0), ints[b:c]
+    c = int(params[P_CORNERS])
+    d = int(params[P_IDS])
+    ids = ints[d:]
+    return ints[:b], (ids, ids.view(np.uint16), params[P_WIDE] != 0.0), ints[b:c], ints[c:d]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -303,7 +324,7 @@ def grid_prepare(v, f):  # pragma: no cover
     ymin = inf
     ymax = -inf
     for t in range(f.shape[0]):
-        ax, ay, bx, by, ccx, ccy = _tri_xy(v, f, t, cx, cy)
+        ax, ay, bx, by, ccx, ccy = _tri_xy(v, f[t, 0], f[t, 1], f[t, 2], cx, cy)
         if (bx - ax) * (ccy - ay) - (by - ay) * (ccx - ax) == 0.0:
             continue
         x0 = min(ax, bx, ccx)
@@ -322,8 +343,8 @@ def grid_prepare(v, f):  # pragma: no cover
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _exact_centre(lo, hi):  # pragma: no cover
     """The middle of [lo, hi] when subtracting it is exact for every number in between
-    (Sterbenz: c / 2 <= x <= 2 c), else 0: the stored relative coordinates are then the
-    file's exactly, and so is every query point inside the grid."""
+    (Sterbenz: c / 2 <= x <= 2 c), else 0: the relative coordinates are then the file's
+    exactly, and so is every query point inside the grid."""
     c = 0.5 * (lo + hi)
     if c > 0.0 and lo >= 0.5 * c and hi <= 2.0 * c:
         return c
@@ -333,9 +354,8 @@ def _exact_centre(lo, hi):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _tri_xy(v, f, t, cx, cy):  # pragma: no cover
-    """xy of triangle t's vertices relative to the centre (the same subtraction everywhere)."""
-    ia, ib, ic = f[t, 0], f[t, 1], f[t, 2]
+def _tri_xy(v, ia, ib, ic, cx, cy):  # pragma: no cover
+    """xy of the vertices ia, ib, ic relative to the centre (the same subtraction everywhere)."""
     return (
         v[ia, 0] - cx, v[ia, 1] - cy,
         v[ib, 0] - cx, v[ib, 1] - cy,
@@ -370,7 +390,7 @@ def grid_count(v, f, params, pad, keys, key_count, ref_count):  # pragma: no cov
     third = 1.0 / 3.0
     refs = 0
     for t in range(f.shape[0]):
-        ax, ay, bx, by, ccx, ccy = _tri_xy(v, f, t, cx, cy)
+        ax, ay, bx, by, ccx, ccy = _tri_xy(v, f[t, 0], f[t, 1], f[t, 2], cx, cy)
         i = max(_cell_coord((ax + bx + ccx) * third, gx0, inv_s, nx), 0)
         j = max(_cell_coord((ay + by + ccy) * third, gy0, inv_s, ny), 0)
         keys[t] = j * nx + i
@@ -386,11 +406,10 @@ def grid_count(v, f, params, pad, keys, key_count, ref_count):  # pragma: no cov
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def grid_sort_pack(v, f, cx, cy, keys, key_count, face_id, tri):  # pragma: no cover
+def grid_sort_pack(f, keys, key_count, face_id, corners):  # pragma: no cover
     """face_id = the triangles sorted by key (a stable counting sort on grid_count's counts,
-    which it consumes), then, on all threads, tri row r = triangle face_id[r] as (ax, ay, bx,
-    by, cx, cy, az, bz, cz) relative to the centre. Writing the big array from two threads
-    also takes its fresh pages from the system about twice as fast."""
+    which it consumes), then, on all threads, corners[3r : 3r + 3] = the vertex indices of
+    triangle face_id[r]."""
     for k in range(key_count.shape[0] - 1):  # prefix sums: key_count[k] = first row of key k
         key_count[k + 1] += key_count[k]
     for t in range(keys.shape[0]):
@@ -399,23 +418,23 @@ def grid_sort_pack(v, f, cx, cy, keys, key_count, face_id, tri):  # pragma: no c
         key_count[k] += 1
     for r in prange(face_id.shape[0]):
         t = face_id[r]
-        for q in range(3):
-            i = f[t, q]
-            tri[r, 2 * q] = v[i, 0] - cx
-            tri[r, 2 * q + 1] = v[i, 1] - cy
-            tri[r, 6 + q] = v[i, 2]
+        corners[3 * r] = f[t, 0]
+        corners[3 * r + 1] = f[t, 1]
+        corners[3 * r + 2] = f[t, 2]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def grid_lists(tri, params, pad, ref_count, ints, wide):  # pragma: no cover
-    """Fill the cells and lists of ``ints`` (layout in N_PARAMS's docstring) from tri and
+def grid_lists(verts, params, pad, ref_count, ints, wide):  # pragma: no cover
+    """Fill the cells and lists of ``ints`` (layout in N_PARAMS's docstring) from its rows and
     grid_count's ref_count (consumed). Rows are visited in order, so every cell lists ascending
     rows and its base is its first one. Returns the largest row span of one cell (with wide
     False the uint16 offsets are only right when it is at most UINT16_SPAN). One thread: bands
     of cells on two threads measured no faster (the time is in scattered writes)."""
     gx0, gy0, inv_s = params[P_GX0], params[P_GY0], params[P_INV_S]
     nx, ny = int(params[P_NX]), int(params[P_NY])
+    cx, cy = params[P_CX], params[P_CY]
     n = nx * ny + 1  # grid cells + the empty 'outside' cell
+    corners = ints[int(params[P_CORNERS]) : int(params[P_IDS])]
     ids32 = ints[int(params[P_IDS]) :]
     ids16 = ids32.view(np.uint16)
     total = 0
@@ -428,9 +447,10 @@ def grid_lists(tri, params, pad, ref_count, ints, wide):  # pragma: no cover
     ints[2 * n] = total
     ints[2 * n + 1] = 0
     span = 0
-    for r in range(tri.shape[0]):
-        ax, ay, bx, by = tri[r, 0], tri[r, 1], tri[r, 2], tri[r, 3]
-        ccx, ccy = tri[r, 4], tri[r, 5]
+    for r in range(corners.shape[0] // 3):
+        ax, ay, bx, by, ccx, ccy = _tri_xy(
+            verts, corners[3 * r], corners[3 * r + 1], corners[3 * r + 2], cx, cy
+        )
         i0, i1, j0, j1 = _tri_cells(ax, ay, bx, by, ccx, ccy, pad, gx0, gy0, inv_s, nx, ny)
         if i0 < 0:
             continue
@@ -463,18 +483,27 @@ def _grid_cell(params, px, py):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _hit_list(tri, face_id, ids, base, start, stop, px, py, z_ref, bound):  # pragma: no cover
+def _hit_list(
+    verts, corners, face_id, ids, base, start, stop, x, y, z_ref, bound
+):  # pragma: no cover
     """(z, row) of the highest hit <= z_ref among rows base + ids[start:stop] (row -1: none);
-    equal heights: the lowest original face index face_id[row]."""
+    equal heights: the lowest original face index face_id[row].
+
+    The edge functions take differences of the caller's coordinates (vertex - point): where the
+    centre is used, (v - c) - (p - c) == v - p exactly (both subtractions are exact), so this
+    is the centred computation without its two subtractions per vertex."""
     best = -np.inf
     best_face = -1
     for k in range(start, stop):
         t = base + ids[k]
+        ia = corners[3 * t]
+        ib = corners[3 * t + 1]
+        ic = corners[3 * t + 2]
         hit, z = vertical_hit(
-            tri[t, 0], tri[t, 1], tri[t, 6],
-            tri[t, 2], tri[t, 3], tri[t, 7],
-            tri[t, 4], tri[t, 5], tri[t, 8],
-            px, py, bound,
+            verts[ia, 0], verts[ia, 1], verts[ia, 2],
+            verts[ib, 0], verts[ib, 1], verts[ib, 2],
+            verts[ic, 0], verts[ic, 1], verts[ic, 2],
+            x, y, bound,
         )  # fmt: skip
         if hit and z <= z_ref and (z > best or (z == best and face_id[t] < face_id[best_face])):
             best = z
@@ -483,26 +512,32 @@ def _hit_list(tri, face_id, ids, base, start, stop, px, py, z_ref, bound):  # pr
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _grid_cell_hit(tri, face_id, cells, ids, cell, px, py, z_ref, bound):  # pragma: no cover
+def _grid_cell_hit(
+    verts, corners, face_id, cells, ids, cell, x, y, z_ref, bound
+):  # pragma: no cover
     """(z, row) of the highest hit <= z_ref among the cell's triangles (row -1: none)."""
     start = cells[2 * cell]
     stop = cells[2 * cell + 2]
     ids32, ids16, wide = ids
     if wide:
-        return _hit_list(tri, face_id, ids32, 0, start, stop, px, py, z_ref, bound)
+        return _hit_list(verts, corners, face_id, ids32, 0, start, stop, x, y, z_ref, bound)
     base = cells[2 * cell + 1]
-    return _hit_list(tri, face_id, ids16, base, start, stop, px, py, z_ref, bound)
+    return _hit_list(verts, corners, face_id, ids16, base, start, stop, x, y, z_ref, bound)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _face_normal(tri, t):  # pragma: no cover
-    """Unit normal of triangle t with n_z > 0 (only called for hits, which have xy-area)."""
-    e1x = tri[t, 2] - tri[t, 0]
-    e1y = tri[t, 3] - tri[t, 1]
-    e1z = tri[t, 7] - tri[t, 6]
-    e2x = tri[t, 4] - tri[t, 0]
-    e2y = tri[t, 5] - tri[t, 1]
-    e2z = tri[t, 8] - tri[t, 6]
+def _face_normal(verts, corners, t):  # pragma: no cover
+    """Unit normal of row t's triangle with n_z > 0 (only called for hits, which have xy-area).
+    The edges are differences of the stored coordinates: the centre cancels exactly."""
+    ia = corners[3 * t]
+    ib = corners[3 * t + 1]
+    ic = corners[3 * t + 2]
+    e1x = verts[ib, 0] - verts[ia, 0]
+    e1y = verts[ib, 1] - verts[ia, 1]
+    e1z = verts[ib, 2] - verts[ia, 2]
+    e2x = verts[ic, 0] - verts[ia, 0]
+    e2y = verts[ic, 1] - verts[ia, 1]
+    e2z = verts[ic, 2] - verts[ia, 2]
     nx = e1y * e2z - e1z * e2y
     ny = e1z * e2x - e1x * e2z
     nz = e1x * e2y - e1y * e2x
@@ -512,51 +547,41 @@ def _face_normal(tri, t):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def grid_query(buf, x, y, z_ref):  # pragma: no cover
+def grid_query(buf, verts, x, y, z_ref):  # pragma: no cover
     """One ground query at the world point (x, y): (z, nx, ny, nz, face). buf is the index's
-    one float64 buffer [params | tri (m, 9) | ints] (GridIndex._allocate)."""
+    one float64 buffer [params | ints] (GridIndex._allocate), verts its (n, 3) vertices."""
     params = buf[:N_PARAMS]
-    m = int(params[P_IDS] - params[P_FACE_ID])
-    tri = buf[N_PARAMS : N_PARAMS + 9 * m].reshape((m, 9))
-    ints = buf[N_PARAMS + 9 * m :].view(np.int32)
-    cell_start, tri_ids, face_id = _unpack(ints, params)
-    px = x - params[P_CX]
-    py = y - params[P_CY]
-    cell = _grid_cell(params, px, py)
-    base = cell_start[2 * cell + 1]
-    if cell_start[2 * cell] < cell_start[2 * cell + 2] and not tri_ids[2]:
-        # a cell's first entry is its base row (offset 0): load that row and its face id now,
-        # while the list is still on its way from memory (one dependent cache miss less).
-        # The branch is never taken (rows are finite, face ids >= 0), so the loads cost nothing.
-        if tri[base, 0] != tri[base, 0] or face_id[base] < 0:
+    ints = buf[N_PARAMS:].view(np.int32)
+    cells, tri_ids, face_id, corners = _unpack(ints, params)
+    cell = _grid_cell(params, x - params[P_CX], y - params[P_CY])
+    base = cells[2 * cell + 1]
+    if cells[2 * cell] < cells[2 * cell + 2] and not tri_ids[2]:
+        # a cell's first entry is its base row (offset 0): load that row, its first vertex and
+        # its face id now, while the list is still on its way from memory (dependent cache
+        # misses overlap). The branch is never taken (vertices are finite, indices >= 0), so
+        # the loads cost nothing.
+        if verts[corners[3 * base], 2] != verts[corners[3 * base], 2] or face_id[base] < 0:
             return np.nan, np.nan, np.nan, np.nan, -1
-    z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref, params[P_BOUND])
+    z, f = _grid_cell_hit(
+        verts, corners, face_id, cells, tri_ids, cell, x, y, z_ref, params[P_BOUND]
+    )
     if f < 0:
         return np.nan, np.nan, np.nan, np.nan, -1
-    nx, ny, nz = _face_normal(tri, f)
+    nx, ny, nz = _face_normal(verts, corners, f)
     return z, nx, ny, nz, face_id[f]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _grid_point(
-    tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i
-):  # pragma: no cover
-    _grid_point_to(
-        tri, face_id, cell_start, tri_ids, params, cx, cy, xs[i], ys[i], zr[i], oz, on, of, i
-    )
-
-
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _grid_point_to(
-    tri, face_id, cell_start, tri_ids, params, cx, cy, x, y, z_ref, oz, on, of, i
+    verts, corners, face_id, cells, tri_ids, params, x, y, z_ref, oz, on, of, i
 ):  # pragma: no cover
     """Ground under (x, y) at or below z_ref, written to slot i of oz, on, of."""
-    px = x - cx
-    py = y - cy
-    cell = _grid_cell(params, px, py)
-    z, f = _grid_cell_hit(tri, face_id, cell_start, tri_ids, cell, px, py, z_ref, params[P_BOUND])
+    cell = _grid_cell(params, x - params[P_CX], y - params[P_CY])
+    z, f = _grid_cell_hit(
+        verts, corners, face_id, cells, tri_ids, cell, x, y, z_ref, params[P_BOUND]
+    )
     if f >= 0:
-        nx, ny, nz = _face_normal(tri, f)
+        nx, ny, nz = _face_normal(verts, corners, f)
         oz[i] = z
         on[i, 0] = nx
         on[i, 1] = ny
@@ -571,22 +596,25 @@ def _grid_point_to(
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def grid_batch_parallel(tri, ints, params, xs, ys, zr, oz, on, of):  # pragma: no cover
+def grid_batch_parallel(verts, ints, params, xs, ys, zr, oz, on, of):  # pragma: no cover
     """Ground for every point (world coordinates), in input order, on numba's threads."""
-    cell_start, (ids32, ids16, wide), face_id = _unpack(ints, params)
-    _parallel_impl(tri, cell_start, ids32, ids16, wide, face_id, params, xs, ys, zr, oz, on, of)
+    cells, (ids32, ids16, wide), face_id, corners = _unpack(ints, params)
+    _parallel_impl(
+        verts, corners, cells, ids32, ids16, wide, face_id, params, xs, ys, zr, oz, on, of
+    )
 
 
 # the parallel loops take the unpacked views as arguments: numba's parfor pass cannot analyse
 # the .view() inside _unpack
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def _parallel_impl(
-    tri, cell_start, ids32, ids16, wide, face_id, params, xs, ys, zr, oz, on, of
+    verts, corners, cells, ids32, ids16, wide, face_id, params, xs, ys, zr, oz, on, of
 ):  # pragma: no cover
     tri_ids = (ids32, ids16, wide)
-    cx, cy = params[P_CX], params[P_CY]
     for i in prange(xs.shape[0]):
-        _grid_point(tri, face_id, cell_start, tri_ids, params, cx, cy, xs, ys, zr, oz, on, of, i)
+        _grid_point_to(
+            verts, corners, face_id, cells, tri_ids, params, xs[i], ys[i], zr[i], oz, on, of, i
+        )
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
@@ -636,32 +664,21 @@ def grid_bucket(
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def grid_batch_scatter(tri, ints, params, xs, ys, zr, idx, oz, on, of):  # pragma: no cover
+def grid_batch_scatter(verts, ints, params, xs, ys, zr, idx, oz, on, of):  # pragma: no cover
     """Ground for contiguous (grouped) points; result k goes to slot idx[k]."""
-    cell_start, (ids32, ids16, wide), face_id = _unpack(ints, params)
-    _scatter_impl(tri, cell_start, ids32, ids16, wide, face_id, params, xs, ys, zr, idx, oz, on, of)
+    cells, (ids32, ids16, wide), face_id, corners = _unpack(ints, params)
+    _scatter_impl(
+        verts, corners, cells, ids32, ids16, wide, face_id, params, xs, ys, zr, idx, oz, on, of
+    )
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def _scatter_impl(
-    tri, cell_start, ids32, ids16, wide, face_id, params, xs, ys, zr, idx, oz, on, of
+    verts, corners, cells, ids32, ids16, wide, face_id, params, xs, ys, zr, idx, oz, on, of
 ):  # pragma: no cover
     tri_ids = (ids32, ids16, wide)
-    cx, cy = params[P_CX], params[P_CY]
     for k in prange(xs.shape[0]):
         _grid_point_to(
-            tri,
-            face_id,
-            cell_start,
-            tri_ids,
-            params,
-            cx,
-            cy,
-            xs[k],
-            ys[k],
-            zr[k],
-            oz,
-            on,
-            of,
+            verts, corners, face_id, cells, tri_ids, params, xs[k], ys[k], zr[k], oz, on, of,
             idx[k],
-        )
+        )  # fmt: skip

@@ -12,19 +12,22 @@ The cell size is the mean xy extent of the triangles times ``CELL_SIZE_PER_EXTEN
 holds a handful of triangles and a triangle lands in about four cells), limited to at most
 ``MAX_CELLS_PER_TRIANGLE`` cells per triangle for meshes with a few huge and many tiny triangles.
 
-Storage (72 bytes per triangle, 4 for face_id, 2 per list entry and 8 per cell): the triangles are
-sorted by the cell of their centroid and stored as rows of 9 float64 (the xy of the three
-vertices relative to the centre, then their z), so a cell's candidates are a few contiguous
-reads; ``face_id`` maps a row back to the caller's face index. The cell lists hold 2-byte
-offsets from a per-cell base row (4-byte rows when a cell spans more than 65,535 rows).
+Storage (about 28 bytes per triangle: 12 for its vertex indices, 4 for face_id, 2 per list
+entry (about four), and 8 per cell): the index keeps no copy of the coordinates. A triangle is a row of
+three int32 vertex indices into the mesh's own vertex array (shared with the Surface, which
+never changes it), and the rows are sorted by the cell of the triangle's centroid, so a cell's
+candidates are a few contiguous reads; ``face_id`` maps a row back to the caller's face index.
+The cell lists hold 2-byte offsets from a per-cell base row (4-byte rows when a cell spans more
+than 65,535 rows).
 
-Vertices are stored as (x - cx, y - cy, z) about the centre (cx, cy) of the mesh's xy bounds, so
-the edge functions work on small numbers even at UTM offsets. The centre is used only where that
-subtraction is exact for every coordinate in the grid (Sterbenz's lemma: c / 2 <= x <= 2 c, true
-of any mesh far from the origin compared with its size), else it is 0: the stored triangles and
-the translated query points are then exactly the caller's, and the inclusion test is the exact
-one (edge functions within their rounding bound of 0 are recomputed exactly), so a point exactly
-on the outer boundary, a shared edge or a vertex always hits a triangle that contains it.
+The cells are laid over coordinates relative to the centre (cx, cy) of the mesh's xy bounds,
+used only where that subtraction is exact for every coordinate in the grid (Sterbenz's lemma:
+c / 2 <= x <= 2 c, true of any mesh far from the origin compared with its size), else 0. The
+triangle test takes the caller's own coordinates and query point: its edge functions work on
+the differences vertex - point, small numbers even at UTM offsets (and equal to those of the
+centred coordinates, both subtractions being exact), and the inclusion test is the exact one
+(edge functions within their rounding bound of 0 are recomputed exactly), so a point exactly on
+the outer boundary, a shared edge or a vertex always hits a triangle that contains it.
 Degenerate triangles (zero xy-area, vertical ones included) are left out: they are never ground.
 
 Large batches are grouped by tiles of ``SORT_TILE_CELLS`` x ``SORT_TILE_CELLS`` cells into
@@ -97,11 +100,16 @@ class GridIndex:
     face_ids : (m,) int, optional
         The index each face reports (ascending, e.g. the caller's indices of a subset of its
         faces); default 0..m-1.
+    share_vertices : bool
+        Keep ``vertices`` itself (float64, C-contiguous, never to be changed while the index
+        lives: the Surface's own array) instead of a copy.
 
     Attributes
     ----------
     centre : (2,) float64
-        The (cx, cy) subtracted from x and y of every stored vertex.
+        The (cx, cy) the grid's cells are laid out about.
+    vertices : (n, 3) float64
+        The vertices the triangles index (shared or copied).
     cell_size : float
         The grid's cell size (m); ``shape`` is (ny, nx) cells.
     """
@@ -112,10 +120,18 @@ class GridIndex:
         faces: ArrayLike,
         cell_size: float | None = None,
         face_ids: ArrayLike | None = None,
+        share_vertices: bool = False,
     ):
         from surfwalk.surface import _kernels
 
-        v = np.ascontiguousarray(vertices, dtype=np.float64)
+        v = np.asarray(vertices)
+        if not (
+            share_vertices
+            and v.dtype == np.float64
+            and v.flags.c_contiguous
+            and v.flags.writeable  # numba types read-only arrays apart: one compile more
+        ):
+            v = np.array(v, dtype=np.float64, order="C")
         f = np.ascontiguousarray(faces, dtype=np.int64)
         if v.ndim != 2 or v.shape[1] != 3:
             raise SurfaceError(f"GridIndex: vertices must have shape (n, 3), got {v.shape}")
@@ -124,6 +140,8 @@ class GridIndex:
         if cell_size is not None and not (math.isfinite(cell_size) and cell_size > 0.0):
             raise SurfaceError(f"GridIndex: cell_size must be positive, got {cell_size}")
         self._k = _kernels
+        self._shared = v is vertices
+        self.vertices = v
         # checks, centre and triangle statistics: one pass in one kernel
         status, cx, cy, total, count, xmin, xmax, ymin, ymax = _kernels.grid_prepare(v, f)
         if status == _kernels.BUILD_FACE_RANGE:
@@ -170,48 +188,48 @@ class GridIndex:
         ref_count = np.zeros(n_cells + 1, dtype=np.int32)
         refs = _kernels.grid_count(v, f, params, pad, keys, key_count, ref_count)
         n_cell_ints = 2 * n_cells + 2
-        if refs + n_cell_ints + m > INT32_LIMIT:
+        if refs + n_cell_ints + 4 * m > INT32_LIMIT:
             raise SurfaceError(f"GridIndex: {self.n_faces} triangles need too many grid entries")
         params[_kernels.P_FACE_ID] = n_cell_ints
-        params[_kernels.P_IDS] = n_cell_ints + m
-        self._allocate(params, m, n_cell_ints + m + (refs + 1) // 2)
-        face_id = self.ints[n_cell_ints : n_cell_ints + m]
-        _kernels.grid_sort_pack(v, f, self.cx, self.cy, keys, key_count, face_id, self.tri)
-        span = _kernels.grid_lists(self.tri, self.params, pad, ref_count, self.ints, False)
+        params[_kernels.P_CORNERS] = n_cell_ints + m
+        params[_kernels.P_IDS] = n_cell_ints + 4 * m
+        self._allocate(params, n_cell_ints + 4 * m + (refs + 1) // 2)
+        _kernels.grid_sort_pack(f, keys, key_count, self.face_id, self.corners.reshape(-1))
+        span = _kernels.grid_lists(v, self.params, pad, ref_count, self.ints, False)
         if span > _kernels.UINT16_SPAN:  # absolute int32 rows (a cell spans too many rows)
             params[_kernels.P_WIDE] = 1.0
-            old_tri, old_face_id = self.tri, face_id  # views that keep the first buffer
+            rows = self.ints[n_cell_ints : n_cell_ints + 4 * m]  # face_id and corners
             key_count[:] = 0
             ref_count[:] = 0
             _kernels.grid_count(v, f, params, pad, keys, key_count, ref_count)
-            self._allocate(params, m, n_cell_ints + m + refs)
-            self.tri[:] = old_tri
-            self.ints[n_cell_ints : n_cell_ints + m] = old_face_id
-            _kernels.grid_lists(self.tri, self.params, pad, ref_count, self.ints, True)
+            self._allocate(params, n_cell_ints + 4 * m + refs)
+            self.ints[n_cell_ints : n_cell_ints + 4 * m] = rows
+            _kernels.grid_lists(v, self.params, pad, ref_count, self.ints, True)
         if face_ids is not None:  # ascending: ties (lowest index) still go the same way
             rows = self.face_id
             rows[:] = np.asarray(face_ids, dtype=np.int64)[rows]
         self.n_refs = int(refs)
         self.query = self._make_query()
 
-    def _allocate(self, params: NDArray[np.float64], m: int, n_ints: int) -> None:
-        """One float64 buffer [params | tri (m, 9) | ints (n_ints int32)], and the three views.
+    def _allocate(self, params: NDArray[np.float64], n_ints: int) -> None:
+        """One float64 buffer [params | ints (n_ints int32)], and its two views.
 
-        The scalar query takes the buffer alone: numba's dispatcher spends about 50 ns on every
-        array argument of a call, a fifth of a query from Python."""
+        The scalar query takes the buffer and the vertices alone: numba's dispatcher spends
+        about 50 ns on every array argument of a call, a fifth of a query from Python."""
         k = self._k
-        buf = np.empty(k.N_PARAMS + 9 * m + (n_ints + 1) // 2, dtype=np.float64)
+        buf = np.empty(k.N_PARAMS + (n_ints + 1) // 2, dtype=np.float64)
         buf[-1:] = 0.0  # the unused half of an odd number of int32 slots
         self._buf = buf
         self.params = buf[: k.N_PARAMS]
         self.params[:] = params
-        self.tri = buf[k.N_PARAMS : k.N_PARAMS + 9 * m].reshape(m, 9)
-        self.ints = buf[k.N_PARAMS + 9 * m :].view(np.int32)[:n_ints]
+        self.ints = buf[k.N_PARAMS :].view(np.int32)[:n_ints]
 
     @property
     def nbytes(self) -> int:
-        """Bytes held by the index's arrays."""
-        return int(self.tri.nbytes + self.ints.nbytes + self.params.nbytes)
+        """Bytes held by the index's own arrays (a copy of the vertices included, a shared
+        vertex array not)."""
+        own = 0 if self._shared else self.vertices.nbytes
+        return int(self.ints.nbytes + self.params.nbytes + own)
 
     def cell_counts(self) -> NDArray[np.int64]:
         """(nx*ny,) number of triangles listed in each grid cell (row-major, x fastest)."""
@@ -221,18 +239,25 @@ class GridIndex:
 
     @property
     def face_id(self) -> NDArray[np.int32]:
-        """Original face index of each row of ``tri``."""
+        """Original face index of each row."""
         p = self.params
-        return self.ints[int(p[self._k.P_FACE_ID]) : int(p[self._k.P_IDS])]
+        return self.ints[int(p[self._k.P_FACE_ID]) : int(p[self._k.P_CORNERS])]
+
+    @property
+    def corners(self) -> NDArray[np.int32]:
+        """(m, 3) vertex indices of each row's triangle (rows sorted by cell)."""
+        p = self.params
+        return self.ints[int(p[self._k.P_CORNERS]) : int(p[self._k.P_IDS])].reshape(-1, 3)
 
     def _make_query(self) -> Callable[..., Hit]:
         """The scalar query as a closure: no attribute lookups, one array argument."""
         kernel = self._k.grid_query
         buf = self._buf
+        verts = self.vertices
 
         def query(x: float, y: float, z_ref: float = math.inf) -> Hit:
             """Ground under (x, y) at or below z_ref: (z, nx, ny, nz, face), NaN/-1 for none."""
-            return kernel(buf, x, y, z_ref)
+            return kernel(buf, verts, x, y, z_ref)
 
         return query
 
@@ -261,7 +286,7 @@ class GridIndex:
         oz = np.empty(n, dtype=np.float64)
         on = np.empty((n, 3), dtype=np.float64)
         of = np.empty(n, dtype=np.int64)
-        args = (self.tri, self.ints, self.params)
+        args = (self.vertices, self.ints, self.params)
         if parallel is None:
             parallel = n >= PARALLEL_MIN_BATCH
         with one_thread_unless(parallel) as threads:

@@ -217,9 +217,12 @@ class Surface:
         label: str,
         walkable: Walkable = None,
     ) -> None:
-        vertices.setflags(write=False)
-        faces.setflags(write=False)
+        # the private array stays writable (never written): the compiled queries share it, and
+        # numba types read-only arrays apart (a second compile of every kernel)
         self._vertices = vertices
+        self._vertices_view = vertices.view()
+        self._vertices_view.setflags(write=False)
+        faces.setflags(write=False)
         self._faces = faces
         self._name = name
         self._label = label
@@ -327,7 +330,7 @@ class Surface:
     @property
     def vertices(self) -> NDArray[np.float64]:
         """(n, 3) float64 vertex positions (read-only)."""
-        return self._vertices
+        return self._vertices_view
 
     @property
     def faces(self) -> NDArray[np.int64]:
@@ -404,10 +407,11 @@ class Surface:
             (float(hi[0]), float(hi[1]), float(hi[2])),
         )
 
-    def _face_cross(self) -> NDArray[np.float64]:
-        """(m, 3) cross products (v1 - v0) x (v2 - v0): twice the area times the unit normal.
-        Computed when asked, not kept (24 bytes per face): only the two flags below are."""
-        v, f = self._vertices, self._faces
+    def _face_cross(self, lo: int = 0, hi: int | None = None) -> NDArray[np.float64]:
+        """(k, 3) cross products (v1 - v0) x (v2 - v0) of the faces lo:hi: twice the area times
+        the unit normal. Computed when asked, not kept (24 bytes per face): only the two flags
+        below are."""
+        v, f = self._vertices, self._faces[lo:hi]
         a = v[f[:, 0]]
         e1 = v[f[:, 1]] - a
         e2 = v[f[:, 2]] - a
@@ -423,9 +427,15 @@ class Surface:
 
     @cached_property
     def _face_flags(self) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
-        """(area non-zero, area seen from above non-zero) per face, from one cross product."""
-        cross = self._face_cross()
-        return np.any(cross != 0.0, axis=1), cross[:, 2] != 0.0
+        """(area non-zero, area seen from above non-zero) per face, from the cross products:
+        one compiled pass (surface/_kernels.face_flags), no temporaries."""
+        from surfwalk.surface import _kernels
+
+        m = len(self._faces)
+        area = np.empty(m, dtype=bool)
+        seen = np.empty(m, dtype=bool)
+        _kernels.face_flags(self._vertices, self._faces, area, seen)
+        return area, seen
 
     @cached_property
     def face_normals(self) -> NDArray[np.float64]:
@@ -507,10 +517,11 @@ class Surface:
             if ids is not None and self._walkable is not None:
                 index = _WalkableHeightfield(index, self._index("grid"), self._walkable)
         elif method == "grid":
+            v = self._vertices
             if ids is None:
-                index = GridIndex(self._vertices, self._faces)
+                index = GridIndex(v, self._faces, share_vertices=True)
             else:
-                index = GridIndex(self._vertices, self._faces[ids], face_ids=ids)
+                index = GridIndex(v, self._faces[ids], face_ids=ids, share_vertices=True)
         else:
             index = _ReferenceIndex(
                 self._vertices, self._faces, np.arange(len(self._faces)) if ids is None else ids
@@ -602,8 +613,16 @@ def _as_start(start: Start | Sequence[float], name: str) -> Start:
     return (x, y, heading)
 
 
+def _within_magnitude(v: NDArray[np.float64]) -> bool:
+    """Every coordinate finite and within MAX_COORDINATE_M: two reductions, no temporaries
+    (a NaN makes min or max NaN, and the comparison false)."""
+    return bool(-MAX_COORDINATE_M <= v.min() and v.max() <= MAX_COORDINATE_M)
+
+
 def _check_magnitude(v: NDArray[np.float64], name: str) -> None:
     """Refuse coordinates beyond MAX_COORDINATE_M (their products would overflow)."""
+    if _within_magnitude(v):
+        return
     big = np.abs(v) > MAX_COORDINATE_M
     if big.any():
         i, axis = np.argwhere(big)[0]
@@ -632,12 +651,13 @@ def _validated(
         raise SurfaceError(f"{name}: vertices must have shape (n, 3), got {v.shape}")
     if f_in.ndim != 2 or f_in.shape[1] != 3:
         raise SurfaceError(f"{name}: faces must have shape (m, 3), got {f_in.shape}")
-    bad = np.flatnonzero(~np.isfinite(v).all(axis=1))
-    if len(bad):
-        raise SurfaceError(
-            f"{name}: {len(bad)} vertex(es) are NaN or infinite (first: vertex {int(bad[0])})"
-        )
-    _check_magnitude(v, name)
+    if not _within_magnitude(v):  # the common case passes without temporaries
+        bad = np.flatnonzero(~np.isfinite(v).all(axis=1))
+        if len(bad):
+            raise SurfaceError(
+                f"{name}: {len(bad)} vertex(es) are NaN or infinite (first: vertex {int(bad[0])})"
+            )
+        _check_magnitude(v, name)
     if f_in.dtype.kind == "u" and f_in.max() > np.iinfo(np.int64).max:
         raise SurfaceError(f"{name}: face index {int(f_in.max())} is past the {len(v)} vertices")
     f = np.array(f_in, dtype=np.int64)

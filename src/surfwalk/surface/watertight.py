@@ -30,8 +30,8 @@ move a point that lies exactly on the outer boundary just outside (no neighbour 
 there). So the compiled test also takes a bound on the rounding error of the edge functions: a
 sign farther than that from 0 is certain, and when a sign that decides the answer is not, the
 three signs are computed exactly from the untranslated coordinates (Dekker's exact product and
-Shewchuk's exact expansion sum). The grid index's stored coordinates are the caller's exactly
-(grid_index.py, the centre), so the inclusion is the exact one: a point on an edge or vertex is
+Shewchuk's exact expansion sum). The grid index tests the caller's own coordinates (it keeps
+no copy of them: grid_index.py), so the inclusion is the exact one: a point on an edge or vertex is
 inside every triangle that contains it, on the boundary too. ``reference.py`` does the same with
 ``fractions.Fraction``.
 
