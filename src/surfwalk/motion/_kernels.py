@@ -348,12 +348,12 @@ def _ground(
     kind: int, hz: Any, gb: Any, x: float, y: float, z_ref: float
 ) -> tuple[float, float, float, float]:
     """(z, nx, ny, nz) of the ground under (x, y) at or below z_ref; NaN where there is none.
-    ``kind`` GROUND_HEIGHTFIELD: hz the heights, gb = (dx, dy, x0, y0); GROUND_GRID: gb the
-    grid index's buffer."""
+    ``kind`` GROUND_HEIGHTFIELD: hz the heights, gb = (dx, dy, x0, y0); GROUND_GRID: hz the
+    vertices, gb the grid index's buffer."""
     if kind == GROUND_HEIGHTFIELD:
         z, nx, ny, nz, _ = _hf_point(hz, gb[0], gb[1], gb[2], gb[3], x, y, z_ref)
     else:
-        z, nx, ny, nz, _ = grid_query(gb, x, y, z_ref)
+        z, nx, ny, nz, _ = grid_query(gb, hz, x, y, z_ref)
     return z, nx, ny, nz
 
 

@@ -158,8 +158,8 @@ def ground_of(surface: Any) -> tuple[int, Vec, Vec]:
     """(kind, heights, buffer) of the surface's compiled ground query for the tick kernel.
 
     A Surface whose ground query is the heightfield one (made from a heightmap, no walkable
-    mask): GROUND_HEIGHTFIELD, its heights and (dx, dy, x0, y0); any other Surface: GROUND_GRID
-    and its grid index's buffer (the walkable faces only).
+    mask): GROUND_HEIGHTFIELD, its heights and (dx, dy, x0, y0); any other Surface: GROUND_GRID,
+    its vertices and its grid index's buffer (the walkable faces only).
     """
     from surfwalk.surface import Surface
     from surfwalk.surface.heightfield import HeightfieldIndex
@@ -172,7 +172,7 @@ def ground_of(surface: Any) -> tuple[int, Vec, Vec]:
         grid = np.array([hf.dx, hf.dy, hf.x0, hf.y0], dtype=np.float64)
         return kern.GROUND_HEIGHTFIELD, z, grid
     index = surface._index("grid")
-    return kern.GROUND_GRID, np.zeros((1, 1)), index._buf
+    return kern.GROUND_GRID, index.vertices, index._buf
 
 
 class Crowd(InterpolationSwitches):
