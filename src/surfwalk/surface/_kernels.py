@@ -11,14 +11,40 @@ import math
 import warnings
 
 import numpy as np
-from numba import njit, prange
+from llvmlite import ir
+from numba import njit, prange, types
+from numba.core import cgutils
 from numba.core.errors import NumbaWarning
+from numba.extending import intrinsic
 
 from surfwalk.surface.heightfield import UNIT_FAST_MAX, UNIT_FAST_MIN
 
 # numba tries TBB first and warns when the installed TBB is too old, then uses OpenMP or its
 # own work queue anyway; the warning says nothing a surfwalk user can act on.
 warnings.filterwarnings("ignore", message=".*TBB threading layer", category=NumbaWarning)
+
+
+@intrinsic
+def prefetch_write(typingctx, arr, idx):  # pragma: no cover
+    """Ask for the cache line of arr[idx] (1-D), to be written (LLVM's prefetch; a hint that
+    never faults): the result writes of a grouped batch land at scattered places."""
+    sig = types.void(arr, idx)
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(
+            context, builder, signature.args[0], ary, [args[1]], wraparound=False
+        )
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
+        rw, locality, data = ir.Constant(i32, 1), ir.Constant(i32, 3), ir.Constant(i32, 1)
+        builder.call(fn, [builder.bitcast(ptr, i8p), rw, locality, data])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
 
 # ---------------------------------------------------------------------------------------------
 # The watertight vertical-ray / triangle test: see watertight.py for the derivation. It lives here
@@ -42,12 +68,12 @@ def vertical_hit(ax, ay, az, bx, by, bz, cx, cy, cz, px, py, bound):  # pragma: 
     u = tcx * tby - tcy * tbx
     v = tax * tcy - tay * tcx
     w = tbx * tay - tby * tax
-    # non-short-circuit & and | : one branch per triangle instead of six unpredictable ones
-    if ((u < -bound) | (v < -bound) | (w < -bound)) & ((u > bound) | (v > bound) | (w > bound)):
+    # the smallest and the largest edge function decide: one branch per triangle, few compares
+    lo = min(u, v, w)
+    hi = max(u, v, w)
+    if (lo < -bound) & (hi > bound):
         return False, 0.0  # two signs certainly differ
-    if not (
-        ((u > bound) & (v > bound) & (w > bound)) | ((u < -bound) & (v < -bound) & (w < -bound))
-    ):
+    if not ((lo > bound) | (hi < -bound)):  # some sign is uncertain
         su = _exact_edge_sign(bx, by, cx, cy, px, py)
         sv = _exact_edge_sign(cx, cy, ax, ay, px, py)
         sw = _exact_edge_sign(ax, ay, bx, by, px, py)
@@ -256,15 +282,25 @@ one), and 2 bytes per list entry instead of 4."""
 
 UINT16_SPAN = 65_535
 
+SCATTER_AHEAD = 16
+"""A grouped batch asks for the result slots of the point this many places ahead (points)."""
+
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _unpack(ints, params):  # pragma: no cover
-    """(cells, (ids32, ids16, wide), face_id, corners) views of the packed int32 array."""
+    """(cells, (ids32, ids16, wide), face_id, corners) views of the packed int32 array; the
+    corners as uint32: unsigned indices spare numba's negative-index wraparound on every vertex
+    read (about a tenth of a query)."""
     b = int(params[P_FACE_ID])
     c = int(params[P_CORNERS])
     d = int(params[P_IDS])
     ids = ints[d:]
-    return ints[:b], (ids, ids.view(np.uint16), params[P_WIDE] != 0.0), ints[b:c], ints[c:d]
+    return (
+        ints[:b],
+        (ids, ids.view(np.uint16), params[P_WIDE] != 0.0),
+        ints[b:c],
+        ints[c:d].view(np.uint32),
+    )
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -495,7 +531,7 @@ def _hit_list(
     best = -np.inf
     best_face = -1
     for k in range(start, stop):
-        t = base + ids[k]
+        t = np.uint32(base + ids[k])  # unsigned: no wraparound on the corner reads
         ia = corners[3 * t]
         ib = corners[3 * t + 1]
         ic = corners[3 * t + 2]
@@ -546,7 +582,16 @@ def _face_normal(verts, corners, t):  # pragma: no cover
     return unit_vector(nx, ny, nz)
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+GRID_QUERY_SIGNATURE = (
+    "Tuple((float64, float64, float64, float64, int64))"
+    "(float64[::1], float64[:, ::1], float64, float64, float64)"
+)
+"""grid_query's one compiled signature: numba then converts int (and float32) arguments itself
+(Surface.ground needs no float() calls) and refuses others with a TypeError, compiling nothing
+new."""
+
+
+@njit(GRID_QUERY_SIGNATURE, cache=True, nogil=True, error_model="numpy")
 def grid_query(buf, verts, x, y, z_ref):  # pragma: no cover
     """One ground query at the world point (x, y): (z, nx, ny, nz, face). buf is the index's
     one float64 buffer [params | ints] (GridIndex._allocate), verts its (n, 3) vertices."""
@@ -677,7 +722,14 @@ def _scatter_impl(
     verts, corners, cells, ids32, ids16, wide, face_id, params, xs, ys, zr, idx, oz, on, of
 ):  # pragma: no cover
     tri_ids = (ids32, ids16, wide)
-    for k in prange(xs.shape[0]):
+    n = xs.shape[0]
+    flat = on.reshape(-1)
+    for k in prange(n):
+        if k + SCATTER_AHEAD < n:
+            j = idx[k + SCATTER_AHEAD]
+            prefetch_write(oz, j)
+            prefetch_write(flat, 3 * j)
+            prefetch_write(of, j)
         _grid_point_to(
             verts, corners, face_id, cells, tri_ids, params, xs[k], ys[k], zr[k], oz, on, of,
             idx[k],

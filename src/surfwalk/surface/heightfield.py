@@ -171,7 +171,7 @@ class HeightfieldIndex:
                 from surfwalk.surface import _kernels
 
                 kernel = _kernels.hf_query
-            return kernel(z, grid, x, y, z_ref)
+            return kernel(z, grid, float(x), float(y), float(z_ref))  # no int compiles
 
         return query
 

@@ -106,6 +106,7 @@ class _ReferenceIndex:
         self.ids = ids
 
     def query(self, x: float, y: float, z_ref: float) -> tuple[float, float, float, float, int]:
+        x, y, z_ref = float(x), float(y), float(z_ref)
         z, n, f = self.query_batch(np.array([x]), np.array([y]), np.array([z_ref]))
         return float(z[0]), float(n[0, 0]), float(n[0, 1]), float(n[0, 2]), int(f[0])
 
@@ -543,12 +544,10 @@ class Surface:
             query = self._index(method).query
             if method == "auto":
                 self._auto_query = query
-        try:
-            z, nx, ny, nz, face = query(float(x), float(y), float(z_ref))
-        except (TypeError, ValueError):
-            raise UsageError(
-                f"ground: x, y and z_ref must be numbers, got x={x!r}, y={y!r}, z_ref={z_ref!r}"
-            ) from None
+        try:  # the grid index's kernel takes ints and floats as they are (one signature)
+            z, nx, ny, nz, face = query(x, y, z_ref)
+        except (TypeError, ValueError, OverflowError):
+            z, nx, ny, nz, face = _query_numbers(query, x, y, z_ref)
         if face < 0:
             return None
         # tuple.__new__ is GroundHit(z, normal, face) without the keyword handling (2x faster)
@@ -599,6 +598,21 @@ class Surface:
             f"Surface({self._name!r},{kind} {len(self._vertices)} vertices, "
             f"{len(self._faces)} triangles{walk})"
         )
+
+
+def _query_numbers(
+    query: Any, x: Any, y: Any, z_ref: Any
+) -> tuple[float, float, float, float, int]:
+    """query(float(x), float(y), float(z_ref)) for anything float() takes (numpy scalars and
+    0-d arrays, Fractions, ...), or a UsageError naming the arguments."""
+    try:
+        args = float(x), float(y), float(z_ref)
+    except (TypeError, ValueError, OverflowError):
+        raise UsageError(
+            f"ground: x, y and z_ref must be numbers, got x={x!r}, y={y!r}, z_ref={z_ref!r}"
+        ) from None
+    hit: tuple[float, float, float, float, int] = query(*args)
+    return hit
 
 
 def _as_start(start: Start | Sequence[float], name: str) -> Start:
