@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from typing import Any
 
 import numpy as np
 from numba import njit, prange
@@ -74,7 +75,12 @@ def _two_product(a, b):  # pragma: no cover
     return x, ((a_hi * b_hi - x) + a_hi * b_lo + a_lo * b_hi) + a_lo * b_lo
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+#: numba's private option to keep reference counting: _exact_edge_sign allocates, and a caller
+#: compiled without it (motion's tick) would otherwise make it inherit theirs
+_REFCOUNTED: dict[str, Any] = {"_nrt": True}
+
+
+@njit(cache=True, nogil=True, error_model="numpy", **_REFCOUNTED)
 def _exact_edge_sign(p1x, p1y, p2x, p2y, px, py):  # pragma: no cover
     """The exact sign (-1, 0, 1) of (p2x - px)(p1y - py) - (p2y - py)(p1x - px).
 
