@@ -39,22 +39,21 @@ _numba_cache.register()
 from surfwalk.surface._kernels import _hf_point, grid_query  # noqa: E402 (after the locator)
 from surfwalk.surface._obstacle_kernels import obstacle_nearest  # noqa: E402
 
-#: Options of the per-walker helpers: inlined by LLVM (``forceinline``; numba's own
+#: Options of the small per-walker helpers: inlined by LLVM (``forceinline``; numba's own
 #: ``inline="always"`` compiles for minutes), and numba's private ``_nrt=False``: no reference
-#: counting of the array arguments once per walker and helper (atomic operations that doubled
-#: the tick). The helpers allocate nothing.
+#: counting of the array arguments once per walker and helper (atomic operations on one counter
+#: shared by both threads, which doubled the tick). Nothing in the tick allocates (the ground's
+#: exact edge test, which does, is compiled with its own reference counting).
 _INLINE: dict[str, Any] = {
     "cache": True,
     "error_model": "numpy",
     "forceinline": True,
     "_nrt": False,
 }
-#: The helpers that query the ground keep reference counting: the ground queries of surface/
-#: may allocate (its exact edge test does), which numba refuses without it.
-_INLINE_QUERY: dict[str, Any] = {"cache": True, "error_model": "numpy", "forceinline": True}
-#: The rules' helpers, called (not inlined) from the tick: each is compiled once, not inlined at
-#: every call site (inlining them everywhere made the first compile take minutes).
-_CALLED: dict[str, Any] = {"cache": True, "error_model": "numpy"}
+#: The rules' and the event's functions, called (not inlined) from the tick: each is compiled
+#: once, not inlined at every call site (inlining the whole tree into the tick's parallel loop
+#: made the first compile take minutes); they run for the walkers that take an event only.
+_CALLED: dict[str, Any] = {"cache": True, "error_model": "numpy", "_nrt": False}
 
 # The lecture's constants as literals numba folds (interpolation.py names them):
 _POS_FACTOR = 0.08  # LECTURE_POSITION_FACTOR
@@ -119,9 +118,11 @@ NI = 4
     P_T, P_RATE, P_RATIO, P_TURN, P_STEP, P_HEIGHT, P_STEP_HEIGHT, P_MODE, P_PER_FRAME,
     P_ON_GROUND, P_SLOPE_LIMIT, P_COS_SLOPE, P_MAX_UP, P_MAX_DOWN, P_LEDGE_FALL, P_GRAVITY,
     P_ZTAU, P_RADIUS, P_SLIDE, P_TILT, P_CONST_SPEED, P_MAX_EVENTS, P_GROUND_KIND, P_EVENT_TOL,
-    P_COLLIDE,
-) = range(25)  # fmt: skip
-N_PARAMS = 25
+    P_COLLIDE, P_COV_X0, P_COV_Y0, P_COV_INV_S,
+) = range(28)  # fmt: skip
+N_PARAMS = 28
+# P_COV_*: the coverage grid of a general mesh (motion/coverage.py; the tick's ``hz`` argument on
+# the grid path): its corner (m) and 1 / cell size (1/m; 0: none)
 GROUND_HEIGHTFIELD, GROUND_GRID = 0, 1
 
 # ------------------------------------------------------------------------------- rotations
@@ -141,11 +142,11 @@ def _qmul(
 
 
 @numba.njit(**_INLINE)
-def _slerp4(
-    a0: float, a1: float, a2: float, a3: float, b0: float, b1: float, b2: float, b3: float,
-    t: float,
-) -> tuple[float, float, float, float]:  # fmt: skip
-    """pose.slerp((a0..a3), (b0..b3), t): shortest path, normalized lerp when nearly parallel."""
+def _slerp_prep(
+    a0: float, a1: float, a2: float, a3: float, b0: float, b1: float, b2: float, b3: float
+) -> tuple[float, float, float, float, float, float, float, float, float, float]:
+    """The part of pose.slerp(a, b, ·) that does not depend on t: (a (4) normalized, b (4)
+    normalized and turned to the short way, theta, 1/sin(theta) or 0 for the normalized lerp)."""
     ia = 1.0 / math.sqrt(a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3)
     ib = 1.0 / math.sqrt(b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3)
     a0, a1, a2, a3 = a0 * ia, a1 * ia, a2 * ia, a3 * ia
@@ -155,18 +156,24 @@ def _slerp4(
         b0, b1, b2, b3, d = -b0, -b1, -b2, -b3, -d
     d = min(1.0, d)
     if d >= _LERP_ABOVE_COS:
-        s = 0.0
-        theta = 0.0
-    else:
-        theta = math.acos(d)
-        s = math.sin(theta)
-    if s < _LERP_BELOW_SIN:
+        return a0, a1, a2, a3, b0, b1, b2, b3, 0.0, 0.0
+    theta = math.acos(d)
+    s = math.sin(theta)
+    return a0, a1, a2, a3, b0, b1, b2, b3, theta, (1.0 / s if s >= _LERP_BELOW_SIN else 0.0)
+
+
+@numba.njit(**_INLINE)
+def _slerp_eval(
+    a0: float, a1: float, a2: float, a3: float, b0: float, b1: float, b2: float, b3: float,
+    theta: float, inv_s: float, t: float,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """slerp at t from _slerp_prep's (a, b, theta, inv_s), normalized."""
+    if inv_s == 0.0:
         r0 = a0 + (b0 - a0) * t
         r1 = a1 + (b1 - a1) * t
         r2 = a2 + (b2 - a2) * t
         r3 = a3 + (b3 - a3) * t
     else:
-        inv_s = 1.0 / s
         wa = math.sin((1.0 - t) * theta) * inv_s
         wb = math.sin(t * theta) * inv_s
         r0 = wa * a0 + wb * b0
@@ -178,32 +185,27 @@ def _slerp4(
 
 
 @numba.njit(**_INLINE)
+def _slerp4(
+    a0: float, a1: float, a2: float, a3: float, b0: float, b1: float, b2: float, b3: float,
+    t: float,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """pose.slerp((a0..a3), (b0..b3), t): shortest path, normalized lerp when nearly parallel."""
+    p0, p1, p2, p3, q0, q1, q2, q3, theta, inv_s = _slerp_prep(a0, a1, a2, a3, b0, b1, b2, b3)
+    return _slerp_eval(p0, p1, p2, p3, q0, q1, q2, q3, theta, inv_s, t)
+
+
+@numba.njit(**_INLINE)
 def _rot_setup(F: Any, i: int) -> None:
-    """Prepare the segment's slerp(q0, q_t, ·) once: q0 normalized in place; F_ROT = (b (4): q_t
-    normalized, sign flipped to the short way; theta; 1/sin(theta), or 0 for the normalized lerp).
-    """
-    q0 = F_SEG_Q0
-    ia = 1.0 / math.sqrt(F[i, q0] ** 2 + F[i, q0 + 1] ** 2 + F[i, q0 + 2] ** 2 + F[i, q0 + 3] ** 2)
-    tq = F_TQ
-    ib = 1.0 / math.sqrt(F[i, tq] ** 2 + F[i, tq + 1] ** 2 + F[i, tq + 2] ** 2 + F[i, tq + 3] ** 2)
-    d = 0.0
-    for c in range(4):
-        F[i, q0 + c] *= ia
-        F[i, F_ROT + c] = F[i, tq + c] * ib
-        d += F[i, q0 + c] * F[i, F_ROT + c]
-    if d < 0.0:
-        for c in range(4):
-            F[i, F_ROT + c] = -F[i, F_ROT + c]
-        d = -d
-    d = min(1.0, d)
-    if d >= _LERP_ABOVE_COS:
-        F[i, F_ROT + 4] = 0.0
-        F[i, F_ROT + 5] = 0.0
-        return
-    theta = math.acos(d)
-    s = math.sin(theta)
-    F[i, F_ROT + 4] = theta
-    F[i, F_ROT + 5] = 1.0 / s if s >= _LERP_BELOW_SIN else 0.0
+    """Prepare the segment's slerp(q0, q_t, ·) once (_slerp_prep): q0 normalized in place;
+    F_ROT = (b (4), theta, 1/sin(theta) or 0)."""
+    q0, r = F_SEG_Q0, F_ROT
+    p = _slerp_prep(
+        F[i, q0], F[i, q0 + 1], F[i, q0 + 2], F[i, q0 + 3],
+        F[i, F_TQ], F[i, F_TQ + 1], F[i, F_TQ + 2], F[i, F_TQ + 3],
+    )  # fmt: skip
+    F[i, q0], F[i, q0 + 1], F[i, q0 + 2], F[i, q0 + 3] = p[0], p[1], p[2], p[3]
+    F[i, r], F[i, r + 1], F[i, r + 2], F[i, r + 3] = p[4], p[5], p[6], p[7]
+    F[i, r + 4], F[i, r + 5] = p[8], p[9]
 
 
 @numba.njit(cache=True)
@@ -220,27 +222,12 @@ def _rot_at(F: Any, i: int, t: float, out: int) -> None:
         for c in range(4):
             F[i, out + c] = F[i, F_ROT + c]
         return
-    a0, a1, a2, a3 = F[i, F_SEG_Q0], F[i, F_SEG_Q0 + 1], F[i, F_SEG_Q0 + 2], F[i, F_SEG_Q0 + 3]
-    b0, b1, b2, b3 = F[i, F_ROT], F[i, F_ROT + 1], F[i, F_ROT + 2], F[i, F_ROT + 3]
-    inv_s = F[i, F_ROT + 5]
-    if inv_s == 0.0:
-        r0 = a0 + (b0 - a0) * t
-        r1 = a1 + (b1 - a1) * t
-        r2 = a2 + (b2 - a2) * t
-        r3 = a3 + (b3 - a3) * t
-    else:
-        theta = F[i, F_ROT + 4]
-        wa = math.sin((1.0 - t) * theta) * inv_s
-        wb = math.sin(t * theta) * inv_s
-        r0 = wa * a0 + wb * b0
-        r1 = wa * a1 + wb * b1
-        r2 = wa * a2 + wb * b2
-        r3 = wa * a3 + wb * b3
-    inv = 1.0 / math.sqrt(r0 * r0 + r1 * r1 + r2 * r2 + r3 * r3)
-    F[i, out] = r0 * inv
-    F[i, out + 1] = r1 * inv
-    F[i, out + 2] = r2 * inv
-    F[i, out + 3] = r3 * inv
+    q0, r = F_SEG_Q0, F_ROT
+    r0, r1, r2, r3 = _slerp_eval(
+        F[i, q0], F[i, q0 + 1], F[i, q0 + 2], F[i, q0 + 3],
+        F[i, r], F[i, r + 1], F[i, r + 2], F[i, r + 3], F[i, r + 4], F[i, r + 5], t,
+    )  # fmt: skip
+    F[i, out], F[i, out + 1], F[i, out + 2], F[i, out + 3] = r0, r1, r2, r3
 
 
 @numba.njit(**_INLINE)
@@ -343,7 +330,7 @@ def _mode_pose(F: Any, ints: Any, i: int, t: float, prm: Any) -> None:
 # ----------------------------------------------------------------------------------- ground
 
 
-@numba.njit(**_INLINE_QUERY)
+@numba.njit(**_INLINE)
 def _ground(
     kind: int, hz: Any, gb: Any, x: float, y: float, z_ref: float
 ) -> tuple[float, float, float, float]:
@@ -418,6 +405,16 @@ def _accept(
     return ST_OK, gq, nx, ny, nz, falls
 
 
+@numba.njit(**_INLINE)
+def _covered(cov: Any, x0: float, y0: float, inv_s: float, x: float, y: float) -> bool:
+    """Whether (x, y) is in a cell the coverage grid cov marks (ground everywhere in it)."""
+    fi = (x - x0) * inv_s
+    fj = (y - y0) * inv_s
+    if not (0.0 <= fi < cov.shape[1] and 0.0 <= fj < cov.shape[0]):
+        return False
+    return cov[int(fj), int(fi)] != 0.0
+
+
 @numba.njit(**_CALLED)
 def _footprint(
     prm: Any, kind: int, hz: Any, gb: Any, x: float, y: float, g: float, tan_g: float, r: float
@@ -426,7 +423,8 @@ def _footprint(
     from above) at the radius in 8 directions (world-fixed: the shape does not turn with the step). ST_NO_GROUND
     at the outer edge; ST_LEDGE where a probe finds a drop beyond max_step_down and ``ledge`` is
     "block". On a heightfield without "block" the probes reduce to the grid's rectangle shrunk
-    by r (the same answer, without the queries)."""
+    by r (the same answer, without the queries); on a mesh without "block" a probe in a cell of
+    the coverage grid (``hz`` on that path, motion/coverage.py) has ground without a query."""
     block = prm[P_LEDGE_FALL] == 0.0
     if kind == GROUND_HEIGHTFIELD:
         rows, cols = hz.shape
@@ -440,6 +438,8 @@ def _footprint(
             return ST_NO_GROUND
         if not block:
             return ST_OK
+    # on a mesh without "block", a probe in a cell the coverage grid marks has ground: no query
+    inv_s = prm[P_COV_INV_S] if not block else 0.0
     d = r * math.sqrt(0.5)
     for k in range(8):
         if k < 4:
@@ -448,6 +448,8 @@ def _footprint(
         else:
             dx = d if k % 2 == 0 else -d
             dy = d if k < 6 else -d
+        if inv_s != 0.0 and _covered(hz, prm[P_COV_X0], prm[P_COV_Y0], inv_s, x + dx, y + dy):
+            continue
         g2, _, _, n2z = _ground(kind, hz, gb, x + dx, y + dy, math.inf)
         if g2 != g2:
             return ST_NO_GROUND
@@ -456,7 +458,7 @@ def _footprint(
     return ST_OK
 
 
-@numba.njit(**_INLINE_QUERY)
+@numba.njit(**_CALLED)
 def _move(
     prm: Any, kind: int, hz: Any, gb: Any, ob: Any, px: float, py: float, gp: float,
     tan_p: float, dx: float, dy: float,
@@ -590,7 +592,7 @@ def _apply_pop(F: Any, i: int, t_pop: float, prm: Any) -> None:
 # ----------------------------------------------------------------------------------- events
 
 
-@numba.njit(**_INLINE_QUERY)
+@numba.njit(**_CALLED)
 def _event(
     i: int, te: float, a: int, prm: Any, yaw: Any, F: Any, ints: Any, kind: int, hz: Any,
     gb: Any, ob: Any,
@@ -690,7 +692,7 @@ def _event(
 # ------------------------------------------------------------------------------------- pose
 
 
-@numba.njit(**_INLINE_QUERY)
+@numba.njit(**_INLINE)
 def _pose(i: int, t: float, prm: Any, F: Any, ints: Any, kind: int, hz: Any, gb: Any) -> None:
     """The shown pose at t: the mode's pose, a fall, the on-ground re-projection, smoothing."""
     _mode_pose(F, ints, i, t, prm)
@@ -751,7 +753,7 @@ def _cap_events(
             knext[r, i] = tp + first / rate
 
 
-@numba.njit(**_INLINE_QUERY)
+@numba.njit(**_INLINE)
 def _tick_walker(
     i: int, prm: Any, yaw: Any, kp: Any, kr: Any, kk: Any, kpend: Any, knext: Any, F: Any,
     ints: Any, hz: Any, gb: Any, ob: Any,
@@ -812,6 +814,11 @@ def _yaw_halves(turn: float) -> tuple[float, float, float, float]:
     return math.cos(yl / 2.0), math.sin(yl / 2.0), math.cos(yr / 2.0), math.sin(yr / 2.0)
 
 
+#: Rows of the tick's per-chunk summary after the 8 key rows (earliest next event per row): the
+#: latest segment start, whether any pose is unsettled (falling, a smoothing offset or a pending
+#: pop), the fewest frames of a frame-counted split (-1 when one has just started).
+S_SEG_T0_MAX, S_BUSY, S_FRAMES_MIN = 8, 9, 10
+N_SUMMARY = 11
 #: Walkers per work item of :func:`tick`, about (the walkers are split into equal chunks).
 TICK_CHUNK = 4096
 #: Crowds at least this large tick on all cores.
@@ -821,27 +828,37 @@ PARALLEL_MIN_WALKERS = 8192
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def tick(
     prm: Any, kp: Any, kr: Any, kk: Any, kpend: Any, knext: Any, F: Any, ints: Any, hz: Any,
-    gb: Any, ob: Any, next_min: Any,
+    gb: Any, ob: Any, summary: Any,
 ) -> None:  # fmt: skip
-    """Every walker's tick, in next_min.shape[1] equal chunks over numba's threads;
-    next_min[r, k] = chunk k's earliest next event time of key row r.
+    """Every walker's tick, in summary.shape[1] equal chunks over numba's threads; summary[:, k]
+    = chunk k's summary (rows: the 8 key rows' earliest next event time, then S_*), so that
+    Crowd.update needs no pass of its own over the walkers.
 
     Always a prange loop (on one thread for small crowds): numba compiles a prange body better
     than a plain loop (2.7x here, measured).
     """
     n = F.shape[0]
-    chunks = next_min.shape[1]
+    chunks = summary.shape[1]
     yaw = _yaw_halves(prm[P_TURN])
     for k in numba.prange(chunks):
         lo = k * n // chunks
         hi = (k + 1) * n // chunks
         for r in range(8):
-            next_min[r, k] = math.inf
+            summary[r, k] = math.inf
+        t0_max = -math.inf
+        busy = False
+        frames_min = math.inf
         for i in range(lo, hi):
             _tick_walker(i, prm, yaw, kp, kr, kk, kpend, knext, F, ints, hz, gb, ob)
             for r in range(8):
-                if knext[r, i] < next_min[r, k]:
-                    next_min[r, k] = knext[r, i]
+                if knext[r, i] < summary[r, k]:
+                    summary[r, k] = knext[r, i]
+            t0_max = max(t0_max, F[i, F_SEG_T0])
+            busy |= F[i, F_FALL_LAND] > -math.inf or F[i, F_ZOFF] != 0.0 or F[i, F_POP_U] <= 1.0
+            frames_min = min(frames_min, -1.0 if ints[i, I_FRESH] else float(ints[i, I_FRAMES]))
+        summary[S_SEG_T0_MAX, k] = t0_max
+        summary[S_BUSY, k] = 1.0 if busy else 0.0
+        summary[S_FRAMES_MIN, k] = frames_min
 
 
 @numba.njit(cache=True)

@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from surfwalk.errors import UsageError
 from surfwalk.motion import _kernels as kern
 from surfwalk.motion import interpolation as interp
+from surfwalk.motion.coverage import coverage_of
 from surfwalk.motion.params import STATUSES, MotionParams, params_from
 from surfwalk.motion.switches import InterpolationSwitches, check_finite
 from surfwalk.motion.timing import FpsMeter
@@ -158,8 +159,9 @@ def ground_of(surface: Any) -> tuple[int, Vec, Vec]:
     """(kind, heights, buffer) of the surface's compiled ground query for the tick kernel.
 
     A Surface whose ground query is the heightfield one (made from a heightmap, no walkable
-    mask): GROUND_HEIGHTFIELD, its heights and (dx, dy, x0, y0); any other Surface: GROUND_GRID
-    and its grid index's buffer (the walkable faces only).
+    mask): GROUND_HEIGHTFIELD, its heights and (dx, dy, x0, y0); any other Surface: GROUND_GRID,
+    its coverage grid (motion/coverage.py, in the heights' place) and its grid index's buffer
+    (the walkable faces only).
     """
     from surfwalk.surface import Surface
     from surfwalk.surface.heightfield import HeightfieldIndex
@@ -172,7 +174,7 @@ def ground_of(surface: Any) -> tuple[int, Vec, Vec]:
         grid = np.array([hf.dx, hf.dy, hf.x0, hf.y0], dtype=np.float64)
         return kern.GROUND_HEIGHTFIELD, z, grid
     index = surface._index("grid")
-    return kern.GROUND_GRID, np.zeros((1, 1)), index._buf
+    return kern.GROUND_GRID, coverage_of(surface)[0], index._buf
 
 
 class Crowd(InterpolationSwitches):
@@ -209,13 +211,15 @@ class Crowd(InterpolationSwitches):
         self._I = np.zeros((n, kern.NI), dtype=np.int64)
         self._keys = _Keys(n)
         chunks = max(1, n // kern.TICK_CHUNK) if n >= kern.PARALLEL_MIN_WALKERS else 1
-        self._next_min = np.empty((8, chunks))
+        self._summary = np.empty((kern.N_SUMMARY, chunks))
         self._prm = np.zeros(kern.N_PARAMS)
         self._fps = FpsMeter()
         self.reset()
 
     def _bind(self, surface: Any) -> None:
         self._ground = ground_of(surface)
+        grid_path = self._ground[0] == kern.GROUND_GRID
+        self._coverage = coverage_of(surface)[1] if grid_path else (0.0, 0.0, 0.0)
         obstacles = surface.obstacles
         self._obstacles = obstacles.buf
         self._has_obstacles = obstacles.n_obstacles > 0
@@ -418,12 +422,12 @@ class Crowd(InterpolationSwitches):
             return
         kind, hz, gb = self._ground
         prm = self._fill_params(t, kind)
-        with one_thread_unless(self._next_min.shape[1] > 1):
+        with one_thread_unless(self._summary.shape[1] > 1):
             kern.tick(
                 prm, keys.t_press, keys.t_release, keys.k, keys.pending, keys.next_te, self._F,
-                self._I, hz, gb, self._obstacles, self._next_min,
+                self._I, hz, gb, self._obstacles, self._summary,
             )  # fmt: skip
-        keys.next_time = float(self._next_min.min())
+        keys.next_time = float(self._summary[:8].min())
         self._t = t
         self._at_rest = self._poses_final(t)
 
@@ -459,6 +463,8 @@ class Crowd(InterpolationSwitches):
         prm[K.P_MAX_EVENTS] = p.max_events_per_update
         prm[K.P_GROUND_KIND] = kind
         prm[K.P_EVENT_TOL] = p.event_tolerance
+        x0, y0, inv_s = self._coverage
+        prm[K.P_COV_X0], prm[K.P_COV_Y0], prm[K.P_COV_INV_S] = x0, y0, inv_s
         return prm
 
     def _poses_final(self, t: float) -> bool:
@@ -467,9 +473,10 @@ class Crowd(InterpolationSwitches):
         Exact: "none" shows the targets; the linear split's v is clamped at 1 once past one
         event period (time-based) or 1/ratio frames (frame-counted); and nothing falls, no pop is
         pending and no smoothing offset is left. The exponential modes never finish exactly.
+        Read from the tick's summary (valid right after a tick).
         """
         mode = self.effective_mode
-        F, K = self._F, kern
+        summary, K = self._summary, kern
         if mode == interp.MODE_EXPONENTIAL:
             return False
         if mode == interp.MODE_LINEAR:
@@ -477,16 +484,11 @@ class Crowd(InterpolationSwitches):
                 if self.params.measured_fps:
                     return False
                 ratio = self.event_rate / float(self.params.assumed_fps)
-                frames = self._I[:, K.I_FRAMES]
-                if self._I[:, K.I_FRESH].any() or frames.min() * ratio < 1.0:
+                if summary[K.S_FRAMES_MIN].min() * ratio < 1.0:  # -1: a split just started
                     return False
-            elif (t - F[:, K.F_SEG_T0].max()) * self.event_rate < 1.0:
+            elif (t - summary[K.S_SEG_T0_MAX].max()) * self.event_rate < 1.0:
                 return False
-        return bool(
-            not (F[:, K.F_FALL_LAND] > -math.inf).any()
-            and not (F[:, K.F_ZOFF] != 0.0).any()
-            and not (F[:, K.F_POP_U] <= 1.0).any()
-        )
+        return not summary[K.S_BUSY].any()
 
     def _restart_segments(self) -> None:
         """New segments from the current poses at the last update time (mode changes, ...).
