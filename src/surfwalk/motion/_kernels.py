@@ -118,11 +118,11 @@ NI = 4
     P_T, P_RATE, P_RATIO, P_TURN, P_STEP, P_HEIGHT, P_STEP_HEIGHT, P_MODE, P_PER_FRAME,
     P_ON_GROUND, P_SLOPE_LIMIT, P_COS_SLOPE, P_MAX_UP, P_MAX_DOWN, P_LEDGE_FALL, P_GRAVITY,
     P_ZTAU, P_RADIUS, P_SLIDE, P_TILT, P_CONST_SPEED, P_MAX_EVENTS, P_GROUND_KIND, P_EVENT_TOL,
-    P_COLLIDE, P_COV_X0, P_COV_Y0, P_COV_INV_S,
-) = range(28)  # fmt: skip
-N_PARAMS = 28
-# P_COV_*: the coverage grid of a general mesh (motion/coverage.py; the tick's ``hz`` argument on
-# the grid path): its corner (m) and 1 / cell size (1/m; 0: none)
+    P_COLLIDE, P_COV_X0, P_COV_Y0, P_COV_INV_S, P_COV_NX, P_COV_NY,
+) = range(30)  # fmt: skip
+N_PARAMS = 30
+# P_COV_*: the coverage grid of a general mesh (motion/coverage.py): its corner (m), 1 / cell
+# size (1/m; 0: none) and cells; its cells (1.0: covered) follow the options in prm, row by row
 GROUND_HEIGHTFIELD, GROUND_GRID = 0, 1
 
 # ------------------------------------------------------------------------------- rotations
@@ -335,12 +335,12 @@ def _ground(
     kind: int, hz: Any, gb: Any, x: float, y: float, z_ref: float
 ) -> tuple[float, float, float, float]:
     """(z, nx, ny, nz) of the ground under (x, y) at or below z_ref; NaN where there is none.
-    ``kind`` GROUND_HEIGHTFIELD: hz the heights, gb = (dx, dy, x0, y0); GROUND_GRID: gb the
-    grid index's buffer."""
+    ``kind`` GROUND_HEIGHTFIELD: hz the heights, gb = (dx, dy, x0, y0); GROUND_GRID: hz the
+    vertices, gb the grid index's buffer."""
     if kind == GROUND_HEIGHTFIELD:
         z, nx, ny, nz, _ = _hf_point(hz, gb[0], gb[1], gb[2], gb[3], x, y, z_ref)
     else:
-        z, nx, ny, nz, _ = grid_query(gb, x, y, z_ref)
+        z, nx, ny, nz, _ = grid_query(gb, hz, x, y, z_ref)
     return z, nx, ny, nz
 
 
@@ -406,13 +406,14 @@ def _accept(
 
 
 @numba.njit(**_INLINE)
-def _covered(cov: Any, x0: float, y0: float, inv_s: float, x: float, y: float) -> bool:
-    """Whether (x, y) is in a cell the coverage grid cov marks (ground everywhere in it)."""
-    fi = (x - x0) * inv_s
-    fj = (y - y0) * inv_s
-    if not (0.0 <= fi < cov.shape[1] and 0.0 <= fj < cov.shape[0]):
+def _covered(prm: Any, inv_s: float, x: float, y: float) -> bool:
+    """Whether (x, y) is in a cell the coverage grid (in prm) marks: ground everywhere in it."""
+    fi = (x - prm[P_COV_X0]) * inv_s
+    fj = (y - prm[P_COV_Y0]) * inv_s
+    nx = prm[P_COV_NX]
+    if not (0.0 <= fi < nx and 0.0 <= fj < prm[P_COV_NY]):
         return False
-    return cov[int(fj), int(fi)] != 0.0
+    return prm[N_PARAMS + int(fj) * int(nx) + int(fi)] != 0.0
 
 
 @numba.njit(**_CALLED)
@@ -424,7 +425,7 @@ def _footprint(
     at the outer edge; ST_LEDGE where a probe finds a drop beyond max_step_down and ``ledge`` is
     "block". On a heightfield without "block" the probes reduce to the grid's rectangle shrunk
     by r (the same answer, without the queries); on a mesh without "block" a probe in a cell of
-    the coverage grid (``hz`` on that path, motion/coverage.py) has ground without a query."""
+    the coverage grid (in prm, motion/coverage.py) has ground without a query."""
     block = prm[P_LEDGE_FALL] == 0.0
     if kind == GROUND_HEIGHTFIELD:
         rows, cols = hz.shape
@@ -448,7 +449,7 @@ def _footprint(
         else:
             dx = d if k % 2 == 0 else -d
             dy = d if k < 6 else -d
-        if inv_s != 0.0 and _covered(hz, prm[P_COV_X0], prm[P_COV_Y0], inv_s, x + dx, y + dy):
+        if inv_s != 0.0 and _covered(prm, inv_s, x + dx, y + dy):
             continue
         g2, _, _, n2z = _ground(kind, hz, gb, x + dx, y + dy, math.inf)
         if g2 != g2:

@@ -160,8 +160,7 @@ def ground_of(surface: Any) -> tuple[int, Vec, Vec]:
 
     A Surface whose ground query is the heightfield one (made from a heightmap, no walkable
     mask): GROUND_HEIGHTFIELD, its heights and (dx, dy, x0, y0); any other Surface: GROUND_GRID,
-    its coverage grid (motion/coverage.py, in the heights' place) and its grid index's buffer
-    (the walkable faces only).
+    its vertices and its grid index's buffer (the walkable faces only).
     """
     from surfwalk.surface import Surface
     from surfwalk.surface.heightfield import HeightfieldIndex
@@ -174,7 +173,7 @@ def ground_of(surface: Any) -> tuple[int, Vec, Vec]:
         grid = np.array([hf.dx, hf.dy, hf.x0, hf.y0], dtype=np.float64)
         return kern.GROUND_HEIGHTFIELD, z, grid
     index = surface._index("grid")
-    return kern.GROUND_GRID, coverage_of(surface)[0], index._buf
+    return kern.GROUND_GRID, index.vertices, index._buf
 
 
 class Crowd(InterpolationSwitches):
@@ -212,14 +211,19 @@ class Crowd(InterpolationSwitches):
         self._keys = _Keys(n)
         chunks = max(1, n // kern.TICK_CHUNK) if n >= kern.PARALLEL_MIN_WALKERS else 1
         self._summary = np.empty((kern.N_SUMMARY, chunks))
-        self._prm = np.zeros(kern.N_PARAMS)
         self._fps = FpsMeter()
         self.reset()
 
     def _bind(self, surface: Any) -> None:
         self._ground = ground_of(surface)
-        grid_path = self._ground[0] == kern.GROUND_GRID
-        self._coverage = coverage_of(surface)[1] if grid_path else (0.0, 0.0, 0.0)
+        # the options, then (on a mesh) the coverage grid's cells (motion/coverage.py)
+        cells, (x0, y0, inv_s) = np.zeros((0, 0)), (0.0, 0.0, 0.0)
+        if self._ground[0] == kern.GROUND_GRID:
+            cells, (x0, y0, inv_s) = coverage_of(surface)
+        self._prm = np.concatenate((np.zeros(kern.N_PARAMS), cells.reshape(-1)))
+        K = kern
+        self._prm[[K.P_COV_X0, K.P_COV_Y0, K.P_COV_INV_S]] = x0, y0, inv_s
+        self._prm[[K.P_COV_NX, K.P_COV_NY]] = cells.shape[1], cells.shape[0]
         obstacles = surface.obstacles
         self._obstacles = obstacles.buf
         self._has_obstacles = obstacles.n_obstacles > 0
@@ -463,8 +467,6 @@ class Crowd(InterpolationSwitches):
         prm[K.P_MAX_EVENTS] = p.max_events_per_update
         prm[K.P_GROUND_KIND] = kind
         prm[K.P_EVENT_TOL] = p.event_tolerance
-        x0, y0, inv_s = self._coverage
-        prm[K.P_COV_X0], prm[K.P_COV_Y0], prm[K.P_COV_INV_S] = x0, y0, inv_s
         return prm
 
     def _poses_final(self, t: float) -> bool:
