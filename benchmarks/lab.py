@@ -9,8 +9,8 @@ with all five modes compared and the live plots on) driven by W held with A and 
 - ``lab update``: the five compared walkers' update, their probes and the history;
 - ``ghosts``: drawing the five compared walkers;
 - ``plots``: the plots' vertices from the history, their upload and draw, and their labels;
-- ``hud``: the HUD's text and the lab's coloured panel (re-rendered at the viewer's HUD rate)
-  and its draw;
+- ``hud``: the HUD's text (as many lines as the viewer's, the fps, pose and ground numbers
+  changing) and the lab's coloured panel, re-rendered at the viewer's HUD rate, and their draw;
 - ``viewer share``: all of the above plus the main walker's update and the spring-arm camera
   (everything of the frame except the renderer's scene and the swap);
 - ``scene``: ``Renderer.draw`` of the same frame, for scale (not part of the share).
@@ -44,6 +44,25 @@ SIM_FPS = 60.0
 PARTS = ("lab update", "ghosts", "plots", "hud", "viewer share", "scene")
 
 
+def status_lines(walker: Any, frame_ms: float, lab_line: str) -> list[str]:
+    """As many HUD lines as the viewer's (viewer/app.py ``hud_lines``), the changing ones too."""
+    x, y, z = walker.position
+    return [
+        f"fps       {60.0:6.1f}  ({frame_ms:5.1f} ms per frame)",
+        "terrain   hills, 123,456 triangles drawn",
+        "mode      linear",
+        "interp    on",
+        "vsync     off",
+        "camera    follow (spring)",
+        f"position  {x:8.2f} {y:8.2f} {z:8.2f} m",
+        f"heading   {walker.heading:6.3f} rad",
+        f"ground    {walker.height_over_ground:5.2f} m over triangle {walker.ground.face}",
+        f"status    {walker.status}",
+        lab_line,
+        "H / F1    help",
+    ]
+
+
 def run(frames: int, size: tuple[int, int], finish: bool) -> dict[str, list[float]]:
     from surfwalk.camera import SpringArmCamera
     from surfwalk.motion import MODES, Walker
@@ -69,6 +88,7 @@ def run(frames: int, size: tuple[int, int], finish: bool) -> dict[str, list[floa
     times: dict[str, list[float]] = {p: [] for p in PARTS}
     hud_t = -1.0
     turn = None
+    t0_prev = t6_prev = 0.0
 
     def end() -> None:
         if finish:
@@ -101,13 +121,14 @@ def run(frames: int, size: tuple[int, int], finish: bool) -> dict[str, list[floa
         end()
         t5 = time.perf_counter()
         if t - hud_t >= HUD_REFRESH_S:
-            hud.set_status([f"fps {60.0:6.1f}", lab.hud_line(60.0)])
+            hud.set_status(status_lines(walker, 1000.0 * (t6_prev - t0_prev), lab.hud_line(60.0)))
             hud.set_lab(lab.hud_rows())
             hud_t = t
         hud.draw(size)
         end()
         t6 = time.perf_counter()
         ctx.finish()  # the frame's GPU work ends before the next one starts, in both passes
+        t0_prev, t6_prev = t0, t6
         if i < WARMUP_FRAMES:
             continue
         ms = {

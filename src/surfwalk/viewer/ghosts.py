@@ -1,11 +1,11 @@
 """The compared walkers of the lab (viewer/lab.py), drawn as coloured spheres.
 
 Drawn after the scene into the same framebuffer (so the terrain hides them where it is in front),
-in one instanced draw with the scene's object shading: each walker a sphere with its heading
-nose, in its colour, a little larger per walker so walkers that stand in one place nest as
-shells instead of flickering through each other (the outermost shows). Opaque and one draw
-call: on a software rasteriser each draw call and each blended layer costs about as much as the
-scene's own walker.
+in one instanced draw of an indexed mesh with the scene's object shading: each walker a sphere with
+its heading nose, in its colour, a little larger per walker so walkers that stand in one place nest
+as shells instead of flickering through each other (the outermost shows). Opaque, one draw call
+and one instance-buffer write per frame, and a coarser sphere than the scene's walker
+(GHOST_MESH): a software rasteriser shades every vertex of every instance on the CPU.
 """
 
 from __future__ import annotations
@@ -33,6 +33,9 @@ GHOST_SHELL_STEP = 0.03
 #: Most walkers drawn at once, and floats per instance (a column-major mat4, an RGB colour).
 MAX_GHOSTS = 16
 INSTANCE_FLOATS = 19
+#: The ghosts' mesh: (sphere segments, sphere rings, nose segments), the crowd's near level of
+#: detail (about 400 triangles against the scene walker's 1,000).
+GHOST_MESH = meshes.CROWD_SPHERE_MESH
 
 
 class Ghosts:
@@ -41,16 +44,20 @@ class Ghosts:
     def __init__(self, ctx: moderngl.Context, fog_distance_m: float) -> None:
         self.ctx = ctx
         self.program = program(ctx, "ghost.vert.glsl", "object.frag.glsl")
-        mesh = meshes.walker_mesh()
-        self._vbo = ctx.buffer(mesh.tobytes())
-        self._vertices = len(mesh)
+        vertices, indices = meshes.indexed_walker_mesh(*GHOST_MESH)
+        self._vbo = ctx.buffer(vertices.tobytes())
+        self._ibo = ctx.buffer(indices.tobytes())
+        self._indices = len(indices)
         self._instances = ctx.buffer(reserve=MAX_GHOSTS * INSTANCE_FLOATS * 4)
+        self._data = np.zeros((MAX_GHOSTS, INSTANCE_FLOATS), dtype=np.float32)
         self._vao = ctx.vertex_array(
             self.program,
             [
                 (self._vbo, "3f 3f 1f", "in_position", "in_normal", "in_mark"),
                 (self._instances, "16f 3f/i", "in_local_from_body", "in_color"),
             ],
+            self._ibo,
+            index_element_size=4,
         )
         self._set("u_sun", _sun_direction())
         self._set("u_sky", SKY_RGB)
@@ -72,34 +79,37 @@ class Ghosts:
         radius: float,
     ) -> None:
         """Each (4, 4) world_from_body in ``models`` as a sphere of ``radius`` m in its colour."""
-        if not models:
+        n = min(len(models), MAX_GHOSTS)
+        if n == 0:
             return
+        m = np.asarray(models[:n], dtype=np.float64)  # (n, 4, 4)
         # GPU coordinates relative to the first walker: float32 keeps millimetres far from 0.
-        origin = np.asarray(models[0], dtype=np.float64)[:3, 3].copy()
+        origin = m[0, :3, 3].copy()
         world_from_local = np.eye(4)
         world_from_local[:3, 3] = origin
         self._set("u_clip_from_local", matrix_bytes(proj @ view @ world_from_local))
         eye = np.linalg.inv(view)[:3, 3] - origin
         self._set("u_eye", tuple(float(v) for v in eye))
-        data = np.zeros((min(len(models), MAX_GHOSTS), INSTANCE_FLOATS), dtype=np.float32)
-        for k, (m, rgb) in enumerate(zip(models[:MAX_GHOSTS], colors, strict=False)):
-            r = radius * (1.0 + GHOST_SHELL_STEP * (k + 1))
-            local = np.asarray(m, dtype=np.float64) @ np.diag([r, r, r, 1.0])
-            local[:3, 3] -= origin
-            row = len(data) - 1 - k  # outermost first: the inner shells then fail depth early
-            data[row, :16] = local.T.reshape(-1)  # column-major, as GLSL's mat4
-            data[row, 16:] = rgb
+        r = radius * (1.0 + GHOST_SHELL_STEP * np.arange(1, n + 1))
+        local = m.copy()
+        local[:, :3, :3] *= r[:, None, None]  # world_from_body @ diag(r, r, r, 1)
+        local[:, :3, 3] -= origin
+        data = self._data[:n]
+        # outermost first (reversed): the inner shells then fail the depth test early
+        data[:, :16] = local[::-1].transpose(0, 2, 1).reshape(n, 16)  # column-major, as GLSL's
+        data[:, 16:] = np.asarray(colors[:n], dtype=np.float64)[::-1]
         self._instances.write(data.tobytes())
         ctx = self.ctx
         ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.disable(moderngl.BLEND)
         ctx.fbo.depth_mask = True
-        self._vao.render(moderngl.TRIANGLES, vertices=self._vertices, instances=len(data))
+        self._vao.render(moderngl.TRIANGLES, vertices=self._indices, instances=n)
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 
     def release(self) -> None:
         """Free the GPU objects."""
         self._vao.release()
         self._vbo.release()
+        self._ibo.release()
         self._instances.release()
         self.program.release()

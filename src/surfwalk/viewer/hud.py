@@ -1,10 +1,13 @@
 """The HUD and the help overlay: text set in a real font with Pillow, shown as textured screen quads.
 
-Each panel is one RGBA image (a semi-transparent rounded rectangle with the text on it), rendered
-by Pillow only when its text changes, uploaded to a texture and drawn as a quad at whole-pixel
-positions with nearest filtering, so glyphs stay exactly as Pillow rasterised them. The font is
-DejaVu Sans Mono from matplotlib's bundled fonts (matplotlib is a dependency, so it is always
-there): a monospaced face keeps the changing numbers from jittering sideways.
+Each panel is one RGBA image (a semi-transparent rounded rectangle with the text on it), made
+only when its text changes, uploaded to a texture and drawn as a quad at whole-pixel positions
+with nearest filtering, so glyphs stay exactly as Pillow rasterised them. The font is DejaVu Sans
+Mono from matplotlib's bundled fonts (matplotlib is a dependency, so it is always there): a
+monospaced face keeps the changing numbers from jittering sideways, and lets every character be
+rasterised by Pillow once (``Glyphs``) and a line be set by placing the cached glyphs on a grid of
+whole-pixel advances (setting a line with FreeType took about 0.4 ms, so a changing HUD's panels
+cost milliseconds each refresh; placing cached glyphs costs microseconds).
 """
 
 from __future__ import annotations
@@ -17,6 +20,8 @@ from typing import cast
 
 import matplotlib
 import moderngl
+import numpy as np
+from numpy.typing import NDArray
 from PIL import Image, ImageDraw, ImageFont
 
 from surfwalk.viewer import gl
@@ -40,6 +45,8 @@ PANEL_RGBA = (0, 0, 0, 153)
 HELP_PANEL_RGBA = (0, 0, 0, 204)
 #: No background (labels drawn straight over a plot).
 CLEAR = (0, 0, 0, 0)
+#: Lines whose glyph masks are kept (the help overlay's, the unchanged HUD lines): a few MB at most.
+LINE_CACHE = 256
 #: Text colour (RGB 0..255) and the help overlay's key colour.
 TEXT_RGB = (255, 255, 255)
 KEY_RGB = (255, 214, 102)
@@ -68,12 +75,83 @@ class Colored:
 
 
 Row = str | tuple[str, str] | Colored
+#: A rectangle in framebuffer pixels: (left, top, right, bottom).
+Box = tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class Tag:
+    """A name tag: its coloured lines on a small panel, centred on x and standing on ``above``
+    or, where that is taken, hanging from ``below`` (framebuffer pixels, y down)."""
+
+    rows: tuple[Colored, ...]
+    x: float
+    above: float
+    below: float
 
 
 def rgb255(rgb: tuple[float, float, float]) -> tuple[int, int, int]:
     """An RGB colour 0..1 as 0..255."""
     r, g, b = (min(255, max(0, round(255 * c))) for c in rgb)
     return r, g, b
+
+
+class Glyphs:
+    """The characters of a monospaced ``font`` as coverage masks, each rasterised once, and lines
+    set from them on a grid of ``advance`` pixels (the font's advance, rounded)."""
+
+    def __init__(self, font: ImageFont.FreeTypeFont) -> None:
+        self.font = font
+        ascent, descent = font.getmetrics()
+        self.height = ascent + descent
+        self.advance = max(1, round(font.getlength("M")))
+        self._index: dict[str, int] = {}
+        self._atlas = np.zeros((0, self.height, 3 * self.advance), dtype=np.uint8)
+        self._lines: dict[str, NDArray[np.uint8]] = {}
+
+    def _indices(self, text: str) -> list[int]:
+        """Each character's cell in the atlas; a new character is drawn at x = advance in a
+        (height, 3 x advance) cell (one advance of room for ink left and right of its own)."""
+        new = [ch for ch in dict.fromkeys(text) if ch not in self._index]
+        if new:
+            a = self.advance
+            cells: list[NDArray[np.uint8]] = []
+            for ch in new:
+                image = Image.new("L", (3 * a, self.height), 0)
+                ImageDraw.Draw(image).text((a, 0), ch, font=self.font, fill=255)
+                self._index[ch] = len(self._atlas) + len(cells)
+                cells.append(np.asarray(image))
+            self._atlas = np.concatenate([self._atlas, np.stack(cells)])
+        index = self._index
+        return [index[ch] for ch in text]
+
+    def width(self, text: str) -> int:
+        """The advance width of ``text`` (pixels)."""
+        return len(text) * self.advance
+
+    def line(self, text: str) -> NDArray[np.uint8]:
+        """``text``'s coverage mask, (height, width(text) + 2 x advance): the text starts at
+        x = advance (ink may spill into the margins). The last LINE_CACHE lines are kept."""
+        cached = self._lines.get(text)
+        if cached is not None:
+            return cached
+        if len(self._lines) >= LINE_CACHE:
+            self._lines.clear()
+        a, n = self.advance, len(text)
+        indices = self._indices(text)  # may grow the atlas: before reading it
+        cells = self._atlas[indices]
+        blocks = np.zeros((n + 2, self.height, a), dtype=np.uint8)  # one per advance, margins too
+        blocks[1 : n + 1] = cells[:, :, a : 2 * a]
+        np.maximum(blocks[:n], cells[:, :, :a], out=blocks[:n])
+        np.maximum(blocks[2:], cells[:, :, 2 * a :], out=blocks[2:])
+        line = self._lines[text] = blocks.transpose(1, 0, 2).reshape(self.height, (n + 2) * a)
+        return line
+
+
+@functools.lru_cache(maxsize=8)
+def glyphs(font: ImageFont.FreeTypeFont) -> Glyphs:
+    """The glyph cache of ``font`` (one per font object)."""
+    return Glyphs(font)
 
 
 def render_panel(
@@ -88,45 +166,47 @@ def render_panel(
 
     Straight (not premultiplied) alpha: blend with SRC_ALPHA, ONE_MINUS_SRC_ALPHA.
     """
-    ascent, descent = font.getmetrics()
-    pitch = round((ascent + descent) * LINE_SPACING)
+    g = glyphs(font)
+    pitch = round(g.height * LINE_SPACING)
     pad = round(PADDING_PX * scale)
     gap = round(COLUMN_GAP_PX * scale)
     lines: list[Row] = [title] if title else []
     lines.extend(rows)
-    key_w = max((font.getlength(r[0]) for r in lines if isinstance(r, tuple)), default=0.0)
-    widths = [
-        key_w + gap + font.getlength(r[1])
-        if isinstance(r, tuple)
-        else font.getlength(r.text if isinstance(r, Colored) else r)
-        for r in lines
-    ]
-    width = round(max(widths, default=0.0)) + 2 * pad
+    key_w = max((g.width(r[0]) for r in lines if isinstance(r, tuple)), default=0)
+    # Each row as (x, text, colour) pieces.
+    pieces: list[list[tuple[int, str, tuple[int, int, int]]]] = []
+    for row in lines:
+        if isinstance(row, Colored):
+            pieces.append([(pad, row.text, row.rgb)])
+        elif isinstance(row, tuple):
+            pieces.append([(pad, row[0], KEY_RGB), (pad + key_w + gap, row[1], TEXT_RGB)])
+        else:
+            pieces.append([(pad, row, TEXT_RGB)])
+    width = max((x + g.width(text) for p in pieces for x, text, _ in p), default=0) + pad
     height = pitch * len(lines) + 2 * pad
     panel = Image.new("RGBA", (width, height), (0, 0, 0, 0))
     ImageDraw.Draw(panel).rounded_rectangle(
         (0, 0, width - 1, height - 1), radius=round(CORNER_RADIUS_PX * scale), fill=background
     )
-    # Text goes into coverage masks, then onto the panel as solid colour with that coverage as
-    # alpha (drawing anti-aliased text straight onto a transparent image would darken its edges).
-    colors = {TEXT_RGB, KEY_RGB} | {r.rgb for r in lines if isinstance(r, Colored)}
-    masks = {rgb: Image.new("L", (width, height), 0) for rgb in colors}
-    for i, row in enumerate(lines):
+    # The text as one layer of solid colour with the glyphs' coverage as alpha, composited once
+    # (drawing anti-aliased text straight onto a transparent image would darken its edges).
+    coverage = np.zeros((height, width), dtype=np.uint8)
+    text = Image.new("RGB", (width, height), TEXT_RGB)
+    draw = ImageDraw.Draw(text)
+    a = g.advance
+    for i, row_pieces in enumerate(pieces):
         y = pad + i * pitch
-        if isinstance(row, Colored):
-            ImageDraw.Draw(masks[row.rgb]).text((pad, y), row.text, font=font, fill=255)
-        elif isinstance(row, tuple):
-            ImageDraw.Draw(masks[KEY_RGB]).text((pad, y), row[0], font=font, fill=255)
-            ImageDraw.Draw(masks[TEXT_RGB]).text(
-                (pad + key_w + gap, y), row[1], font=font, fill=255
-            )
-        else:
-            ImageDraw.Draw(masks[TEXT_RGB]).text((pad, y), row, font=font, fill=255)
-    for rgb, mask in masks.items():
-        layer = Image.new("RGBA", (width, height), (*rgb, 0))
-        layer.putalpha(mask)
-        panel = Image.alpha_composite(panel, layer)
-    return panel
+        bottom = min(height, y + g.height)
+        for x, s, rgb in row_pieces:
+            mask = g.line(s)
+            x0 = x - a  # the mask's left margin
+            lo, hi = max(0, x0), min(width, x0 + mask.shape[1])
+            cov = coverage[y:bottom, lo:hi]
+            np.maximum(cov, mask[: bottom - y, lo - x0 : hi - x0], out=cov)
+            if rgb != TEXT_RGB:  # a later piece's colour wins where margins overlap
+                draw.rectangle((lo, y, hi - 1, bottom - 1), fill=rgb)
+    text.putalpha(Image.fromarray(coverage, "L"))
+    return Image.alpha_composite(panel, text.convert("RGBA"))
 
 
 @dataclass
@@ -161,14 +241,26 @@ class Hud:
         self._lab_rows: tuple[Colored, ...] = ()
         self._labels: list[_Panel] = []
         self._label_rows: tuple[tuple[str, int, int], ...] = ()
+        self._tags: list[_Panel] = []
+        self._drawn: list[Box] = []  # what this frame's draw covered so far
+        self._covered: list[Box] = []
+        self._tag_rows: tuple[Tag, ...] = ()
 
     def set_lab(self, rows: Sequence[Colored]) -> None:
         """The lab's coloured rows (bottom-left panel); empty hides it."""
         self._lab_rows = tuple(rows)
 
-    def set_labels(self, labels: Sequence[tuple[str, int, int]]) -> None:
-        """Small text labels (text, left px, top px) without a panel (the plots' titles)."""
+    def set_labels(
+        self, labels: Sequence[tuple[str, int, int]], covered: Sequence[Box] = ()
+    ) -> None:
+        """Small text labels (text, left px, top px) without a panel (the plots' titles), and the
+        boxes drawn by others (the plots) that name tags keep clear of."""
         self._label_rows = tuple(labels)
+        self._covered = list(covered)
+
+    def set_tags(self, tags: Sequence[Tag]) -> None:
+        """Name tags (the lab's walkers), drawn by ``draw`` where they cover nothing else."""
+        self._tag_rows = tuple(tags)
 
     def set_status(self, lines: Sequence[str]) -> None:
         """The HUD's lines (top-left panel)."""
@@ -207,6 +299,7 @@ class Hud:
     def _quad(self, panel: _Panel, left: int, top: int, viewport: tuple[int, int]) -> None:
         assert panel.texture is not None
         w, h = panel.size
+        self._drawn.append((left, top, left + w, top + h))
         self._uniform("rect_px", (float(left), float(top), float(left + w), float(top + h)))
         self._uniform("viewport_px", (float(viewport[0]), float(viewport[1])))
         panel.texture.use(location=0)
@@ -219,6 +312,7 @@ class Hud:
         if fw <= 0 or fh <= 0:
             return
         margin = round(MARGIN_PX * self.scale)
+        self._drawn[:] = self._covered
         lines = self._status_lines
         rows = self._help_rows
         with self.ctx.scope(self.ctx.fbo, enable_only=moderngl.BLEND):
@@ -261,10 +355,32 @@ class Hud:
         for panel, (text, left, top) in zip(self._labels, self._label_rows, strict=False):
             self._upload(panel, (text,), functools.partial(self._label_image, text))
             self._quad(panel, left - pad, top - pad, viewport)
+        self._draw_tags(viewport)
+
+    def _draw_tags(self, viewport: tuple[int, int]) -> None:
+        """Each tag above its thing, else below it, else left out: a tag never covers a panel or
+        an earlier tag."""
+        while len(self._tags) < len(self._tag_rows):
+            self._tags.append(_Panel())
+        for panel, tag in zip(self._tags, self._tag_rows, strict=False):
+            self._upload(
+                panel,
+                tag.rows,
+                functools.partial(render_panel, tag.rows, self.font, scale=self.scale),
+            )
+            w, h = panel.size
+            left = round(tag.x - w / 2)
+            for top in (round(tag.above - h), round(tag.below)):
+                if not any(
+                    b[0] < left + w and left < b[2] and b[1] < top + h and top < b[3]
+                    for b in self._drawn
+                ):
+                    self._quad(panel, left, top, viewport)
+                    break
 
     def release(self) -> None:
         """Free the GPU objects."""
-        for panel in (self._status, self._help, self._lab, *self._labels):
+        for panel in (self._status, self._help, self._lab, *self._labels, *self._tags):
             if panel.texture is not None:
                 panel.texture.release()
                 panel.texture = None

@@ -11,7 +11,8 @@ tested without a window.
   due by its time, so the frame-counted modes speed up and slow down as the lecture warns while
   the time-based ones do not.
 * ``History``: the last few seconds of each walker's v, speed, lag and height over ground, and of
-  the frame time, in fixed ring buffers (nothing grows per frame).
+  the frame time, as the plots draw them: the largest sample of each time bin (HISTORY_BINS per
+  window), kept in fixed ring buffers as the samples come (nothing grows or is re-binned per frame).
 """
 
 from __future__ import annotations
@@ -54,10 +55,12 @@ COMPARE_RGB: dict[str, tuple[float, float, float]] = {
 #: Side by side: compared walkers stand this many walker heights apart, across the heading.
 SIDE_SPACING_HEIGHTS = 3.0
 #: Seconds of history the plots show (v: a few key events, so each split's shape shows), and the
-#: ring buffers' capacity (samples: 5 s at 240 Hz with room to spare).
+#: points per line: the window is cut into this many time bins, each keeping its largest sample
+#: (so spikes of speed, lag and frame time stay visible): one per 3 pixels of a 330-pixel plot (a
+#: software rasteriser pays per line segment).
 HISTORY_S = 5.0
 V_HISTORY_S = 1.0
-HISTORY_CAPACITY = 2048
+HISTORY_BINS = 110
 
 
 def parse_compare(text: str | None) -> list[ModePair]:
@@ -235,46 +238,88 @@ SERIES: tuple[tuple[str, str], ...] = (
 )
 
 
+class _BinnedRing:
+    """``n`` series sampled at the same times: per time bin of ``seconds / bins`` (bins counted
+    from t = 0, so a bin's point stays put as the window moves) the largest sample of each series
+    at its own time, in a ring of the last ``bins + 2`` bins (a window touches at most bins + 1)."""
+
+    def __init__(self, n: int, seconds: float, bins: int) -> None:
+        self.seconds = seconds
+        self.bin_s = seconds / bins
+        size = bins + 2
+        self.t = np.full((n, size), -math.inf)
+        self.v = np.full((n, size), math.nan)
+        self._head = 0
+        self._bin: int | None = None
+        self._order = np.arange(1, size + 1) % size  # oldest first, for head 0
+
+    def add(self, t: float, values: Vec) -> None:
+        """One sample of every series (``values`` (n,), NaN for none) at time ``t`` (s)."""
+        b = math.floor(t / self.bin_s)
+        h = self._head
+        if b != self._bin:
+            h = self._head = (h + 1) % self.t.shape[1]
+            self._bin = b
+            self.t[:, h], self.v[:, h] = t, values
+            return
+        current = self.v[:, h]
+        larger = (values > current) | (np.isnan(current) & ~np.isnan(values))
+        self.v[larger, h] = values[larger]
+        self.t[larger, h] = t
+
+    def window(self, now: float) -> tuple[Vec, Vec]:
+        """(times, values), each (n, bins + 2), oldest first; NaN values outside the window of
+        ``seconds`` ending at ``now`` (s) and where there was no sample."""
+        order = (self._order + self._head) % self.t.shape[1]
+        t, v = self.t[:, order], self.v[:, order]
+        v[t < now - self.seconds] = math.nan
+        return t, v
+
+
 class History:
-    """Ring buffers of the last HISTORY_S seconds: per walker the SERIES, and the frame time."""
+    """What the plots show: per walker the SERIES, and the frame time, over the last HISTORY_S
+    seconds (v: V_HISTORY_S), binned to HISTORY_BINS points per window as they come.
 
-    def __init__(self, walkers: int) -> None:
+    Rows of ``window``, in plot order: v of every walker, speed of every walker, lag, height, and
+    last the frame time (ms).
+    """
+
+    def __init__(self, walkers: int, bins: int = HISTORY_BINS) -> None:
         self.walkers = walkers
-        n = HISTORY_CAPACITY
-        self.t = np.full((walkers, n), -math.inf)
-        self.values = np.full((walkers, len(SERIES), n), math.nan)
-        self._i = np.zeros(walkers, dtype=np.int64)
-        self.frame_t = np.full(n, -math.inf)
-        self.frame_ms = np.full(n, math.nan)
-        self._j = 0
+        self._v = _BinnedRing(walkers, V_HISTORY_S, bins)
+        self._rest = _BinnedRing(walkers * (len(SERIES) - 1), HISTORY_S, bins)
+        self._frames = _BinnedRing(1, HISTORY_S, bins)
+        self._sample = np.empty((len(SERIES), walkers))
 
-    def add(self, walker: int, t: float, probe: Probe) -> None:
-        """One sample of ``walker``'s probe at time ``t`` (s)."""
-        i = self._i[walker] % HISTORY_CAPACITY
-        self.t[walker, i] = t
-        self.values[walker, :, i] = (probe.v, probe.speed_m_s, probe.lag_m, probe.height_m)
-        self._i[walker] += 1
+    def add(self, t: float, probes: Sequence[Probe]) -> None:
+        """One sample of every walker's probe (in walker order) at time ``t`` (s)."""
+        if len(probes) != self.walkers:
+            raise ValueError(f"History.add: {len(probes)} probes for {self.walkers} walkers")
+        s = self._sample
+        for w, p in enumerate(probes):
+            s[:, w] = (p.v, p.speed_m_s, p.lag_m, p.height_m)
+        self._v.add(t, s[0])
+        self._rest.add(t, s[1:].reshape(-1))
 
     def add_frame(self, t: float, frame_s: float) -> None:
         """The displayed frame at time ``t`` (s) took ``frame_s`` s since the previous one."""
-        j = self._j % HISTORY_CAPACITY
-        self.frame_t[j], self.frame_ms[j] = t, 1000.0 * frame_s
-        self._j += 1
+        self._frames.add(t, np.array([1000.0 * frame_s]))
 
-    @staticmethod
-    def _window(t: Vec, count: int, now: float, seconds: float) -> NDArray[np.int64]:
-        """Indices of the samples within ``seconds`` of ``now``, oldest first."""
-        n = min(count, HISTORY_CAPACITY)
-        idx = (np.arange(count - n, count) % HISTORY_CAPACITY).astype(np.int64)
-        return idx[t[idx] >= now - seconds]
+    def window(self, now: float) -> tuple[Vec, Vec]:
+        """(times, values), each (walkers x len(SERIES) + 1, HISTORY_BINS + 2): the rows in plot
+        order, each oldest first, NaN values outside its window ending at ``now`` (s)."""
+        parts = [r.window(now) for r in (self._v, self._rest, self._frames)]
+        return np.concatenate([t for t, _ in parts]), np.concatenate([v for _, v in parts])
 
     def series(self, walker: int, k: int, now: float) -> tuple[Vec, Vec]:
         """(times, values) of series ``k`` of ``walker`` within its window ending at ``now``."""
-        seconds = V_HISTORY_S if k == 0 else HISTORY_S
-        idx = self._window(self.t[walker], int(self._i[walker]), now, seconds)
-        return self.t[walker, idx], self.values[walker, k, idx]
+        t, v = self.window(now)
+        row = k * self.walkers + walker
+        ok = ~np.isnan(v[row])
+        return t[row, ok], v[row, ok]
 
     def frames(self, now: float) -> tuple[Vec, Vec]:
         """(times, frame times in ms) within the window ending at ``now``."""
-        idx = self._window(self.frame_t, self._j, now, HISTORY_S)
-        return self.frame_t[idx], self.frame_ms[idx]
+        t, v = self._frames.window(now)
+        ok = ~np.isnan(v[0])
+        return t[0, ok], v[0, ok]

@@ -17,9 +17,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from surfwalk.motion import Walker
+from surfwalk.motion.modes import PER_FRAME_SUFFIX
 from surfwalk.motion.params import MotionParams
 from surfwalk.viewer.ghosts import Ghosts
-from surfwalk.viewer.hud import Colored, Hud, rgb255
+from surfwalk.viewer.hud import Colored, Hud, Tag, rgb255
 from surfwalk.viewer.lab import (
     CompareSet,
     History,
@@ -32,6 +33,9 @@ from surfwalk.viewer.plots import TITLES, Plots, layout, plot_vertices, range_la
 from surfwalk.viewer.renderer import WALKER_RGB
 
 Mat = NDArray[np.float64]
+
+#: A compared walker's name tag stands (or hangs) this many of its radii from its centre on screen.
+TAG_GAP_RADII = 1.25
 
 
 class LabView:
@@ -63,6 +67,7 @@ class LabView:
         (x0, y0, z0), (x1, y1, z1) = surface.bounds
         self._ghosts = Ghosts(ctx, 1.5 * math.dist((x0, y0, z0), (x1, y1, z1)))
         self._plots: Plots | None = None
+        self._tags: list[Tag] = []
         self.last_plot_ms = 0.0
         if compare:
             self.toggle_compare()
@@ -108,11 +113,10 @@ class LabView:
         """After the main walker was updated to ``t`` (s): the compared walkers, probes, history."""
         self.probe.update(self.walker, t)
         if self.compare is None:
-            self.history.add(0, t, self.probe)
+            self.history.add(t, [self.probe])
             return
         self.compare.update(t)
-        for k, p in enumerate(self.compare.probes):
-            self.history.add(k, t, p)
+        self.history.add(t, self.compare.probes)
 
     def frame_done(self, t: float, frame_s: float) -> None:
         """The displayed frame at ``t`` (s) came ``frame_s`` s after the previous one."""
@@ -122,13 +126,39 @@ class LabView:
         return [WALKER_RGB] if self.compare is None else list(self.compare.colors)
 
     def draw(self, view: Mat, proj: Mat, radius: float) -> None:
-        """The compared walkers over the scene just drawn."""
+        """The compared walkers over the scene just drawn (and where their name tags go)."""
+        self._tags = []
         if self.compare is not None:
             models = [w.model_matrix for w in self.compare.walkers]
             self._ghosts.draw(view, proj, models, self.compare.colors, radius)
+            self._tags = self._tag_positions(view, proj, models, radius)
+
+    def _tag_positions(
+        self, view: Mat, proj: Mat, models: Sequence[Mat], radius: float
+    ) -> list[Tag]:
+        """The compared walkers' name tags (the mode on two lines: "exponential", "per frame"),
+        just over and under each walker in view as drawn (its sphere's projected radius)."""
+        assert self.compare is not None
+        fw, fh = self.ctx.fbo.size
+        centre = np.array([m[:3, 3] for m in models])
+        clip = np.c_[centre, np.ones(len(centre))] @ (proj @ view).T
+        gap = TAG_GAP_RADII * radius * proj[1, 1] * fh / 2.0  # pixels, times 1 / w
+        tags = []
+        for (x, y, _, w), label, rgb in zip(
+            clip, self.compare.labels, self.compare.colors, strict=True
+        ):
+            if w > 1e-6 and abs(x) < w and abs(y) < w:
+                name = label.removesuffix(PER_FRAME_SUFFIX)
+                lines = [name] if name == label else [name, "per frame"]
+                rows = tuple(Colored(line, rgb255(rgb)) for line in lines)
+                px, py = (x / w + 1.0) / 2.0 * fw, (1.0 - y / w) / 2.0 * fh
+                tags.append(Tag(rows, px, py - gap / w, py + gap / w))
+        return tags
 
     def draw_plots(self, hud: Hud, now: float, framebuffer: tuple[int, int]) -> None:
-        """The live plots (when on) over everything but the HUD; their titles go to the HUD."""
+        """The live plots (when on) over everything but the HUD; their titles and the compared
+        walkers' name tags go to the HUD."""
+        hud.set_tags(self._tags)
         if not self.show_plots:
             hud.set_labels([])
             return
@@ -141,7 +171,8 @@ class LabView:
             [
                 (range_label(title, lo, hi), round(r.left), round(r.top - 18 * self.scale))
                 for title, (lo, hi), r in zip(TITLES, lines.ranges, rects, strict=True)
-            ]
+            ],
+            covered=[(r.left, r.top, r.left + r.width, r.top + r.height) for r in rects],
         )
 
     # -- HUD and record ---------------------------------------------------------------------------

@@ -1,9 +1,11 @@
 """The lab's live plots (key P): the last seconds of v, speed, lag, height over ground and frame
 time, one line per walker in its colour, drawn with OpenGL lines (no matplotlib per frame).
 
-``layout`` and ``plot_vertices`` are plain numpy (tested without a window); ``Plots`` uploads the
-vertices into one buffer and draws each plot's background and lines. Axis ranges are rounded up
-to 1, 2 or 5 x 10^k so the labels (drawn by the HUD) change rarely.
+``layout`` and ``plot_vertices`` are plain numpy (tested without a window): every line of every
+plot as line segments with their colours, from the History's already binned rows in a few
+whole-array operations. ``Plots`` writes them into one vertex buffer per frame and draws all the
+lines in one call (the backgrounds, in a buffer written when the layout changes, in another).
+Axis ranges are rounded up to 1, 2 or 5 x 10^k so the labels (drawn by the HUD) change rarely.
 """
 
 from __future__ import annotations
@@ -11,13 +13,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import cast
 
 import moderngl
 import numpy as np
 from numpy.typing import NDArray
 
-from surfwalk.viewer.gl import program
+from surfwalk.viewer.gl import program, set_uniform
 from surfwalk.viewer.lab import HISTORY_S, SERIES, V_HISTORY_S, History
 
 Vec = NDArray[np.float64]
@@ -27,9 +28,6 @@ Vec = NDArray[np.float64]
 PLOT_SIZE_PX = (330, 64)
 PLOT_GAP_PX = 22
 PLOT_MARGIN_PX = 10
-#: A line has at most one point per this many pixels: the largest sample of each bin (spikes of
-#: speed, lag and frame time stay visible); a software rasteriser pays per line segment.
-PLOT_BIN_PX = 3
 #: Plot background (RGBA 0..1) and the frame-time line's colour.
 PLOT_BACKGROUND_RGBA = (0.0, 0.0, 0.0, 0.55)
 FRAME_TIME_RGB = (1.0, 1.0, 1.0)
@@ -38,6 +36,8 @@ TITLES: tuple[str, ...] = (
     *(f"{name} ({unit})" if unit else name for name, unit in SERIES),
     "frame time (ms)",
 )
+#: Floats per plot vertex: x, y (framebuffer pixels, origin top-left), RGBA.
+VERTEX_FLOATS = 6
 
 
 def nice_ceiling(x: float) -> float:
@@ -71,26 +71,20 @@ def layout(framebuffer: tuple[int, int], scale: float = 1.0) -> list[Rect]:
 
 @dataclass
 class PlotLines:
-    """What one frame of plots draws: the vertices (N, 2) of every line, each line's
-    (first, count, rgb), the plot ranges (lo, hi) per plot, and the rectangles."""
+    """What one frame of plots draws: the line segments (2N, VERTEX_FLOATS) float32, two vertices
+    each (GL_LINES), the plot ranges (lo, hi) per plot, and the rectangles."""
 
     vertices: NDArray[np.float32]
-    lines: list[tuple[int, int, tuple[float, float, float]]]
     ranges: list[tuple[float, float]]
     rects: list[Rect]
 
 
-def _range(values: Sequence[Vec], k: int) -> tuple[float, float]:
-    """The plot range of series ``k`` (v: [0, 1]; height: around its values; else [0, nice])."""
-    finite = [v[np.isfinite(v)] for v in values]
-    finite = [v for v in finite if len(v)]
-    if k == 0:
+def _range(k: int, lo: float, hi: float) -> tuple[float, float]:
+    """The range of plot ``k`` with data from ``lo`` to ``hi`` (NaN: none): v [0, 1], height
+    around its values, else [0, nice]."""
+    if k == 0 or not (math.isfinite(lo) and math.isfinite(hi)):
         return 0.0, 1.0
-    if not finite:
-        return 0.0, 1.0
-    lo = min(float(v.min()) for v in finite)
-    hi = max(float(v.max()) for v in finite)
-    if SERIES[min(k, len(SERIES) - 1)][0] == "height" and k < len(SERIES):
+    if k < len(SERIES) and SERIES[k][0] == "height":
         span = nice_ceiling(max(hi - lo, 1e-3))
         base = math.floor(lo / span) * span
         return base, base + 2.0 * span if hi > base + span else base + span
@@ -103,48 +97,33 @@ def plot_vertices(
     now: float,
     rects: Sequence[Rect],
 ) -> PlotLines:
-    """The lines of every plot for the window of HISTORY_S seconds ending at ``now`` (s)."""
-    chunks: list[NDArray[np.float64]] = []
-    lines: list[tuple[int, int, tuple[float, float, float]]] = []
-    ranges: list[tuple[float, float]] = []
-    first = 0
-    for k, rect in enumerate(rects):
-        seconds = V_HISTORY_S if k == 0 else HISTORY_S
-        t0 = now - seconds
-        bins = max(2, int(rect.width // PLOT_BIN_PX))
-        if k < len(SERIES):
-            data = [history.series(w, k, now) for w in range(history.walkers)]
-            rgbs = list(colors)
-        else:
-            data = [history.frames(now)]
-            rgbs = [FRAME_TIME_RGB]
-        lo, hi = _range([v for _, v in data], k)
-        ranges.append((lo, hi))
-        for (t, v), rgb in zip(data, rgbs, strict=True):
-            ok = np.isfinite(v)
-            if np.count_nonzero(ok) < 2:
-                continue
-            tb, vb = _decimate(t[ok], v[ok], t0, seconds, bins)
-            x = rect.left + (tb - t0) / seconds * rect.width
-            frac = np.clip((vb - lo) / (hi - lo), 0.0, 1.0)
-            y = rect.top + rect.height - frac * rect.height
-            chunks.append(np.column_stack((x, y)))
-            lines.append((first, len(x), rgb))
-            first += len(x)
-    verts = np.concatenate(chunks) if chunks else np.zeros((0, 2))
-    return PlotLines(verts.astype(np.float32), lines, ranges, list(rects))
-
-
-def _decimate(t: Vec, v: Vec, t0: float, seconds: float, bins: int) -> tuple[Vec, Vec]:
-    """At most one sample per time bin: the largest of the bin, at its own time (in order)."""
-    if len(t) <= bins:
-        return t, v
-    b = np.clip(((t - t0) / seconds * bins).astype(np.int64), 0, bins - 1)
-    # the largest per bin: sort by (bin, value) and keep the last of each bin
-    order = np.lexsort((v, b))
-    last = np.r_[b[order][1:] != b[order][:-1], True]
-    keep = np.sort(order[last])
-    return t[keep], v[keep]
+    """The lines of every plot for the windows ending at ``now`` (s): one per walker and series
+    in its colour (``colors``, one per walker), and the frame time."""
+    t, v = history.window(now)  # rows in plot order
+    n = history.walkers
+    counts = [n] * len(SERIES) + [1]
+    plot = np.repeat(np.arange(len(counts)), counts)  # the plot of each row
+    starts = np.cumsum([0, *counts[:-1]])
+    ok = ~np.isnan(v)
+    lo = np.minimum.reduceat(np.where(ok, v, np.inf).min(axis=1), starts)  # inf: no data
+    hi = np.maximum.reduceat(np.where(ok, v, -np.inf).max(axis=1), starts)
+    ranges = [_range(k, float(a), float(b)) for k, (a, b) in enumerate(zip(lo, hi, strict=True))]
+    seconds = np.array([V_HISTORY_S] + [HISTORY_S] * (len(counts) - 1))[plot][:, None]
+    left = np.array([r.left for r in rects])[plot][:, None]
+    width = np.array([r.width for r in rects])[plot][:, None]
+    bottom = np.array([r.top + r.height for r in rects])[plot][:, None]
+    height = np.array([r.height for r in rects])[plot][:, None]
+    r_lo, r_hi = (np.array(c)[plot][:, None] for c in zip(*ranges, strict=True))
+    rgb = np.array([*(list(colors) * len(SERIES)), FRAME_TIME_RGB], dtype=np.float64)
+    points = np.empty((*v.shape, VERTEX_FLOATS))
+    points[..., 0] = left + (t - (now - seconds)) / seconds * width
+    with np.errstate(invalid="ignore"):
+        points[..., 1] = bottom - np.clip((v - r_lo) / (r_hi - r_lo), 0.0, 1.0) * height
+    points[..., 2:5] = rgb[:, None, :]
+    points[..., 5] = 1.0
+    segment = ok[:, :-1] & ok[:, 1:]  # both ends sampled and in the window
+    pairs = np.stack((points[:, :-1], points[:, 1:]), axis=2)[segment]
+    return PlotLines(pairs.reshape(-1, VERTEX_FLOATS).astype(np.float32), ranges, list(rects))
 
 
 def range_label(title: str, lo: float, hi: float) -> str:
@@ -159,9 +138,10 @@ def _quad(r: Rect) -> list[tuple[float, float]]:
 
 
 class Plots:
-    """Draws PlotLines over the current framebuffer (blending on, depth test off)."""
+    """Draws PlotLines over the current framebuffer (blending on, depth test off): the
+    backgrounds, then every line in one draw call."""
 
-    #: Vertex buffer capacity (vertices) at first; it doubles when a frame needs more.
+    #: Line-vertex buffer capacity (vertices) at first; it doubles when a frame needs more.
     INITIAL_CAPACITY = 8192
 
     def __init__(self, ctx: moderngl.Context) -> None:
@@ -171,6 +151,13 @@ class Plots:
         self._vbo: moderngl.Buffer | None = None
         self._vao: moderngl.VertexArray | None = None
         self._ensure(self.INITIAL_CAPACITY)
+        bg = len(TITLES) * 6
+        self._bg_vbo = ctx.buffer(reserve=bg * VERTEX_FLOATS * 4)
+        self._bg_vao = self._vertex_array(self._bg_vbo)
+        self._bg_rects: list[Rect] = []
+
+    def _vertex_array(self, vbo: moderngl.Buffer) -> moderngl.VertexArray:
+        return self.ctx.vertex_array(self.program, [(vbo, "2f 4f", "in_px", "in_color")])
 
     def _ensure(self, n: int) -> None:
         if n <= self._capacity:
@@ -179,36 +166,35 @@ class Plots:
             self._vao.release()
             self._vbo.release()
         self._capacity = max(n, 2 * self._capacity)
-        self._vbo = self.ctx.buffer(reserve=self._capacity * 8)
-        self._vao = self.ctx.vertex_array(self.program, [(self._vbo, "2f", "in_px")])
-
-    def _set(self, name: str, value: object) -> None:
-        cast(moderngl.Uniform, self.program[name]).value = value
+        self._vbo = self.ctx.buffer(reserve=self._capacity * VERTEX_FLOATS * 4)
+        self._vao = self._vertex_array(self._vbo)
 
     def draw(self, lines: PlotLines, framebuffer: tuple[int, int]) -> None:
         """The backgrounds, then every line, into a framebuffer of this size (pixels)."""
-        backgrounds = np.array(
-            [_quad(r) for r in lines.rects],
-            dtype=np.float32,
-        ).reshape(-1, 2)
-        n_bg = len(backgrounds)
-        self._ensure(n_bg + len(lines.vertices))
+        if lines.rects != self._bg_rects:
+            quads = np.array([_quad(r) for r in lines.rects], dtype=np.float64).reshape(-1, 2)
+            bg = np.empty((len(quads), VERTEX_FLOATS), dtype=np.float32)
+            bg[:, :2], bg[:, 2:] = quads, PLOT_BACKGROUND_RGBA
+            self._bg_vbo.write(bg.tobytes())
+            self._bg_rects = list(lines.rects)
+        n = len(lines.vertices)
+        self._ensure(n)
         assert self._vbo is not None and self._vao is not None
-        self._vbo.write(backgrounds.tobytes())
-        self._vbo.write(lines.vertices.tobytes(), offset=n_bg * 8)
+        if n:
+            self._vbo.write(lines.vertices.tobytes())
         with self.ctx.scope(self.ctx.fbo, enable_only=moderngl.BLEND):
             self.ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
             self.ctx.viewport = (0, 0, *framebuffer)
-            self._set("viewport_px", (float(framebuffer[0]), float(framebuffer[1])))
-            self._set("color", PLOT_BACKGROUND_RGBA)
-            self._vao.render(moderngl.TRIANGLES, vertices=n_bg)
-            for first, count, rgb in lines.lines:
-                self._set("color", (*rgb, 1.0))
-                self._vao.render(moderngl.LINE_STRIP, vertices=count, first=n_bg + first)
+            set_uniform(self.program, "viewport_px", (float(framebuffer[0]), float(framebuffer[1])))
+            self._bg_vao.render(moderngl.TRIANGLES, vertices=6 * len(self._bg_rects))
+            if n:
+                self._vao.render(moderngl.LINES, vertices=n)
 
     def release(self) -> None:
         """Free the GPU objects."""
         if self._vao is not None and self._vbo is not None:
             self._vao.release()
             self._vbo.release()
+        self._bg_vao.release()
+        self._bg_vbo.release()
         self.program.release()

@@ -1,26 +1,10 @@
 #version 330 core
 // The walker and its ghost: a unit body-frame mesh placed by u_local_from_body (scale = radius).
 #include "object_shading.glsl"
-uniform mat4 u_clip_from_local;
+#include "object_vertex.glsl"
 uniform mat4 u_local_from_body;
 uniform vec3 u_color;
 
-in vec3 in_position;
-in vec3 in_normal;
-in float in_mark;
-
-out vec3 v_normal;
-out vec3 v_body;
-out vec3 v_color;
-out float v_mark;
-out vec4 v_view_fog;
-
 void main() {
-    vec4 p = u_local_from_body * vec4(in_position, 1.0);
-    v_normal = mat3(u_local_from_body) * in_normal;  // uniform scale: normalized in the fragment
-    v_body = in_position;
-    v_color = u_color;
-    v_mark = in_mark;
-    v_view_fog = object_view_fog(p.xyz);
-    gl_Position = u_clip_from_local * p;
+    place_object(u_local_from_body, u_color);
 }

@@ -1,8 +1,8 @@
 #version 330 core
-// One colour (straight alpha) for a plot's background, axis or series.
-uniform vec4 color;
+// A plot's background or line, in its vertex colour (straight alpha).
+in vec4 v_color;
 out vec4 f_color;
 
 void main() {
-    f_color = color;
+    f_color = v_color;
 }
