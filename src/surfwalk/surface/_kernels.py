@@ -44,16 +44,19 @@ def _prefetch_codegen(rw):  # pragma: no cover
     return codegen
 
 
-@intrinsic
-def prefetch_read(typingctx, arr, idx):  # pragma: no cover
-    """Ask for the cache line of arr[idx] (1-D), to be read: a hint, it never faults."""
+def _prefetch_read(typingctx, arr, idx):  # pragma: no cover
     return types.void(arr, idx), _prefetch_codegen(0)
 
 
-@intrinsic
-def prefetch_write(typingctx, arr, idx):  # pragma: no cover
-    """Ask for the cache line of arr[idx] (1-D), to be written: a hint, it never faults."""
+def _prefetch_write(typingctx, arr, idx):  # pragma: no cover
     return types.void(arr, idx), _prefetch_codegen(1)
+
+
+prefetch_read: Any = intrinsic(_prefetch_read)
+"""prefetch_read(arr, idx): ask for the cache line of arr[idx] (1-D), to be read (compiled
+code only; a hint, it never faults)."""
+prefetch_write: Any = intrinsic(_prefetch_write)
+"""prefetch_write(arr, idx): the same, for a line about to be written."""
 
 
 # ---------------------------------------------------------------------------------------------
@@ -562,7 +565,7 @@ def _hit_list(
         )  # fmt: skip
         if hit and z <= z_ref and (z > best or (z == best and face_id[t] < face_id[best_face])):
             best = z
-            best_face = t
+            best_face = int(t)
     return best, best_face
 
 
