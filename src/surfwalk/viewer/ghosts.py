@@ -50,6 +50,9 @@ class Ghosts:
         self._indices = len(indices)
         self._instances = ctx.buffer(reserve=MAX_GHOSTS * INSTANCE_FLOATS * 4)
         self._data = np.zeros((MAX_GHOSTS, INSTANCE_FLOATS), dtype=np.float32)
+        self._colors: list[tuple[float, float, float]] = []  # those in _data
+        self._radii_key: tuple[float, int] | None = None
+        self._radii_of = np.ones((0, 1, 1))
         self._vao = ctx.vertex_array(
             self.program,
             [
@@ -67,6 +70,14 @@ class Ghosts:
         self._set("u_stripe_half_width", STRIPE_HALF_WIDTH)
         self._set("u_alpha", 1.0)
 
+    def _radii(self, radius: float, n: int) -> NDArray[np.float64]:
+        """(n, 1, 1): the k-th walker's radius, radius x (1 + GHOST_SHELL_STEP x (k + 1))."""
+        key = (radius, n)
+        if self._radii_key != key:
+            k = np.arange(1, n + 1, dtype=np.float64)[:, None, None]
+            self._radii_of, self._radii_key = radius * (1.0 + GHOST_SHELL_STEP * k), key
+        return self._radii_of
+
     def _set(self, name: str, value: object) -> None:
         set_uniform(self.program, name, value)
 
@@ -82,22 +93,22 @@ class Ghosts:
         n = min(len(models), MAX_GHOSTS)
         if n == 0:
             return
-        m = np.asarray(models[:n], dtype=np.float64)  # (n, 4, 4)
+        m = np.array(models[:n], dtype=np.float64)  # (n, 4, 4), a copy
         # GPU coordinates relative to the first walker: float32 keeps millimetres far from 0.
         origin = m[0, :3, 3].copy()
-        world_from_local = np.eye(4)
-        world_from_local[:3, 3] = origin
-        self._set("u_clip_from_local", matrix_bytes(proj @ view @ world_from_local))
-        eye = np.linalg.inv(view)[:3, 3] - origin
-        self._set("u_eye", tuple(float(v) for v in eye))
-        r = radius * (1.0 + GHOST_SHELL_STEP * np.arange(1, n + 1))
-        local = m.copy()
-        local[:, :3, :3] *= r[:, None, None]  # world_from_body @ diag(r, r, r, 1)
-        local[:, :3, 3] -= origin
+        clip_from_local = proj @ view
+        clip_from_local[:, 3] += clip_from_local[:, :3] @ origin  # @ translation(origin)
+        self._set("u_clip_from_local", matrix_bytes(clip_from_local))
+        eye = -view[:3, :3].T @ view[:3, 3] - origin  # the view is rigid (a camera's pose)
+        self._set("u_eye", tuple(eye.tolist()))
+        m[:, :3, :3] *= self._radii(radius, n)  # world_from_body @ diag(r, r, r, 1)
+        m[:, :3, 3] -= origin
         data = self._data[:n]
         # outermost first (reversed): the inner shells then fail the depth test early
-        data[:, :16] = local[::-1].transpose(0, 2, 1).reshape(n, 16)  # column-major, as GLSL's
-        data[:, 16:] = np.asarray(colors[:n], dtype=np.float64)[::-1]
+        data[:, :16] = m[::-1].transpose(0, 2, 1).reshape(n, 16)  # column-major, as GLSL's
+        if self._colors != (colors := list(colors[:n])):
+            data[:, 16:] = np.asarray(colors, dtype=np.float64)[::-1]
+            self._colors = colors
         self._instances.write(data.tobytes())
         ctx = self.ctx
         ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)

@@ -144,9 +144,9 @@ class Probe:
     v: float = 1.0
     height_m: float = math.nan  # over the ground
     _t: float | None = None
-    _position: Vec | None = None
-    _target: tuple[Vec, Vec] | None = None
-    _previous: tuple[Vec, Vec] | None = None
+    _position: list[float] | None = None
+    _target: tuple[list[float], list[float]] | None = None
+    _previous: tuple[list[float], list[float]] | None = None
 
     def reset(self) -> None:
         """Forget the last update (after the walker was reset)."""
@@ -154,26 +154,28 @@ class Probe:
 
     def update(self, walker: Any, t: float) -> None:
         """Measure ``walker`` (a Walker) just updated to time ``t`` (s)."""
-        p, q = walker.position, walker.orientation
-        pt, qt = walker.target_position, walker.target_orientation
+        # Plain floats: for 3-vectors Python's math is several times faster than numpy calls.
+        p, q = walker.position.tolist(), walker.orientation.tolist()
+        target = (walker.target_position.tolist(), walker.target_orientation.tolist())
+        pt, qt = target
         if self._t is not None and self._position is not None and t > self._t:
-            self.speed_m_s = float(np.linalg.norm(p - self._position)) / (t - self._t)
+            self.speed_m_s = math.dist(p, self._position) / (t - self._t)
         if self._target is None:
-            self._previous = (pt.copy(), qt.copy())
-        elif not (np.array_equal(pt, self._target[0]) and np.array_equal(qt, self._target[1])):
+            self._previous = target
+        elif target != self._target:
             self._previous = self._target  # a new event: the split runs from the old target
-        self._target = (pt.copy(), qt.copy())
-        self.lag_m = float(np.linalg.norm(pt - p))
+        self._target = target
+        self.lag_m = math.dist(pt, p)
         self.v = self._split(p, q, pt, qt)
         self.height_m = float(walker.height_over_ground) if walker.ground is not None else math.nan
-        self._t, self._position = t, p.copy()
+        self._t, self._position = t, p
 
-    def _split(self, p: Vec, q: Vec, pt: Vec, qt: Vec) -> float:
+    def _split(self, p: list[float], q: list[float], pt: list[float], qt: list[float]) -> float:
         assert self._previous is not None
         p0, q0 = self._previous
-        total = float(np.linalg.norm(pt - p0))
+        total = math.dist(pt, p0)
         if total > 1e-12:
-            return min(max(1.0 - float(np.linalg.norm(pt - p)) / total, 0.0), 1.0)
+            return min(max(1.0 - math.dist(pt, p) / total, 0.0), 1.0)
         angle = quat_angle(q0, qt)
         if angle > 1e-12:
             return min(max(1.0 - quat_angle(q, qt) / angle, 0.0), 1.0)

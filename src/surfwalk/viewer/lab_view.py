@@ -38,6 +38,14 @@ Mat = NDArray[np.float64]
 TAG_GAP_RADII = 1.25
 
 
+def _tag_rows(label: str, rgb: tuple[float, float, float]) -> tuple[Colored, ...]:
+    """A compared walker's name tag: its mode on one or two lines ("exponential", "per frame")."""
+    name = label.removesuffix(PER_FRAME_SUFFIX)
+    return tuple(
+        Colored(line, rgb255(rgb)) for line in ([name] if name == label else [name, "per frame"])
+    )
+
+
 class LabView:
     """Compare, plots and the simulated rate for one app (``surface``, main ``walker``)."""
 
@@ -68,6 +76,7 @@ class LabView:
         self._ghosts = Ghosts(ctx, 1.5 * math.dist((x0, y0, z0), (x1, y1, z1)))
         self._plots: Plots | None = None
         self._tags: list[Tag] = []
+        self._tag_rows: list[tuple[Colored, ...]] = []
         self.last_plot_ms = 0.0
         if compare:
             self.toggle_compare()
@@ -90,6 +99,10 @@ class LabView:
         )
         for w in self.compare.walkers:
             w.interpolating = self.walker.interpolating
+        self._tag_rows = [
+            _tag_rows(label, rgb)
+            for label, rgb in zip(self.compare.labels, self.compare.colors, strict=True)
+        ]
         self.history = History(len(self.compare))
         return True
 
@@ -136,23 +149,24 @@ class LabView:
     def _tag_positions(
         self, view: Mat, proj: Mat, models: Sequence[Mat], radius: float
     ) -> list[Tag]:
-        """The compared walkers' name tags (the mode on two lines: "exponential", "per frame"),
-        just over and under each walker in view as drawn (its sphere's projected radius)."""
+        """The compared walkers' name tags, just over and under each walker in view as drawn (its
+        sphere's projected radius)."""
         assert self.compare is not None
         fw, fh = self.ctx.fbo.size
         centre = np.array([m[:3, 3] for m in models])
         clip = np.c_[centre, np.ones(len(centre))] @ (proj @ view).T
         gap = TAG_GAP_RADII * radius * proj[1, 1] * fh / 2.0  # pixels, times 1 / w
-        tags = []
-        for (x, y, _, w), label, rgb in zip(
-            clip, self.compare.labels, self.compare.colors, strict=True
-        ):
-            if w > 1e-6 and abs(x) < w and abs(y) < w:
-                name = label.removesuffix(PER_FRAME_SUFFIX)
-                lines = [name] if name == label else [name, "per frame"]
-                rows = tuple(Colored(line, rgb255(rgb)) for line in lines)
-                px, py = (x / w + 1.0) / 2.0 * fw, (1.0 - y / w) / 2.0 * fh
-                tags.append(Tag(rows, px, py - gap / w, py + gap / w))
+        w = clip[:, 3]
+        seen = (w > 1e-6) & (np.abs(clip[:, 0]) < w) & (np.abs(clip[:, 1]) < w)
+        w = np.where(seen, w, 1.0)
+        px, py = (clip[:, 0] / w + 1.0) / 2.0 * fw, (1.0 - clip[:, 1] / w) / 2.0 * fh
+        tags = [
+            Tag(rows, x, y - gap / ww, y + gap / ww)
+            for rows, x, y, ww, ok in zip(
+                self._tag_rows, px.tolist(), py.tolist(), w.tolist(), seen.tolist(), strict=True
+            )
+            if ok
+        ]
         return tags
 
     def draw_plots(self, hud: Hud, now: float, framebuffer: tuple[int, int]) -> None:

@@ -10,6 +10,7 @@ Axis ranges are rounded up to 1, 2 or 5 x 10^k so the labels (drawn by the HUD) 
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -91,6 +92,24 @@ def _range(k: int, lo: float, hi: float) -> tuple[float, float]:
     return 0.0, nice_ceiling(hi)
 
 
+@functools.lru_cache(maxsize=8)
+def _rows(
+    walkers: int, rects: tuple[Rect, ...], colors: tuple[tuple[float, float, float], ...]
+) -> tuple[NDArray[np.int64], NDArray[np.int64], Vec, Vec, Vec, Vec, NDArray[np.float32]]:
+    """Per History row (plot order): its plot, each plot's first row, and the row's x at now
+    (px), x per second, bottom and height (px) and colour (RGBA float32)."""
+    counts = [walkers] * len(SERIES) + [1]
+    plot = np.repeat(np.arange(len(counts)), counts)
+    starts = np.cumsum([0, *counts[:-1]])
+    seconds = np.array([V_HISTORY_S] + [HISTORY_S] * (len(counts) - 1))[plot]
+    right = np.array([r.left + r.width for r in rects])[plot]
+    per_s = np.array([r.width for r in rects])[plot] / seconds
+    bottom = np.array([r.top + r.height for r in rects])[plot]
+    height = np.array([r.height for r in rects])[plot]
+    rgba = np.array([(*c, 1.0) for c in (*(colors * len(SERIES)), FRAME_TIME_RGB)], np.float32)
+    return plot, starts, right, per_s, bottom, height, rgba
+
+
 def plot_vertices(
     history: History,
     colors: Sequence[tuple[float, float, float]],
@@ -99,31 +118,26 @@ def plot_vertices(
 ) -> PlotLines:
     """The lines of every plot for the windows ending at ``now`` (s): one per walker and series
     in its colour (``colors``, one per walker), and the frame time."""
-    t, v = history.window(now)  # rows in plot order
-    n = history.walkers
-    counts = [n] * len(SERIES) + [1]
-    plot = np.repeat(np.arange(len(counts)), counts)  # the plot of each row
-    starts = np.cumsum([0, *counts[:-1]])
+    t, v = history.window(now)  # rows in plot order, each oldest first
+    plot, starts, right, per_s, bottom, height, rgba = _rows(
+        history.walkers, tuple(rects), tuple(colors)
+    )
     ok = ~np.isnan(v)
     lo = np.minimum.reduceat(np.where(ok, v, np.inf).min(axis=1), starts)  # inf: no data
     hi = np.maximum.reduceat(np.where(ok, v, -np.inf).max(axis=1), starts)
     ranges = [_range(k, float(a), float(b)) for k, (a, b) in enumerate(zip(lo, hi, strict=True))]
-    seconds = np.array([V_HISTORY_S] + [HISTORY_S] * (len(counts) - 1))[plot][:, None]
-    left = np.array([r.left for r in rects])[plot][:, None]
-    width = np.array([r.width for r in rects])[plot][:, None]
-    bottom = np.array([r.top + r.height for r in rects])[plot][:, None]
-    height = np.array([r.height for r in rects])[plot][:, None]
     r_lo, r_hi = (np.array(c)[plot][:, None] for c in zip(*ranges, strict=True))
-    rgb = np.array([*(list(colors) * len(SERIES)), FRAME_TIME_RGB], dtype=np.float64)
-    points = np.empty((*v.shape, VERTEX_FLOATS))
-    points[..., 0] = left + (t - (now - seconds)) / seconds * width
-    with np.errstate(invalid="ignore"):
-        points[..., 1] = bottom - np.clip((v - r_lo) / (r_hi - r_lo), 0.0, 1.0) * height
-    points[..., 2:5] = rgb[:, None, :]
-    points[..., 5] = 1.0
-    segment = ok[:, :-1] & ok[:, 1:]  # both ends sampled and in the window
-    pairs = np.stack((points[:, :-1], points[:, 1:]), axis=2)[segment]
-    return PlotLines(pairs.reshape(-1, VERTEX_FLOATS).astype(np.float32), ranges, list(rects))
+    rows, size = v.shape
+    points = np.empty((rows, size, VERTEX_FLOATS), np.float32)
+    points[..., 0] = right[:, None] + (t - now) * per_s[:, None]
+    with np.errstate(invalid="ignore"):  # NaN where there is no sample: not drawn
+        frac = np.clip((v - r_lo) / (r_hi - r_lo), 0.0, 1.0)
+    points[..., 1] = bottom[:, None] - frac * height[:, None]
+    points[..., 2:] = rgba[:, None, :]
+    pairs = np.empty((rows, size - 1, 2, VERTEX_FLOATS), np.float32)
+    pairs[:, :, 0], pairs[:, :, 1] = points[:, :-1], points[:, 1:]
+    out = pairs[ok[:, :-1] & ok[:, 1:]]  # the segments with both ends sampled and in view
+    return PlotLines(out.reshape(-1, VERTEX_FLOATS), ranges, list(rects))
 
 
 def range_label(title: str, lo: float, hi: float) -> str:
