@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_fork import Run, run_cli
 
 REPO = Path(__file__).resolve().parents[1]
 #: Seconds before a case that blocks (the FIFO of old) fails instead of hanging the suite.
@@ -65,7 +66,7 @@ def _tree(root: Path) -> dict[str, Entry]:
     return out
 
 
-def assert_one_line_error(run: subprocess.CompletedProcess[str], words: list[str]) -> None:
+def assert_one_line_error(run: Run | subprocess.CompletedProcess[str], words: list[str]) -> None:
     assert "Traceback" not in run.stderr, run.stderr
     lines = run.stderr.splitlines()
     assert len(lines) == 1, run.stderr
@@ -211,7 +212,9 @@ CASES: dict[str, Case] = {
         ("--crowd 10000000", "more than 2 GB (the --max-memory limit)", "fewer walkers"),
     ),
     # 5. rates
-    "--event-rate 1e9": Case((*DRIVE, "--event-rate", "1e9"), ("event_rate", "at most 1000 Hz")),
+    "--event-rate 1e9": Case(
+        (*DRIVE, "--event-rate", "1e9"), ("--event-rate 1e9: must be in (0, 1000] Hz",)
+    ),
     "--fps 1e6": Case((*DRIVE, "--fps", "1e6"), ("--fps", "at most 1000 Hz")),
     "--fps 1000 for a day": Case(
         (*DRIVE, "--fps", "1000", "--duration", "86400"),
@@ -225,8 +228,28 @@ CASES: dict[str, Case] = {
     "--script 'w 1e12s'": Case((*DRIVE, "--script", "w 1e12s"), ("item 1", "at most 86400 s")),
     "--duration 1e12": Case((*DRIVE, "--duration", "1e12"), ("--duration", "at most 86400 s")),
     # 9. huge values
-    "--height 1e308": Case((*DRIVE, "--height", "1e308"), ("height", "at most 1e+09 m")),
-    "--step 1e300": Case((*DRIVE, "--step", "1e300"), ("step", "at most 1e+09 m")),
+    "--height 1e308": Case((*DRIVE, "--height", "1e308"), ("--height 1e308", "1e+09] m")),
+    "--step 1e300": Case((*DRIVE, "--step", "1e300"), ("--step 1e300", "1e+09] m")),
+    # leftovers: motion options said in the flag's words and unit; meaningless signs and sizes
+    "--max-slope-deg 95": Case(
+        (*DRIVE, "--max-slope-deg", "95"), ("--max-slope-deg 95: must be in (0, 90] deg",)
+    ),
+    "view --turn-deg -10": Case(
+        ("view", "--turn-deg", "-10"), ("--turn-deg -10: must be in (0, 180] deg",)
+    ),
+    "--step 0": Case((*DRIVE, "--step", "0"), ("--step 0: must be in (0, 1e+09] m",)),
+    "--step -0.5": Case((*DRIVE, "--step", "-0.5"), ("--step -0.5: must be in (0, 1e+09] m",)),
+    "view --step -1": Case(("view", "--step", "-1"), ("--step -1: must be in (0",)),
+    "--turn-deg 0": Case((*DRIVE, "--turn-deg", "0"), ("--turn-deg 0: must be in (0, 180] deg",)),
+    "--height -1": Case((*DRIVE, "--height", "-1"), ("--height -1: must be in (0, 1e+09] m",)),
+    "--radius 1e300": Case((*DRIVE, "--radius", "1e300"), ("--radius 1e300: must be in [0",)),
+    "--assumed-fps 5e-324 (NaN poses)": Case(
+        (*DRIVE, "--per-frame", "--assumed-fps", "5e-324"),
+        ("--assumed-fps 5e-324: must be in [1, 1000] Hz",),
+    ),
+    "--event-tolerance 1e9 (16x too far)": Case(
+        (*DRIVE, "--event-tolerance", "1e9"), ("--event-tolerance 1e9: must be in [0, 0.001] s",)
+    ),
     # 10. options that do not apply
     "info --z-scale 0": Case(
         ("info", "hm.npy", "--z-scale", "0"), ("--z-scale", "non-zero"), _heightmap
@@ -261,16 +284,38 @@ CASES: dict[str, Case] = {
 }
 
 
+@dataclass(frozen=True)
+class Outcome:
+    """A case's run and its folder's tree before and after."""
+
+    run: Run
+    before: dict[str, Entry]
+    after: dict[str, Entry]
+
+
+@pytest.fixture(scope="module")
+def outcomes(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Outcome]:
+    """Every case of CASES run once, each in its own folder and its own process (cli_fork)."""
+    folders = {name: tmp_path_factory.mktemp("case") for name in CASES}
+    for name, folder in folders.items():
+        if CASES[name].setup is not None:
+            CASES[name].setup(folder)  # type: ignore[misc]
+    before = {name: _tree(folder) for name, folder in folders.items()}
+    runs = run_cli([(folders[n], CASES[n].args) for n in CASES], _env(), CASE_TIMEOUT_S)
+    return {
+        name: Outcome(run, before[name], _tree(folders[name]))
+        for name, run in zip(CASES, runs, strict=True)
+    }
+
+
 @pytest.mark.parametrize("name", list(CASES))
-def test_bad_input_is_one_line_exit_2_and_touches_nothing(name: str, tmp_path: Path) -> None:
-    case = CASES[name]
-    if case.setup is not None:
-        case.setup(tmp_path)
-    before = _tree(tmp_path)
-    run = surfwalk(tmp_path, *case.args)
-    assert_one_line_error(run, list(case.words))
-    assert "display" not in run.stderr  # refused before any window was tried
-    assert_nothing_else_touched(before, _tree(tmp_path))
+def test_bad_input_is_one_line_exit_2_and_touches_nothing(
+    name: str, outcomes: dict[str, Outcome]
+) -> None:
+    case, outcome = CASES[name], outcomes[name]
+    assert_one_line_error(outcome.run, list(case.words))
+    assert "display" not in outcome.run.stderr  # refused before any window was tried
+    assert_nothing_else_touched(outcome.before, outcome.after)
 
 
 def test_the_link_target_outside_out_is_untouched(tmp_path: Path) -> None:

@@ -111,19 +111,36 @@ def test_lecture_is_motion_params_lecture_and_options_apply_on_top() -> None:
 
 
 @pytest.mark.parametrize(
-    ("argv", "named"),
+    ("argv", "said"),
     [
-        (["--max-slope-deg", "95"], "--max-slope-deg '95': max_slope"),
+        (["--max-slope-deg", "95"], "--max-slope-deg 95: must be in (0, 90] deg"),
+        (["--turn-deg", "-10"], "--turn-deg -10: must be in (0, 180] deg"),
+        (["--event-rate", "1e9"], "--event-rate 1e9: must be in (0, 1000] Hz"),
+        (["--step", "0"], "--step 0: must be in (0, 1e+09] m"),
+        (["--step-height", "-1"], "--step-height -1: must be a number >= 0 m (inf allowed)"),
         (["--max-slope-deg", "nan"], "--max-slope-deg 'nan': not a number"),
         (["--step", "x"], "--step 'x': not a number"),
         (["--mode", "fast"], "--mode 'fast'"),
-        (["--gravity", "0"], "--gravity '0': gravity"),
+        (["--gravity", "0"], "--gravity 0: must be a positive finite number"),
         (["--max-events-per-update", "2.5"], "--max-events-per-update '2.5': not an integer"),
-        (["--assumed-fps", "often"], "--assumed-fps 'often'"),
+        (["--max-events-per-update", "0"], "--max-events-per-update 0: must be an integer >= 1"),
+        (["--assumed-fps", "often"], "--assumed-fps often: must be a frame rate in [1, 1000] Hz"),
     ],
 )
-def test_bad_value_names_the_option(argv: list[str], named: str) -> None:
+def test_bad_value_is_said_in_the_options_words(argv: list[str], said: str) -> None:
+    """The flag as typed, the value as typed, the range in the flag's unit (degrees for -deg);
+    never the dataclass field's name."""
     with pytest.raises(UsageError) as exc:
         _params(*argv)
-    assert str(exc.value).startswith(named)
+    assert str(exc.value).startswith(said), str(exc.value)
     assert "\n" not in str(exc.value)
+    field = next(o.name for o in motion_options() if o.flag == argv[0])
+    assert f"{field}:" not in str(exc.value) and "rad" not in str(exc.value)
+
+
+def test_the_api_names_the_field_in_its_own_unit() -> None:
+    with pytest.raises(UsageError, match=r"^max_slope: must be in \(0, 1\.5708\] rad, got 1\.6"):
+        sw.MotionParams(max_slope=math.radians(95))
+    with pytest.raises(UsageError, match=r"^event_rate: must be in \(0, 1000\] Hz, got 1000000000\.0$"):
+        sw.MotionParams(event_rate=1e9)
+

@@ -55,6 +55,13 @@ def test_frozen_and_replace_validates() -> None:
         ("max_slope", 0.0), ("max_step_up", -1.0), ("ledge", "jump"), ("gravity", 0.0),
         ("z_smoothing", -1.0), ("radius", -0.5), ("orient", "sideways"), ("per_frame", "yes"),
         ("max_events_per_update", 0), ("height", "1"),
+        # meaningless signs and sizes: a step or turn of nothing or backwards, a walker at or under
+        # the ground, a footprint past any terrain, a frame rate near 0 (NaN poses), a tolerance
+        # that moves events across frames
+        ("step", 0.0), ("step", -0.5), ("turn", 0.0), ("turn", -0.1), ("turn", 4.0),
+        ("height", 0.0), ("height", -1.0), ("radius", 1e10), ("radius", math.inf),
+        ("assumed_fps", 5e-324), ("assumed_fps", 1e6), ("event_tolerance", 1.0),
+        ("event_rate", -12.0),
     ],
 )  # fmt: skip
 def test_a_bad_value_is_one_error_naming_the_field(name: str, value: object) -> None:

@@ -8,8 +8,9 @@ An option not given keeps the base's value, so a caller's base (the terrain's su
 ``--lecture``) and the user's flags combine. ``--lecture`` starts from the lecture's behaviour
 (``MotionParams.lecture()``: every rule off).
 
-Values are parsed here, once; ranges are ``MotionParams``' own checks, reported with the option's
-name: ``--max-slope-deg '95': max_slope: must be in (0, pi/2] rad ...``.
+Values are parsed here, once; ranges are ``MotionParams``' own checks (``ParamError``), reported in
+the option's own words: ``--max-slope-deg 95: must be in (0, 90] deg`` (the API says
+``max_slope: must be in (0, 1.5708] rad, got 1.65806``).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import typing
 from typing import Any
 
 from surfwalk.errors import SurfwalkError, UsageError
-from surfwalk.motion.params import MotionParams
+from surfwalk.motion.params import MotionParams, ParamError
 
 #: ``metadata["cli"]`` of an angle field given in degrees on the command line.
 CLI_DEGREES = "deg"
@@ -194,15 +195,15 @@ def motion_params_from_args(
     changes = motion_changes_from_args(args)
     try:
         return params.replace(**changes)
-    except SurfwalkError as exc:
-        raise UsageError(_name_the_option(str(exc), args)) from None
+    except ParamError as exc:
+        raise UsageError(_in_the_options_words(exc, args)) from None
 
 
-def _name_the_option(message: str, args: argparse.Namespace) -> str:
-    """``"max_slope: must be ..."`` → ``"--max-slope-deg '95': max_slope: must be ..."``."""
+def _in_the_options_words(exc: ParamError, args: argparse.Namespace) -> str:
+    """``max_slope: must be in (0, 1.5708] rad, got 1.65806`` → ``--max-slope-deg 95: must be in
+    (0, 90] deg`` for the option the user gave (the API's words for a field not given)."""
     for opt in motion_options():
-        if message.startswith(opt.name + ":"):
-            given = getattr(args, opt.dest, None)
-            if given is not None:
-                return f"{opt.flag} {given!r}: {message}"
-    return message
+        given = getattr(args, opt.dest, None)
+        if opt.name == exc.name and given is not None and not opt.boolean:
+            return f"{opt.flag} {given}: {exc.requirement(degrees=opt.degrees)}"
+    return str(exc)

@@ -60,8 +60,33 @@ MAX_EVENT_RATE_HZ = 1000.0
 #: Largest |height| and |step| (m). Positions stay far from overflow (squares of coordinates are
 #: formed in camera and distance maths) and a step still resolves to 1e-7 m.
 MAX_LENGTH_M = 1e9
+#: Slowest frame rate the frame-counted split may assume (Hz): a slide show. Near 0 the split's
+#: fraction per frame overflows (``--assumed-fps 5e-324`` made NaN poses).
+MIN_ASSUMED_FPS_HZ = 1.0
+#: Largest ``event_tolerance`` (s): a frame at the highest rate (1 ms); it absorbs rounding, and
+#: more moves events across frames (``--event-tolerance 1e9`` drove 16 times too far).
+MAX_EVENT_TOLERANCE_S = 1e-3
 #: ``assumed_fps`` may be this word: the frame-counted split uses the measured frame rate.
 MEASURED = "measured"
+
+
+class ParamError(UsageError):
+    """A MotionParams field with a bad value: ``str()`` names the field (``max_slope: must be in
+    (0, 1.5708] rad, got 2.0``); :meth:`requirement` says the rule alone, an angle's bounds in
+    degrees if asked (the command line names its own option and the value as typed)."""
+
+    def __init__(
+        self, name: str, value: Any, rule: str, bounds: tuple[float, ...] = (), unit: str = ""
+    ) -> None:
+        self.name, self.value, self.rule, self.bounds, self.unit = name, value, rule, bounds, unit
+        super().__init__(f"{name}: {self.requirement()}, got {value!r}")
+
+    def requirement(self, degrees: bool = False) -> str:
+        """The rule with its bounds (``{0}``, ``{1}``, ``{unit}`` in ``rule``), in degrees if
+        ``degrees``: ``must be in (0, 90] deg``."""
+        shown = [f"{math.degrees(b) if degrees else b:g}" for b in self.bounds]
+        text = self.rule.format(*shown, unit="deg" if degrees else self.unit)
+        return " ".join(text.split())
 
 
 def _f(default: Any, unit: str, help: str, **extra: Any) -> Any:
@@ -118,42 +143,39 @@ class MotionParams:
     )
 
     def __post_init__(self) -> None:
-        _check_finite(self, "height")
-        _check_finite(self, "step")
         for name in ("height", "step"):
-            _check_at_most(self, name, MAX_LENGTH_M, "m")
-        _check_finite(self, "turn")
-        _check_positive(self, "event_rate")
-        _check_at_most(self, "event_rate", MAX_EVENT_RATE_HZ, "Hz")
+            _check_range(self, name, 0.0, MAX_LENGTH_M, low_open=True)
+        _check_range(self, "turn", 0.0, math.pi, low_open=True)
+        _check_range(self, "event_rate", 0.0, MAX_EVENT_RATE_HZ, low_open=True)
         _check_choice(self, "mode", MODE_NAMES)
         _check_bool(self, "per_frame")
         if self.assumed_fps != MEASURED:
             if isinstance(self.assumed_fps, str):
-                raise UsageError(
-                    f"assumed_fps: must be a frame rate (Hz) or {MEASURED!r}, "
-                    f"got {self.assumed_fps!r}"
+                raise ParamError(
+                    "assumed_fps",
+                    self.assumed_fps,
+                    f"must be a frame rate in [{{0}}, {{1}}] Hz or {MEASURED!r}",
+                    (MIN_ASSUMED_FPS_HZ, MAX_EVENT_RATE_HZ),
                 )
-            _check_positive(self, "assumed_fps")
+            _check_range(self, "assumed_fps", MIN_ASSUMED_FPS_HZ, MAX_EVENT_RATE_HZ)
         _check_bool(self, "on_ground")
         _check_at_least(self, "step_height", 0.0, inf_ok=True)
-        v = _number(self, "max_slope")
-        if not (0.0 < v <= math.pi / 2):
-            raise UsageError(f"max_slope: must be in (0, pi/2] rad (0-90 deg), got {v!r}")
+        _check_range(self, "max_slope", 0.0, math.pi / 2, low_open=True)
         _check_at_least(self, "max_step_up", 0.0, inf_ok=True)
         _check_at_least(self, "max_step_down", 0.0, inf_ok=True)
         _check_choice(self, "ledge", LEDGE_POLICIES)
         _check_positive(self, "gravity")
         _check_at_least(self, "z_smoothing", 0.0)
         if self.radius is not None:
-            _check_at_least(self, "radius", 0.0)
+            _check_range(self, "radius", 0.0, MAX_LENGTH_M)
         _check_bool(self, "slide")
         _check_bool(self, "collide")
         _check_choice(self, "orient", ORIENT_POLICIES)
         _check_bool(self, "constant_speed")
-        _check_at_least(self, "event_tolerance", 0.0)
+        _check_range(self, "event_tolerance", 0.0, MAX_EVENT_TOLERANCE_S)
         n = self.max_events_per_update
         if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
-            raise UsageError(f"max_events_per_update: must be an integer >= 1, got {n!r}")
+            raise ParamError("max_events_per_update", n, "must be an integer >= {0}", (1,))
 
     def replace(self, **changes: Any) -> MotionParams:
         """A copy with ``changes`` (field names), validated."""
@@ -204,49 +226,52 @@ def params_from(params: MotionParams | None, options: dict[str, Any], where: str
     return base.replace(**options) if options else base
 
 
+def _unit(name: str) -> str:
+    return str(MotionParams.__dataclass_fields__[name].metadata.get("unit", ""))
+
+
 def _number(p: MotionParams, name: str) -> float:
-    """The field as a float (stored back as one), else UsageError naming it."""
+    """The field as a float (stored back as one), else ParamError naming it."""
     v = getattr(p, name)
     if isinstance(v, bool | np.bool_) or not isinstance(v, int | float | np.integer | np.floating):
-        raise UsageError(f"{name}: must be a number, got {v!r}")
+        raise ParamError(name, v, "must be a number")
     object.__setattr__(p, name, float(v))
     return float(v)
 
 
-def _check_finite(p: MotionParams, name: str) -> None:
+def _check_range(
+    p: MotionParams, name: str, low: float, high: float, *, low_open: bool = False
+) -> None:
+    """The field is a number in [low, high] (``low_open``: (low, high])."""
     v = _number(p, name)
-    if not math.isfinite(v):
-        raise UsageError(f"{name}: must be a finite number, got {v!r}")
+    if math.isnan(v) or v < low or (low_open and v == low) or v > high:
+        bracket = "(" if low_open else "["
+        raise ParamError(
+            name, v, f"must be in {bracket}{{0}}, {{1}}] {{unit}}", (low, high), _unit(name)
+        )
 
 
 def _check_positive(p: MotionParams, name: str) -> None:
     v = _number(p, name)
     if not (math.isfinite(v) and v > 0.0):
-        raise UsageError(f"{name}: must be a positive finite number, got {v!r}")
-
-
-def _check_at_most(p: MotionParams, name: str, high: float, unit: str) -> None:
-    v = getattr(p, name)
-    if abs(v) > high:
-        size = " in size" if v < 0 else ""
-        raise UsageError(f"{name}: must be at most {high:g} {unit}{size}, got {v!r}")
+        raise ParamError(name, v, "must be a positive finite number")
 
 
 def _check_at_least(p: MotionParams, name: str, low: float, inf_ok: bool = False) -> None:
     v = _number(p, name)
     if math.isnan(v) or v < low or (v == math.inf and not inf_ok):
-        allowed = " (inf allowed)" if inf_ok else ""
-        raise UsageError(f"{name}: must be a number >= {low:g}{allowed}, got {v!r}")
+        rule = "must be a number >= {0} {unit}" + (" (inf allowed)" if inf_ok else "")
+        raise ParamError(name, v, rule, (low,), _unit(name))
 
 
 def _check_bool(p: MotionParams, name: str) -> None:
     v = getattr(p, name)
     if not isinstance(v, bool | np.bool_) and v not in (0, 1):
-        raise UsageError(f"{name}: must be True or False, got {v!r}")
+        raise ParamError(name, v, "must be True or False")
     object.__setattr__(p, name, bool(v))
 
 
 def _check_choice(p: MotionParams, name: str, choices: tuple[str, ...]) -> None:
     v = getattr(p, name)
     if v not in choices:
-        raise UsageError(f"{name}: unknown {name} {v!r} (expected one of {', '.join(choices)})")
+        raise ParamError(name, v, f"must be one of {', '.join(choices)}")
