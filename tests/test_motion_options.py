@@ -141,6 +141,7 @@ def test_bad_value_is_said_in_the_options_words(argv: list[str], said: str) -> N
 def test_the_api_names_the_field_in_its_own_unit() -> None:
     with pytest.raises(UsageError, match=r"^max_slope: must be in \(0, 1\.5708\] rad, got 1\.6"):
         sw.MotionParams(max_slope=math.radians(95))
-    with pytest.raises(UsageError, match=r"^event_rate: must be in \(0, 1000\] Hz, got 1000000000\.0$"):
+    with pytest.raises(
+        UsageError, match=r"^event_rate: must be in \(0, 1000\] Hz, got 1000000000\.0$"
+    ):
         sw.MotionParams(event_rate=1e9)
-

@@ -22,7 +22,7 @@ import types
 import typing
 from typing import Any
 
-from surfwalk.errors import SurfwalkError, UsageError
+from surfwalk.errors import UsageError
 from surfwalk.motion.params import MotionParams, ParamError
 
 #: ``metadata["cli"]`` of an angle field given in degrees on the command line.
