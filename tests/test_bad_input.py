@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -159,6 +161,45 @@ def _gltf_with_buffer(uri: str) -> Callable[[Path], None]:
     return setup
 
 
+def _link_to_precious(name: str) -> Callable[[Path], None]:
+    def setup(tmp: Path) -> None:
+        (tmp / "precious.csv").write_text("not yours\n")
+        (tmp / name).symlink_to(tmp / "precious.csv")
+
+    return setup
+
+
+def _fifo_at(name: str) -> Callable[[Path], None]:
+    return lambda tmp: os.mkfifo(tmp / name)
+
+
+def _dir_named(name: str) -> Callable[[Path], None]:
+    return lambda tmp: (tmp / name).mkdir()
+
+
+def _bytes_at(name: str, data: bytes) -> Callable[[Path], None]:
+    return lambda tmp: (tmp / name).write_bytes(data)
+
+
+#: A record line as the viewer writes it (the fields a replay reads).
+RECORD_LINE = {"t": 0.0, "events": [], "mode": "linear", "per_frame": False,
+               "interpolating": True, "position": [0.0, 0.0, 1.0]}  # fmt: skip
+
+
+def _record_with(line: int = 2, replace: bool = False, **fields: object) -> Callable[[Path], None]:
+    """A two-line record whose line ``line`` has ``fields`` (only ``t`` if ``replace``); the
+    file is named after the first field's name (ev.jsonl, start.jsonl, ...)."""
+    names = {"events": "ev", "start": "start", "params": "params", "t": "nan"}
+    name = "t.jsonl" if replace else names[next(iter(fields))] + ".jsonl"
+
+    def setup(tmp: Path) -> None:
+        lines = [dict(RECORD_LINE), {**RECORD_LINE, "t": 0.1}]
+        lines[line - 1] = {"t": 0.1} if replace else {**lines[line - 1], **fields}
+        (tmp / name).write_text("".join(json.dumps(x) + "\n" for x in lines))
+
+    return setup
+
+
 def _empty(name: str) -> Callable[[Path], None]:
     return lambda tmp: (tmp / name).write_bytes(b"")
 
@@ -249,6 +290,101 @@ CASES: dict[str, Case] = {
     ),
     "--event-tolerance 1e9 (16x too far)": Case(
         (*DRIVE, "--event-tolerance", "1e9"), ("--event-tolerance 1e9: must be in [0, 0.001] s",)
+    ),
+    # leftovers: one record reader for both replays, one strictness, the file and line named
+    **{
+        f"{cmd} --replay {label}": Case(
+            (*args, "--replay", name), (f"--replay {name}: ", *words), setup
+        )
+        for cmd, args in (("drive", DRIVE), ("view", ("view",)))
+        for label, name, words, setup in (
+            ("FIFO", "rec.fifo", ("not a regular file",), _fifo_at("rec.fifo")),
+            ("/dev/zero", "/dev/zero", ("not a regular file",), None),
+            ("a directory", "recs", ("not a regular file",), _dir_named("recs")),
+            ("binary", "bin.jsonl", ("not UTF-8 text",), _bytes_at("bin.jsonl", b"\xff\xfe{")),
+            (
+                "event without t",
+                "ev.jsonl",
+                ("line 2: event 1 must be",),
+                _record_with(events=[{"command": "forward"}]),
+            ),
+            (
+                "start 'abc'",
+                "start.jsonl",
+                ("line 1: start must be three finite numbers",),
+                _record_with(start="abc", line=1),
+            ),
+            (
+                "params step -1",
+                "params.jsonl",
+                ("line 1: params: step: must be in (0",),
+                _record_with(params={"step": -1}, line=1),
+            ),
+            (
+                "a frame of {t} only",
+                "t.jsonl",
+                ("line 2: no events, mode",),
+                _record_with(replace=True),
+            ),
+            (
+                "t NaN",
+                "nan.jsonl",
+                ("line 2: frame time t nan is not a finite number",),
+                _record_with(t=math.nan),
+            ),
+        )
+    },
+    # leftovers: view's crowd and outputs, refused before a terrain is loaded or a window opened
+    "view --crowd 100000000": Case(
+        ("view", "--crowd", "100000000"),
+        ("--crowd 100000000", "GB of memory", "of the memory available now", "--max-memory GB"),
+    ),
+    "view --crowd 10000000 with 2 GB": Case(
+        ("view", "--crowd", "10000000", "--max-memory", "2"),
+        ("--crowd 10000000", "more than 2 GB (the --max-memory limit)", "fewer walkers"),
+    ),
+    **{
+        f"view --record at {label}": Case(
+            ("view", "--terrain", "missing.obj", "--record", name),
+            (f"--record {name}", *words),
+            setup,
+        )
+        for label, name, words, setup in (
+            ("a symlink", "rec.jsonl", ("symbolic link",), _link_to_precious("rec.jsonl")),
+            ("a directory", "recs", ("is a directory",), _dir_named("recs")),
+            ("a FIFO", "rec.fifo", ("not a regular file",), _fifo_at("rec.fifo")),
+            ("/dev/null", "/dev/null", ("not a regular file",), None),
+            (
+                "a symlinked .partial",
+                "r.jsonl",
+                (".partial", "symbolic link"),
+                _link_to_precious("r.jsonl.partial"),
+            ),
+            ("a missing folder", "no/r.jsonl", ("no such directory no",), None),
+        )
+    },
+    "view --screenshot-dir a file": Case(
+        ("view", "--terrain", "missing.obj", "--screenshot-dir", "tri.obj"),
+        ("--screenshot-dir tri.obj", "not a directory"),
+        _triangle,
+    ),
+    "view --screenshot-dir ''": Case(
+        ("view", "--terrain", "missing.obj", "--screenshot-dir", ""), ("--screenshot-dir", "empty")
+    ),
+    # leftovers: the audit of every option (silent defaults, names, second lines)
+    "drive --terrain '' (was hills)": Case((*DRIVE, "--terrain", ""), ("--terrain ''", "empty")),
+    "info ''": Case(("info", ""), ("PATH|NAME ''", "empty")),
+    "drive --out '' (wrote into .)": Case(
+        ("drive", "--out", "", "--no-plot", "--quiet"), ("--out", "empty folder name")
+    ),
+    "--sim-fps 1e9 names --sim-fps": Case(
+        ("drive", "--out", "out", "--quiet", "--sim-fps", "1e9"), ("--sim-fps: must be at most",)
+    ),
+    "--z-scale 1e308 (a warning line too)": Case(
+        (*DRIVE, "--terrain", "hm.npy", "--z-scale", "1e308"), ("hm.npy", "overflows"), _heightmap
+    ),
+    "--frame-size 1x1 (view's rule)": Case(
+        (*DRIVE, "--frames", "--frame-size", "1x1"), ("--frame-size", "at least 16")
     ),
     # 10. options that do not apply
     "info --z-scale 0": Case(
@@ -352,18 +488,22 @@ def test_ctrl_c_during_a_drive_keeps_the_previous_outputs(tmp_path: Path) -> Non
     (out / "trajectory.png").write_bytes(b"previous plot")
     before = _tree(tmp_path)
     child = subprocess.Popen(
-        [sys.executable, "-m", "surfwalk", "drive", "--out", "out", "--duration", "3000",
+        [sys.executable, "-m", "surfwalk", "drive", "--out", "out", "--duration", "10000",
          "--progress"],
         cwd=tmp_path, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     assert child.stderr is not None
+    # Interrupt once frames are being computed (the first 10 % line: the kernels are loaded and
+    # the loop is running), not at the bar's 0 % line, which comes before the first frame: a
+    # condition the child reports, whatever the load. 600,001 frames leave ~90 % of the drive.
     line = "not yet"
-    while line and not line.startswith("driving"):  # progress of the drive: it is under way
+    while line and not re.match(r"driving:\s*[1-9]\d*%", line):
         line = child.stderr.readline()
-    assert line.startswith("driving"), "the drive never started"
+    assert line.startswith("driving"), "the drive never got under way"
     child.send_signal(signal.SIGINT)
     _, err = child.communicate(timeout=CASE_TIMEOUT_S)
-    assert child.returncode == 130 and err.strip().splitlines()[-1] == "surfwalk drive: interrupted"
+    assert child.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "surfwalk drive: interrupted", err
     assert "Traceback" not in err
     assert_nothing_else_touched(before, _tree(tmp_path))
 

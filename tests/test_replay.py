@@ -148,7 +148,7 @@ def test_cli_replay_writes_the_recorded_positions(
             '"interpolating": true, "position": [0, 0, 1]}\n'
             '{"t": 0.1, "events": [], "mode": "linear", "per_frame": false, '
             '"interpolating": true, "position": [0, 0, 1]}\n',
-            "line 2: frame times must increase",
+            "line 2: frame time t 0.1 does not increase",
         ),
     ],
 )

@@ -11,13 +11,12 @@ import pytest
 from surfwalk import resources
 from surfwalk.errors import UsageError
 from surfwalk.headless.crowd import (
-    CROWD_UPDATE_MARGIN,
     KEPT_BYTES_PER_WALKER,
     check_crowd_resources,
-    crowd_bytes_per_walker,
     kept_frame_count,
     run_crowd_drive,
 )
+from surfwalk.motion.crowd_memory import CROWD_UPDATE_MARGIN, crowd_bytes_per_walker
 from surfwalk.motion.script import parse_script
 from surfwalk.surface import terrain
 

@@ -13,7 +13,8 @@ here, with these promises:
   trap pointing outside the folder (following it would overwrite its target). The error says to
   remove it or choose another name. (The rename itself never follows a link either, so a link
   that appears while writing is replaced, not written through.)
-- A directory at the output name, a missing folder, no space, no permission: one
+- A directory, a device or a FIFO at the output name (``--record /dev/null`` would have replaced
+  the device with a file), a missing folder, no space, no permission: one
   :class:`~surfwalk.errors.OutputError` line naming the output and what is wrong.
 - The new file gets the permissions any new file gets (0666 less the umask).
 
@@ -63,6 +64,8 @@ def check_output(path: str | Path, *, label: str | None = None) -> Path:
     Cheap and up front, so a command can refuse a bad output name before its work. ``label``
     (e.g. ``"--record"``) starts the message; it names only the path when None.
     """
+    if not str(path):
+        raise OutputError(f"{label or 'output'}: empty file name")
     p = Path(path)
     what = _label(p, label)
     if p.is_symlink():
@@ -72,6 +75,11 @@ def check_output(path: str | Path, *, label: str | None = None) -> Path:
         )
     if p.is_dir():
         raise OutputError(f"{what}: is a directory")
+    if p.exists() and not p.is_file():
+        raise OutputError(
+            f"{what}: is not a regular file (a device, FIFO or socket); surfwalk replaces only "
+            "regular files (choose another name)"
+        )
     folder = p.parent
     if not folder.exists():
         raise OutputError(f"{what}: no such directory {folder}")

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -540,22 +541,57 @@ def test_minimised_window_skips_drawing_and_keeps_running(display: str, tmp_path
 
 
 def test_crowd_walks_with_the_same_keys(display: str, tmp_path: Path) -> None:
-    # Every member faces the walker's heading, so "w 1s" (12 events) moves each, and so their
-    # mean, 12 x 0.5 m along it; the "wait" first lets the first record show the start.
+    # Every member faces the walker's heading and gets the walker's key events, so at every frame
+    # each member (and so the crowd's mean) has moved exactly as far as the walker since the start:
+    # "w 1s" (12 events) moves both 12 x 0.5 m along the heading. The crowd's mean start is the
+    # first frame's mean less the walker's own progress by then (nothing, unless a loaded machine
+    # began the first frame after the press). The viewer runs until a frame shows the walker
+    # settled 12 steps on (a condition, not a fixed time), then is interrupted.
     record = tmp_path / "crowd.jsonl"
-    proc = run_viewer(
-        ["--crowd", "20", "--script", "wait 0.3s, w 1s", "--exit-after-script",
-         "--record", str(record), "--size", "320x180", "--fps-cap", "30"],
-        display,
+    proc = subprocess.Popen(
+        viewer_command(["--crowd", "20", "--script", "wait 0.3s, w 1s", "--record", str(record),
+                        "--size", "320x180", "--fps-cap", "30", "--max-seconds", "60"]),
+        env=env_for(display), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+        preexec_fn=die_with_parent,
     )  # fmt: skip
-    assert proc.returncode == 0, proc.stderr
-    recs = read_records(record)
-    first, last = recs[0], recs[-1]
-    assert first["crowd"] == 20 and not first["events"]
-    heading = yaw(first["target_orientation"])
-    moved = np.subtract(last["crowd_mean_position"][:2], first["crowd_mean_position"][:2])
+
+    def twelve_steps(r: dict[str, Any]) -> Any:
+        heading = r["start"][2]
+        return 12 * STEP_M * np.array([math.cos(heading), math.sin(heading)])
+
+    def settled(recs: list[dict[str, Any]]) -> list[dict[str, Any]] | None:
+        if proc.poll() is not None:
+            raise AssertionError(f"viewer exited ({proc.returncode}): {proc.stderr}")
+        if not recs:
+            return None
+        start, last = np.array(recs[0]["start"][:2]), recs[-1]
+        done = np.allclose(np.subtract(last["position"][:2], start), twelve_steps(recs[0]),
+                           atol=POS_TOL_M)  # fmt: skip
+        return recs if done and not last["keys_down"] else None
+
+    try:
+        recs = wait_for(lambda: settled(read_records(record)), 4 * WAIT_S, "12 steps walked")
+    finally:
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=WAIT_S)
+    assert "Traceback" not in err, err
+    first = recs[0]
+    assert first["crowd"] == 20 and len(first["start"]) == 3
+    start_xy = np.array(first["start"][:2])
+    crowd_start = np.subtract(
+        first["crowd_mean_position"][:2], np.subtract(first["position"][:2], start_xy)
+    )
+    for r in recs:  # the crowd kept pace with the walker, frame for frame ...
+        np.testing.assert_allclose(
+            np.subtract(r["crowd_mean_position"][:2], crowd_start),
+            np.subtract(r["position"][:2], start_xy),
+            atol=POS_TOL_M,
+        )
+    # ... to 12 steps on, settled
     np.testing.assert_allclose(
-        moved, 12 * STEP_M * np.array([math.cos(heading), math.sin(heading)]), atol=POS_TOL_M
+        np.subtract(recs[-1]["crowd_mean_position"][:2], crowd_start),
+        twelve_steps(first),
+        atol=POS_TOL_M,
     )
 
 

@@ -69,17 +69,23 @@ GENERAL_OPTIONS = frozenset({"max_memory"})
 def file_options(args: argparse.Namespace) -> dict[str, Any]:
     """The given file options as keyword arguments of ``surface.loaders.load_surface``.
 
-    Options given with a built-in terrain (``args.terrain``) are refused, not ignored; which
+    An empty terrain argument is refused (it is not "the default"); options given with a
+    built-in terrain (``args.terrain``) are refused, not ignored; which
     option applies to which file format the loader checks.
     """
     from surfwalk.surface.terrains import TERRAINS
 
+    terrain = getattr(args, "terrain", None)
+    if terrain is not None and not terrain.strip():
+        flag = "PATH|NAME" if getattr(args, "command", None) == "info" else "--terrain"
+        raise UsageError(
+            f"{flag} {terrain!r}: empty (give {', '.join(TERRAINS)} or a mesh or heightmap file)"
+        )
     given = [
         flag
         for name, flag in FILE_FLAGS.items()
         if getattr(args, name, None) is not None and name not in GENERAL_OPTIONS
     ]
-    terrain = getattr(args, "terrain", None)
     if given and terrain in TERRAINS:
         raise UsageError(
             f"{', '.join(given)}: for terrain files only, not the built-in terrain {terrain!r}"

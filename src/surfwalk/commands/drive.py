@@ -21,7 +21,7 @@ from surfwalk.commands._motion_options import (
     motion_params_from_args,
 )
 from surfwalk.commands._terrain import add_file_options, file_options
-from surfwalk.commands.view import MAX_SIDE_PX
+from surfwalk.commands.view import parse_size
 from surfwalk.errors import UsageError
 from surfwalk.export.gltf import DEFAULT_CROWD_CAP
 from surfwalk.headless.checks import (
@@ -243,6 +243,7 @@ def run(args: argparse.Namespace) -> int:
     start_arg = None if args.start is None else _start(args.start)
     motion_params_from_args(args)  # every motion option checked before any loading
     check_out_dir(args.out)
+    file_options(args)  # the terrain argument and its file options, before any loading
     common: dict[str, Any] = dict(duration=duration, jitter=jitter, seed=seed)
 
     if args.replay is not None:
@@ -251,7 +252,9 @@ def run(args: argparse.Namespace) -> int:
         return _run_replay(args, start_arg, modes)
     script = load_script(args.script)
     surface, terrain_name = _terrain(
-        args.terrain or DEFAULT_TERRAIN, file_options(args), _progress_enabled(args)
+        DEFAULT_TERRAIN if args.terrain is None else args.terrain,
+        file_options(args),
+        _progress_enabled(args),
     )
     start = _start_on(surface, start_arg)
     params = motion_params_from_args(args)
@@ -381,8 +384,8 @@ def _run_replay(
 
     if start_arg is not None:
         raise UsageError("--start: not with --replay (the recording has its start)")
-    recording = load_recording(args.replay)
-    terrain_arg = args.terrain or recording.terrain or DEFAULT_TERRAIN
+    recording = load_recording(args.replay, max_memory=file_options(args).get("max_memory"))
+    terrain_arg = args.terrain if args.terrain is not None else recording.terrain or DEFAULT_TERRAIN
     surface, terrain_name = _terrain(terrain_arg, file_options(args), _progress_enabled(args))
     params = motion_params_from_args(args, recorded_params(recording))
     changed = sorted(motion_changes_from_args(args))
@@ -484,20 +487,15 @@ def _fps_list(text: str) -> list[float]:
     words = [w for w in text.replace(" ", "").split(",") if w]
     if not words:
         raise UsageError(f"--sim-fps {text!r}: give frame rates, e.g. {DEFAULT_SIM_FPS}")
-    return [check_positive("--sim-fps", _float("--sim-fps", w)) for w in words]
+    return [check_fps("--sim-fps", _float("--sim-fps", w)) for w in words]
 
 
 def _frame_size(text: str) -> tuple[int, int]:
-    parts = text.lower().split("x")
+    """--frame-size WxH, by the rule of ``surfwalk view --size``."""
     try:
-        w, h = (int(p) for p in parts)
-    except ValueError:
-        raise UsageError(f"--frame-size {text!r}: expected WIDTHxHEIGHT, e.g. 640x360") from None
-    if w <= 0 or h <= 0:
-        raise UsageError(f"--frame-size {text!r}: width and height must be > 0")
-    if w > MAX_SIDE_PX or h > MAX_SIDE_PX:
-        raise UsageError(f"--frame-size {text!r}: width and height must be at most {MAX_SIDE_PX}")
-    return w, h
+        return parse_size(text)
+    except argparse.ArgumentTypeError as exc:
+        raise UsageError(f"--frame-size: {exc}") from None
 
 
 def _start(text: str) -> tuple[float, float, float | None]:

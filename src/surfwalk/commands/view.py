@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import re
 from pathlib import Path
 from typing import Any
@@ -98,9 +99,7 @@ def register(subparsers: Any) -> None:
         help="sleep to hold at most N frames per second (for displays where vsync does nothing, "
         "such as Xvfb); 0 = uncapped (default)",
     )
-    p.add_argument(
-        "--record", type=Path, metavar="FILE", help="write one JSON line per frame to FILE"
-    )
+    p.add_argument("--record", metavar="FILE", help="write one JSON line per frame to FILE")
     p.add_argument(
         "--script",
         metavar="SCRIPT",
@@ -132,8 +131,7 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument(
         "--screenshot-dir",
-        type=Path,
-        default=Path("."),
+        default=".",
         metavar="DIR",
         help="where F12 saves screenshots (default: the current directory)",
     )
@@ -164,7 +162,6 @@ def register(subparsers: Any) -> None:
     )
     lab.add_argument(
         "--replay",
-        type=Path,
         metavar="FILE",
         help="replay a --record file: its key events at their times, the walker updated at the "
         "recorded times (its terrain, start and options unless given here)",
@@ -180,8 +177,8 @@ def register(subparsers: Any) -> None:
 
 def _lab_options(args: argparse.Namespace) -> dict[str, Any]:
     """The ViewOptions of the lab and the replay (a replay brings terrain, start, options)."""
+    from surfwalk.motion.recording import load_recording, recorded_params
     from surfwalk.viewer.lab import check_sim_rate, parse_compare
-    from surfwalk.viewer.replay import load_frames, recorded_params
 
     out: dict[str, Any] = {
         "compare": args.compare is not None,
@@ -197,19 +194,39 @@ def _lab_options(args: argparse.Namespace) -> dict[str, Any]:
         except ValueError:
             out["sim_fps"] = check_sim_rate(word)
     if args.replay is not None:
-        frames = load_frames(args.replay)
-        first = frames[0]
-        out["replay"] = frames
-        if args.terrain is None and isinstance(first.get("terrain"), str):
-            out["terrain"] = first["terrain"]
-        if isinstance(first.get("start"), list) and len(first["start"]) == 3:
-            out["start"] = tuple(float(v) for v in first["start"])
-        out["base_params"] = recorded_params(first)
-        compared = first.get("compare")
-        if args.compare is None and isinstance(compared, list) and compared:
+        recording = load_recording(args.replay, max_memory=file_options(args).get("max_memory"))
+        out["replay"] = recording.frames
+        if args.terrain is None and recording.terrain is not None:
+            out["terrain"] = recording.terrain
+        if recording.start is not None:
+            out["start"] = recording.start
+        out["base_params"] = recorded_params(recording) if recording.params else None
+        compared = recording.frames[0].get("compare")
+        if args.compare is None and compared:
             out["compare"] = True
             out["compare_modes"] = parse_compare(",".join(str(c["mode"]) for c in compared))
     return out
+
+
+def _outputs(args: argparse.Namespace) -> tuple[Path | None, Path]:
+    """--record FILE and --screenshot-dir DIR, checked before a terrain is loaded or a window
+    opened: the record and its ``.partial`` file as any output (no link, directory, device or
+    FIFO at the name; an existing folder), the screenshot folder an existing, writable one."""
+    from surfwalk.outputs import check_output, partial_path
+
+    record = None
+    if args.record is not None:
+        record = check_output(args.record, label="--record")
+        check_output(partial_path(record), label="--record")
+    folder = args.screenshot_dir
+    if not folder:
+        raise UsageError("--screenshot-dir: empty folder name")
+    screenshot_dir = Path(folder)
+    if not screenshot_dir.is_dir():
+        raise UsageError(f"--screenshot-dir {folder}: not a directory")
+    if not os.access(screenshot_dir, os.W_OK | os.X_OK):
+        raise UsageError(f"--screenshot-dir {folder}: permission denied (cannot write there)")
+    return record, screenshot_dir
 
 
 def run(args: argparse.Namespace) -> int:
@@ -218,31 +235,29 @@ def run(args: argparse.Namespace) -> int:
 
     if args.exit_after_script and args.script is None and args.replay is None:
         raise UsageError("--exit-after-script: needs --script or --replay")
-    if not args.screenshot_dir.is_dir():
-        raise UsageError(f"--screenshot-dir {args.screenshot_dir}: not a directory")
-    if args.record is not None and not args.record.absolute().parent.is_dir():
-        raise UsageError(f"--record {args.record}: no such directory {args.record.parent}")
+    record, screenshot_dir = _outputs(args)
     script = load_script(args.script) if args.script is not None else None
     lab = _lab_options(args)
     motion_params_from_args(args)  # every motion option checked before the window opens
+    terrain_options = file_options(args)
 
     from surfwalk.viewer.app import ViewOptions, run_view  # imports moderngl and glfw
 
     options = ViewOptions(
         **lab,
-        terrain_options=file_options(args),
+        terrain_options=terrain_options,
         motion=lambda base: motion_params_from_args(args, base),
         camera=args.camera,
         size=args.size,
         vsync=args.vsync,
         fps_cap=args.fps_cap,
-        record=args.record,
+        record=record,
         script=script,
         exit_after_script=args.exit_after_script,
         crowd=args.crowd,
         max_frames=args.max_frames,
         max_seconds=args.max_seconds,
-        screenshot_dir=args.screenshot_dir,
+        screenshot_dir=screenshot_dir,
         lod=args.lod,
     )
     return run_view(options)

@@ -8,8 +8,8 @@ the built-in terrains are centred on it), so 100,000 walkers cost 1.6 MB per kep
 ``scratch`` folder, the kept frames live in memory-mapped temporary files there (removed when
 closed, even after a crash) instead of memory, so crowd.npz is written without holding them all.
 
-:func:`check_crowd_resources` estimates the memory (the crowd's state, measured on two small
-crowds, times ``CROWD_UPDATE_MARGIN``) and the disk (kept frames, twice with a scratch folder:
+:func:`check_crowd_resources` estimates the memory (``surfwalk.motion.crowd_memory``, the rule
+``surfwalk view --crowd`` follows too) and the disk (kept frames, twice with a scratch folder:
 scratch and crowd.npz) up front and refuses what does not fit.
 """
 
@@ -30,16 +30,13 @@ from surfwalk.errors import UsageError
 from surfwalk.headless.checks import MAX_FRAMES, check_count
 from surfwalk.headless.feed import feed_events, script_events
 from surfwalk.headless.frame_times import frame_times
+from surfwalk.motion.crowd_memory import check_crowd_memory
 from surfwalk.motion.params import STATUSES, MotionParams, params_from
 from surfwalk.motion.script import Script, ScriptEvent
 from surfwalk.outputs import atomic_path
 
 #: Keep every this many frames by default (10 samples per second at 60 fps).
 DEFAULT_SAMPLE_EVERY = 6
-#: Planned memory of a crowd = its measured state × this (an update's temporaries beside it).
-CROWD_UPDATE_MARGIN = 2.0
-#: Sizes of the two small crowds whose difference measures the state's bytes per walker.
-PROBE_WALKERS = (256, 512)
 #: Bytes of one walker in one kept frame: position (3 float32) and heading (1 float32).
 KEPT_BYTES_PER_WALKER = 4 * 4
 
@@ -77,47 +74,6 @@ class CrowdTrajectory:
         return p
 
 
-def _array_bytes(obj: Any) -> int:
-    """Bytes of the numpy buffers reachable from ``obj``'s attributes (each buffer once)."""
-    seen: dict[int, int] = {}
-    visited: set[int] = set()
-
-    def walk(o: Any, depth: int) -> None:
-        if id(o) in visited or depth > 4:
-            return
-        visited.add(id(o))
-        if isinstance(o, np.ndarray):
-            root = o
-            while isinstance(root.base, np.ndarray):
-                root = root.base
-            seen[id(root)] = root.nbytes
-        elif isinstance(o, dict):
-            for v in o.values():
-                walk(v, depth + 1)
-        elif isinstance(o, list | tuple):
-            for v in o:
-                walk(v, depth + 1)
-        elif hasattr(o, "__dict__") and not isinstance(o, type):
-            walk(vars(o), depth)
-
-    walk(obj, 0)
-    return sum(seen.values())
-
-
-def crowd_bytes_per_walker(surface: Any, params: MotionParams | None = None) -> float:
-    """Bytes of state a ``Crowd`` keeps per walker: measured on two small crowds (the difference,
-    so fixed costs cancel), after a press and an update."""
-    from surfwalk.motion.crowd import Crowd
-
-    sizes = []
-    for n in PROBE_WALKERS:
-        crowd = Crowd(surface, n, params=params)
-        crowd.press("forward", 0.0)
-        crowd.update(0.5)
-        sizes.append(_array_bytes(crowd))
-    return max(sizes[1] - sizes[0], 0) / (PROBE_WALKERS[1] - PROBE_WALKERS[0])
-
-
 def kept_frame_count(frames: int, every: int) -> int:
     """How many of ``frames`` frames a crowd drive keeps: every ``every``-th, and the last."""
     return (frames - 1) // every + 1 + (1 if (frames - 1) % every else 0)
@@ -134,17 +90,11 @@ def check_crowd_resources(
     max_memory: float | None = None,
 ) -> None:
     """Refuse a crowd drive whose memory or disk needs (see the module) do not fit."""
-    from surfwalk.resources import check_disk, check_memory
+    from surfwalk.resources import check_disk
 
     kept = float(kept_frame_count(frames, every)) * n * KEPT_BYTES_PER_WALKER
-    state = CROWD_UPDATE_MARGIN * n * crowd_bytes_per_walker(surface, params)
     what = f"--crowd {n}"
-    check_memory(
-        state + (0.0 if scratch is not None else kept),
-        what,
-        "use fewer walkers",
-        max_memory,
-    )
+    check_crowd_memory(surface, n, params, max_memory, 0.0 if scratch is not None else kept)
     if scratch is not None:
         check_disk(2.0 * kept, scratch, what, "use fewer walkers or a larger --crowd-every")
 

@@ -10,6 +10,8 @@ from surfwalk.errors import UsageError
 
 def check_out_dir(path: str | Path, what: str = "--out") -> Path:
     """``path`` must be a directory or creatable as one (checked without creating anything)."""
+    if not str(path):
+        raise UsageError(f"{what}: empty folder name (give a folder, e.g. {what} .)")
     out = Path(path)
     if out.exists() and not out.is_dir():
         raise UsageError(f"{what} {path}: exists and is not a directory")

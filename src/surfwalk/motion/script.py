@@ -23,14 +23,13 @@ from __future__ import annotations
 import contextlib
 import gc
 import math
-import os
 import re
-import stat
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Literal, NamedTuple
 
 from surfwalk.errors import ScriptError
+from surfwalk.inputs import read_text
 
 #: Key → walker action (the lecture's w/s/a/d).
 KEY_ACTIONS: dict[str, str] = {"w": "forward", "s": "back", "a": "left", "d": "right"}
@@ -120,32 +119,15 @@ def load_script(arg: str) -> Script:
 def _read_script_file(path: Path) -> str:
     """The text of a regular script file, checked before reading (never blocks on a FIFO)."""
     what = f"--script {path}: cannot read the script file"
-    try:
-        # O_NONBLOCK: opening a FIFO returns at once instead of waiting for a writer.
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
-    except OSError as exc:
-        raise ScriptError(f"{what}: {exc.strerror}") from None
-    info = os.fstat(fd)
-    if not stat.S_ISREG(info.st_mode):
-        os.close(fd)
-        raise ScriptError(
-            f"{what}: not a regular file (FIFOs, devices and directories are refused)"
-        )
-    if info.st_size > MAX_SCRIPT_BYTES:
-        os.close(fd)
-        raise ScriptError(
-            f"{what}: {info.st_size:,} bytes, more than the maximum {MAX_SCRIPT_BYTES:,} "
-            "(MAX_SCRIPT_BYTES in surfwalk.motion.script)"
-        )
-    with os.fdopen(fd, "rb") as f:
-        try:
-            return f.read(MAX_SCRIPT_BYTES + 1).decode("utf-8")
-        except OSError as exc:
-            raise ScriptError(f"{what}: {exc.strerror}") from None
-        except UnicodeDecodeError as exc:
+
+    def fits(size: int) -> None:
+        if size > MAX_SCRIPT_BYTES:
             raise ScriptError(
-                f"{what}: not UTF-8 text ({exc.reason} at byte {exc.start})"
-            ) from None
+                f"{what}: {size:,} bytes, more than the maximum {MAX_SCRIPT_BYTES:,} "
+                "(MAX_SCRIPT_BYTES in surfwalk.motion.script)"
+            )
+
+    return read_text(path, what, fits, ScriptError)
 
 
 def _parse_item(chunk: str, where: str) -> ScriptItem:

@@ -304,7 +304,8 @@ class Surface:
             raise SurfaceError(
                 f"{label}: cell_size must be at least {MIN_CELL_SIZE_M:g} m, got {(dx, dy)}"
             )
-        vertices, faces = heightfield_mesh(zz, dx, dy, x0, y0, scale)
+        with np.errstate(over="ignore", invalid="ignore"):  # refused just below, in one line
+            vertices, faces = heightfield_mesh(zz, dx, dy, x0, y0, scale)
         if not np.isfinite(vertices).all():
             raise SurfaceError(f"{label}: heightmap times z_scale overflows")
         _check_magnitude(vertices, label)

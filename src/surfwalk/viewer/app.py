@@ -43,6 +43,7 @@ from surfwalk.camera import (
 from surfwalk.errors import OutputError, UsageError
 from surfwalk.motion import MODES, Clock, FpsMeter, Walker
 from surfwalk.motion.crowd import Crowd, default_start_of
+from surfwalk.motion.crowd_memory import check_crowd_memory
 from surfwalk.motion.params import MotionParams
 from surfwalk.motion.script import Script, ScriptEvent
 from surfwalk.outputs import atomic_write
@@ -670,9 +671,12 @@ def follow_camera(kind: str, surface: Any, scale: WalkerScale) -> FollowCamera |
 def make_crowd(
     surface: Any, walker: Walker, options: ViewOptions, params: MotionParams
 ) -> Crowd | None:
-    """``options.crowd`` walkers in a Crowd around the walker's start (None for 0)."""
+    """``options.crowd`` walkers in a Crowd around the walker's start (None for 0); a crowd that
+    does not fit in memory is refused first (``surfwalk.motion.crowd_memory``)."""
     if options.crowd <= 0:
         return None
+    # the rule of ``surfwalk drive --crowd``, before the starts are even laid out
+    check_crowd_memory(surface, options.crowd, params, options.terrain_options.get("max_memory"))
     x, y, _ = walker.position
     starts = crowd_starts(surface, (x, y), walker.heading, options.crowd, params.height)
     if len(starts) == 0:

@@ -5,61 +5,19 @@ walkers were updated at (``updates``, or the frame time ``t``); the replay hands
 to the app and updates at the same times, so the walker retraces the recorded positions (within
 float64 rounding: the same operations in the same order). The first line carries the session
 (``terrain``, ``start``, ``params``): the replay starts from it unless the user overrides it.
-Frames are shown at the recorded pace (each waits until its recorded time since the first).
+Frames are shown at the recorded pace (each waits until its recorded time since the first). The
+file is read and checked by ``surfwalk.motion.recording.load_recording``, as for
+``surfwalk drive --replay``.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import json
-from pathlib import Path
 from typing import Any
 
-from surfwalk.errors import UsageError
-from surfwalk.motion.params import MotionParams
 from surfwalk.viewer import input as keys
 
 #: Commands a replay does not repeat: it would write files or close the window.
 NOT_REPLAYED = (keys.SCREENSHOT, keys.QUIT)
-
-
-def load_frames(path: Path) -> list[dict[str, Any]]:
-    """The recorded frames; UsageError naming the file and line when it is not a recording."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise UsageError(f"--replay {path}: cannot read: {exc.strerror or exc}") from None
-    frames: list[dict[str, Any]] = []
-    for number, line in enumerate(text.splitlines(), start=1):
-        if not line.strip():
-            continue
-        try:
-            rec = json.loads(line)
-        except json.JSONDecodeError as exc:
-            raise UsageError(f"--replay {path}: line {number}: not JSON ({exc.msg})") from None
-        if not isinstance(rec, dict) or not isinstance(rec.get("t"), int | float):
-            raise UsageError(f"--replay {path}: line {number}: not a --record frame (no t)")
-        if not isinstance(rec.get("events", []), list):
-            raise UsageError(f"--replay {path}: line {number}: events is not a list")
-        frames.append(rec)
-    if not frames:
-        raise UsageError(f"--replay {path}: no frames recorded")
-    return frames
-
-
-def recorded_params(frame: dict[str, Any]) -> MotionParams | None:
-    """The MotionParams of a recording's first frame, or None (non-finite numbers are written
-    as the strings "inf" / "-inf", see viewer.record.session_fields)."""
-    data = frame.get("params")
-    if not isinstance(data, dict):
-        return None
-    defaults = {f.name: f.default for f in dataclasses.fields(MotionParams)}
-    values: dict[str, Any] = {
-        k: (float(v) if v in ("inf", "-inf") and isinstance(defaults.get(k), float) else v)
-        for k, v in data.items()
-        if k in defaults
-    }
-    return MotionParams(**values)
 
 
 def frame_events(frame: dict[str, Any]) -> list[keys.KeyEvent]:
