@@ -487,15 +487,19 @@ def test_ctrl_c_during_a_drive_keeps_the_previous_outputs(tmp_path: Path) -> Non
     out = _previous_out(tmp_path)
     (out / "trajectory.png").write_bytes(b"previous plot")
     before = _tree(tmp_path)
+    # A test run in the background (``./scripts/test.sh &``) ignores SIGINT, and a child that
+    # starts with SIGINT ignored never turns it into KeyboardInterrupt: the child gets the default
+    # back, as a terminal's Ctrl-C would find it.
     child = subprocess.Popen(
-        [sys.executable, "-m", "surfwalk", "drive", "--out", "out", "--duration", "10000",
+        [sys.executable, "-m", "surfwalk", "drive", "--out", "out", "--duration", "3000",
          "--progress"],
         cwd=tmp_path, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )  # fmt: skip
     assert child.stderr is not None
     # Interrupt once frames are being computed (the first 10 % line: the kernels are loaded and
     # the loop is running), not at the bar's 0 % line, which comes before the first frame: a
-    # condition the child reports, whatever the load. 600,001 frames leave ~90 % of the drive.
+    # condition the child reports, whatever the load. 180,001 frames leave ~90 % of the drive.
     line = "not yet"
     while line and not re.match(r"driving:\s*[1-9]\d*%", line):
         line = child.stderr.readline()

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import math
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -546,7 +545,7 @@ def test_crowd_walks_with_the_same_keys(display: str, tmp_path: Path) -> None:
     # "w 1s" (12 events) moves both 12 x 0.5 m along the heading. The crowd's mean start is the
     # first frame's mean less the walker's own progress by then (nothing, unless a loaded machine
     # began the first frame after the press). The viewer runs until a frame shows the walker
-    # settled 12 steps on (a condition, not a fixed time), then is interrupted.
+    # settled 12 steps on (a condition, not a fixed time), then is stopped.
     record = tmp_path / "crowd.jsonl"
     proc = subprocess.Popen(
         viewer_command(["--crowd", "20", "--script", "wait 0.3s, w 1s", "--record", str(record),
@@ -572,7 +571,7 @@ def test_crowd_walks_with_the_same_keys(display: str, tmp_path: Path) -> None:
     try:
         recs = wait_for(lambda: settled(read_records(record)), 4 * WAIT_S, "12 steps walked")
     finally:
-        proc.send_signal(signal.SIGINT)
+        proc.terminate()  # (not SIGINT: a test run in the background ignores it, and so would the viewer)
         _, err = proc.communicate(timeout=WAIT_S)
     assert "Traceback" not in err, err
     first = recs[0]
