@@ -185,8 +185,13 @@ def test_ctrl_c_while_writing_keeps_the_previous_file(tmp_path: Path) -> None:
         "    f.write('half a row'); f.flush(); print('writing', flush=True)\n"
         "    while True: f.write('more, ')\n"
     )
+    # SIGINT's default for the child, even when the tests run in the background (which ignores it)
     child = subprocess.Popen(
-        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=_env()
+        [sys.executable, "-c", code],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=_env(),
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     assert child.stdout is not None and child.stdout.readline() == b"writing\n"
     child.send_signal(signal.SIGINT)
