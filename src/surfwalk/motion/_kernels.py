@@ -4,7 +4,7 @@ Conventions (docs/CONVENTIONS.md): Z up; body x forward; metres, seconds, radian
 (w, x, y, z). motion/reference.py is the same model (rules off) in plain Python, the
 specification the tests hold this against.
 
-A walker's tick to time t (:func:`_tick_walker`):
+A walker's tick to time t (:func:`tick`, per walker):
 
 1. **events**: its key events with time <= t, in (time, action) order (each at its own time
    t_press + k/rate; at most ``max_events_per_update`` per key, the oldest dropped);
@@ -31,6 +31,7 @@ import math
 from typing import Any
 
 import numba
+import numpy as np
 
 from surfwalk.motion import _numba_cache
 
@@ -755,59 +756,6 @@ def _cap_events(
 
 
 @numba.njit(**_INLINE)
-def _tick_walker(
-    i: int, prm: Any, yaw: Any, kp: Any, kr: Any, kk: Any, kpend: Any, knext: Any, F: Any,
-    ints: Any, hz: Any, gb: Any, ob: Any,
-) -> None:  # fmt: skip
-    """Walker i's tick to prm[P_T]: its due events in (time, action) order, then its pose.
-
-    Due: time <= t + the event tolerance (an event a rounding error after the frame time is
-    this frame's; it keeps its own time).
-    """
-    t = prm[P_T]
-    due = t + prm[P_EVENT_TOL]
-    rate = prm[P_RATE]
-    kind = int(prm[P_GROUND_KIND])
-    _cap_events(i, due, rate, int(prm[P_MAX_EVENTS]), kp, kr, kk, kpend, knext)
-    first = True
-    while True:
-        # the next due event: earliest time, ties in action order (an older hold first)
-        best_r = -1
-        best_te = math.inf
-        for a in range(4):
-            for slot in range(2):
-                r = a + 4 * (1 - slot)
-                if knext[r, i] > due:
-                    continue
-                if not kpend[r, i]:
-                    knext[r, i] = math.inf
-                    continue
-                te = kp[r, i] + kk[r, i] / rate  # timing.event_time
-                if te >= kr[r, i]:
-                    kpend[r, i] = False
-                    knext[r, i] = math.inf
-                    continue
-                if te < best_te:
-                    best_te = te
-                    best_r = r
-        if best_r < 0:
-            break
-        kk[best_r, i] += 1
-        te = kp[best_r, i] + kk[best_r, i] / rate
-        if te >= kr[best_r, i]:
-            kpend[best_r, i] = False
-            knext[best_r, i] = math.inf
-        else:
-            knext[best_r, i] = te
-        if first and prm[P_PER_FRAME] != 0.0 and int(prm[P_MODE]) == 1:
-            # as the lecture's figure: this frame first ends its share of the running split
-            _linear_frame(F, ints, i, prm[P_RATIO])
-        first = False
-        _event(i, best_te, best_r % 4, prm, yaw, F, ints, kind, hz, gb, ob)
-    _pose(i, t, prm, F, ints, kind, hz, gb)
-
-
-@numba.njit(**_INLINE)
 def _yaw_halves(turn: float) -> tuple[float, float, float, float]:
     """cos and sin of yaw/2 for a left (yaw = turn) and a right (yaw = −turn) event."""
     yl = 1.0 * turn
@@ -820,46 +768,89 @@ def _yaw_halves(turn: float) -> tuple[float, float, float, float]:
 #: pop), the fewest frames of a frame-counted split (-1 when one has just started).
 S_SEG_T0_MAX, S_BUSY, S_FRAMES_MIN = 8, 9, 10
 N_SUMMARY = 11
-#: Walkers per work item of :func:`tick`, about (the walkers are split into equal chunks).
-TICK_CHUNK = 4096
+#: Walkers per call of :func:`tick` on a thread, about (the walkers are split into equal chunks).
+TICK_CHUNK = 16384
 #: Crowds at least this large tick on all cores.
 PARALLEL_MIN_WALKERS = 8192
 
 
-@numba.njit(cache=True, parallel=True, error_model="numpy")
+@numba.njit(nogil=True, **_CALLED)
 def tick(
     prm: Any, kp: Any, kr: Any, kk: Any, kpend: Any, knext: Any, F: Any, ints: Any, hz: Any,
-    gb: Any, ob: Any, summary: Any,
+    gb: Any, ob: Any, summary: Any, k: int,
 ) -> None:  # fmt: skip
-    """Every walker's tick, in summary.shape[1] equal chunks over numba's threads; summary[:, k]
-    = chunk k's summary (rows: the 8 key rows' earliest next event time, then S_*), so that
-    Crowd.update needs no pass of its own over the walkers.
+    """The tick of chunk k of summary.shape[1] equal chunks of the walkers (Crowd.update runs
+    the chunks on threads: this releases the GIL). Per walker i: its due events in (time,
+    action) order (due: time <= t + the event tolerance, so an event a rounding error after the
+    frame time is this frame's; it keeps its own time), then its pose at prm[P_T].
 
-    Always a prange loop (on one thread for small crowds): numba compiles a prange body better
-    than a plain loop (2.7x here, measured).
+    summary[:, k] = the chunk's summary (rows: the 8 key rows' earliest next event time, then
+    S_*), so that Crowd.update needs no pass of its own over the walkers.
     """
     n = F.shape[0]
     chunks = summary.shape[1]
     yaw = _yaw_halves(prm[P_TURN])
-    for k in numba.prange(chunks):
-        lo = k * n // chunks
-        hi = (k + 1) * n // chunks
+    # unsigned walker indices: no negative-index wraparound code at every access of a row
+    lo = np.uint64(k * n // chunks)
+    hi = np.uint64((k + 1) * n // chunks)
+    t = prm[P_T]
+    due = t + prm[P_EVENT_TOL]
+    rate = prm[P_RATE]
+    kind = int(prm[P_GROUND_KIND])
+    cap = int(prm[P_MAX_EVENTS])
+    frame_split = prm[P_PER_FRAME] != 0.0 and int(prm[P_MODE]) == 1
+    for r in range(8):
+        summary[r, k] = math.inf
+    t0_max = -math.inf
+    busy = False
+    frames_min = math.inf
+    for i in range(lo, hi):
+        _cap_events(i, due, rate, cap, kp, kr, kk, kpend, knext)
+        first = True
+        while True:
+            # the next due event: earliest time, ties in action order (an older hold first)
+            best_r = -1
+            best_te = math.inf
+            for a in range(4):
+                for slot in range(2):
+                    r = a + 4 * (1 - slot)
+                    if knext[r, i] > due:
+                        continue
+                    if not kpend[r, i]:
+                        knext[r, i] = math.inf
+                        continue
+                    te = kp[r, i] + kk[r, i] / rate  # timing.event_time
+                    if te >= kr[r, i]:
+                        kpend[r, i] = False
+                        knext[r, i] = math.inf
+                        continue
+                    if te < best_te:
+                        best_te = te
+                        best_r = r
+            if best_r < 0:
+                break
+            kk[best_r, i] += 1
+            te = kp[best_r, i] + kk[best_r, i] / rate
+            if te >= kr[best_r, i]:
+                kpend[best_r, i] = False
+                knext[best_r, i] = math.inf
+            else:
+                knext[best_r, i] = te
+            if first and frame_split:
+                # as the lecture's figure: this frame first ends its share of the running split
+                _linear_frame(F, ints, i, prm[P_RATIO])
+            first = False
+            _event(i, best_te, best_r % 4, prm, yaw, F, ints, kind, hz, gb, ob)
+        _pose(i, t, prm, F, ints, kind, hz, gb)
         for r in range(8):
-            summary[r, k] = math.inf
-        t0_max = -math.inf
-        busy = False
-        frames_min = math.inf
-        for i in range(lo, hi):
-            _tick_walker(i, prm, yaw, kp, kr, kk, kpend, knext, F, ints, hz, gb, ob)
-            for r in range(8):
-                if knext[r, i] < summary[r, k]:
-                    summary[r, k] = knext[r, i]
-            t0_max = max(t0_max, F[i, F_SEG_T0])
-            busy |= F[i, F_FALL_LAND] > -math.inf or F[i, F_ZOFF] != 0.0 or F[i, F_POP_U] <= 1.0
-            frames_min = min(frames_min, -1.0 if ints[i, I_FRESH] else float(ints[i, I_FRAMES]))
-        summary[S_SEG_T0_MAX, k] = t0_max
-        summary[S_BUSY, k] = 1.0 if busy else 0.0
-        summary[S_FRAMES_MIN, k] = frames_min
+            if knext[r, i] < summary[r, k]:
+                summary[r, k] = knext[r, i]
+        t0_max = max(t0_max, F[i, F_SEG_T0])
+        busy |= F[i, F_FALL_LAND] > -math.inf or F[i, F_ZOFF] != 0.0 or F[i, F_POP_U] <= 1.0
+        frames_min = min(frames_min, -1.0 if ints[i, I_FRESH] else float(ints[i, I_FRAMES]))
+    summary[S_SEG_T0_MAX, k] = t0_max
+    summary[S_BUSY, k] = 1.0 if busy else 0.0
+    summary[S_FRAMES_MIN, k] = frames_min
 
 
 @numba.njit(cache=True)

@@ -19,8 +19,11 @@ A third hold of one key between two updates drops the oldest's undelivered event
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -31,7 +34,6 @@ from surfwalk.motion.coverage import coverage_of
 from surfwalk.motion.params import STATUSES, MotionParams, params_from
 from surfwalk.motion.switches import InterpolationSwitches, check_finite
 from surfwalk.motion.timing import FpsMeter
-from surfwalk.surface.heightfield import one_thread_unless
 
 Vec = NDArray[np.float64]
 
@@ -45,6 +47,21 @@ assert STATUS_NAMES[kern.ST_FALLING] == "falling" and STATUS_NAMES[kern.ST_LEDGE
 CROWD_SEED = 557
 #: Random placement draws this many candidate points per walker before giving up on ground.
 PLACEMENT_TRIES = 20
+
+_POOL: list[ThreadPoolExecutor] = []
+
+
+def tick_threads() -> int:
+    """Threads a large crowd's tick runs on: numba's thread count (NUMBA_NUM_THREADS)."""
+    return max(1, int(getattr(numba.config, "NUMBA_NUM_THREADS", os.cpu_count() or 1)))
+
+
+def _pool() -> ThreadPoolExecutor:
+    """The one thread pool of the crowds' ticks (made on first use)."""
+    if not _POOL:
+        _POOL.append(ThreadPoolExecutor(tick_threads(), thread_name_prefix="surfwalk-tick"))
+    return _POOL[0]
+
 
 _MODE_CODE = {interp.MODE_NONE: 0, interp.MODE_LINEAR: 1, interp.MODE_EXPONENTIAL: 2}
 
@@ -209,7 +226,9 @@ class Crowd(InterpolationSwitches):
         self._F = np.zeros((n, kern.NF))
         self._I = np.zeros((n, kern.NI), dtype=np.int64)
         self._keys = _Keys(n)
-        chunks = max(1, n // kern.TICK_CHUNK) if n >= kern.PARALLEL_MIN_WALKERS else 1
+        chunks = 1
+        if n >= kern.PARALLEL_MIN_WALKERS:
+            chunks = max(tick_threads(), n // kern.TICK_CHUNK)
         self._summary = np.empty((kern.N_SUMMARY, chunks))
         self._fps = FpsMeter()
         self.reset()
@@ -426,11 +445,16 @@ class Crowd(InterpolationSwitches):
             return
         kind, hz, gb = self._ground
         prm = self._fill_params(t, kind)
-        with one_thread_unless(self._summary.shape[1] > 1):
-            kern.tick(
-                prm, keys.t_press, keys.t_release, keys.k, keys.pending, keys.next_te, self._F,
-                self._I, hz, gb, self._obstacles, self._summary,
-            )  # fmt: skip
+        args = (
+            prm, keys.t_press, keys.t_release, keys.k, keys.pending, keys.next_te, self._F,
+            self._I, hz, gb, self._obstacles, self._summary,
+        )  # fmt: skip
+        chunks = self._summary.shape[1]
+        if chunks == 1:
+            kern.tick(*args, 0)
+        else:  # the chunks on threads (the kernel releases the GIL), each takes the next free
+            for _ in _pool().map(lambda k: kern.tick(*args, k), range(chunks)):
+                pass
         keys.next_time = float(self._summary[:8].min())
         self._t = t
         self._at_rest = self._poses_final(t)
