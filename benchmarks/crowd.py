@@ -4,7 +4,7 @@ Keys are held so events fire: every walker holds forward (pressed at a random ph
 event period, so each tick a fifth of them take a step), a third also hold left and a sixth right.
 A tick is ``Crowd.update(t)`` at 60 frames per second: one compiled pass over the walkers (key
 events, steps with their ground queries and the rules, interpolation, the on-ground
-re-projection, the smoothing).
+re-projection, the smoothing), in chunks on a thread pool (one thread per core).
 
 Rules: "default" is ``MotionParams()`` (slope limit, step up/down, ledges, footprint radius,
 slide, z smoothing on); "none" is ``MotionParams.lecture(on_ground=True, step_height=1.0)``, the
@@ -20,7 +20,8 @@ runs: the JSON records the load average before and after.
 
 OMP_WAIT_POLICY=PASSIVE is set before numba starts (unless already set): with GNU OpenMP's default
 spin-waiting, the idle worker threads of one parallel kernel spin on the cores the next serial step
-needs, and a 100k tick took 47 ms instead of 11 ms here on a busy 2-core machine.
+needs (the tick runs on Python threads now, but the crowd's placement uses numba's parallel ground
+queries).
 """
 
 from __future__ import annotations
