@@ -57,10 +57,14 @@ def tick_threads() -> int:
 
 
 def _pool() -> ThreadPoolExecutor:
-    """The one thread pool of the crowds' ticks (made on first use)."""
+    """The one thread pool of the crowds' ticks (made on first use, and again in a forked child,
+    which has none of its parent's threads)."""
     if not _POOL:
         _POOL.append(ThreadPoolExecutor(tick_threads(), thread_name_prefix="surfwalk-tick"))
     return _POOL[0]
+
+
+os.register_at_fork(after_in_child=_POOL.clear)
 
 
 _MODE_CODE = {interp.MODE_NONE: 0, interp.MODE_LINEAR: 1, interp.MODE_EXPONENTIAL: 2}
