@@ -386,6 +386,30 @@ CASES: dict[str, Case] = {
     "--frame-size 1x1 (view's rule)": Case(
         (*DRIVE, "--frames", "--frame-size", "1x1"), ("--frame-size", "at least 16")
     ),
+    "--start 0,0,1e308 (a heading of no digits)": Case(
+        (*DRIVE, "--start", "0,0,1e308"), ("--start '0,0,1e308'", "within ±360 degrees")
+    ),
+    "view --fps-cap 1e-300 (slept for ever)": Case(
+        ("view", "--fps-cap", "1e-300"), ("--fps-cap", "0 (uncapped) or at least 1")
+    ),
+    "--max-frames raised past the memory": Case(
+        (
+            *DRIVE,
+            "--fps",
+            "1000",
+            "--duration",
+            "86400",
+            "--max-frames",
+            "100000000",
+            "--max-memory",
+            "2",
+        ),
+        (
+            "86,400,001 frames",
+            "more than 2 GB (the --max-memory limit)",
+            "lower --fps or --duration",
+        ),
+    ),
     # 10. options that do not apply
     "info --z-scale 0": Case(
         ("info", "hm.npy", "--z-scale", "0"), ("--z-scale", "non-zero"), _heightmap

@@ -43,6 +43,9 @@ from surfwalk.motion.script import MAX_DURATION_S
 #: west, a small right turn, a left and a right curve, then the long climb north-west up the hill.
 DEFAULT_SCRIPT = "w 2s, s 1s, a 1.5s, w 3s, d 0.25s, w+a 0.5s, w 1s, w+d 0.75s, w 9s"
 DEFAULT_TERRAIN = "hills"
+#: Largest |heading| of --start (degrees): one turn either way; more is a typo, not an angle (the
+#: radians of 1e308 degrees keep no digit of the direction).
+MAX_HEADING_DEG = 360.0
 DEFAULT_OUT = "surfwalk-drive"
 DEFAULT_FPS = 60.0
 #: The frame rates of ``--sim-fps`` with no list: the lecture's 60 and two it warns about.
@@ -508,6 +511,10 @@ def _start(text: str) -> tuple[float, float, float | None]:
         raise UsageError(f"--start {text!r}: expected numbers X,Y[,HEADING_DEG]") from None
     if not all(math.isfinite(v) for v in vals):
         raise UsageError(f"--start {text!r}: values must be finite")
+    if len(vals) == 3 and abs(vals[2]) > MAX_HEADING_DEG:
+        raise UsageError(
+            f"--start {text!r}: the heading must be within ±{MAX_HEADING_DEG:g} degrees"
+        )
     heading = math.radians(vals[2]) if len(vals) == 3 else None
     return vals[0], vals[1], heading
 

@@ -24,6 +24,9 @@ DEFAULT_TERRAIN = "hills"
 DEFAULT_SIZE = "1280x720"
 #: Smallest window side accepted by --size (pixels).
 MIN_SIDE_PX = 16
+#: Slowest --fps-cap (frames per second): below it the window answers keys (Esc too) only after
+#: seconds (``--fps-cap 1e-300`` slept for ever).
+MIN_FPS_CAP_HZ = 1.0
 #: Largest window or frame side (pixels): the framebuffer limit of Mesa's llvmpipe and of most GPUs
 #: (GL_MAX_VIEWPORT_DIMS 16384); X itself stops at 32767 with a raw BadValue.
 MAX_SIDE_PX = 16384
@@ -54,6 +57,16 @@ def _number(kind: type, minimum: float, *, strict: bool) -> Any:
         return value
 
     return parse
+
+
+def _fps_cap(text: str) -> float:
+    """--fps-cap: 0 (uncapped) or at least MIN_FPS_CAP_HZ."""
+    cap = float(_number(float, 0.0, strict=False)(text))
+    if 0.0 < cap < MIN_FPS_CAP_HZ:
+        raise argparse.ArgumentTypeError(
+            f"must be 0 (uncapped) or at least {MIN_FPS_CAP_HZ:g} frame per second, got {text!r}"
+        )
+    return cap
 
 
 def register(subparsers: Any) -> None:
@@ -93,7 +106,7 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument(
         "--fps-cap",
-        type=_number(float, 0.0, strict=False),
+        type=_fps_cap,
         default=0.0,
         metavar="N",
         help="sleep to hold at most N frames per second (for displays where vsync does nothing, "

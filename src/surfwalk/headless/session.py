@@ -28,12 +28,17 @@ from surfwalk.headless.trajectory import Trajectory
 from surfwalk.motion.params import MotionParams
 from surfwalk.motion.script import Script
 from surfwalk.outputs import check_output
+from surfwalk.resources import check_memory
 
 CSV_NAME = "trajectory.csv"
 PNG_NAME = "trajectory.png"
 FRAMES_DIR = "frames"
 CROWD_NAME = "crowd.npz"
 GLB_NAME = "drive.glb"
+#: Planned memory of one frame of a drive (B): the trajectory's rows (measured: 180 B at the peak
+#: of a 60,000-frame drive) twice over, for the plot's copies of the path. Checked when
+#: --max-frames is raised past its default (1,000,000 frames: 0.4 GB).
+TRAJECTORY_BYTES_PER_FRAME = 400
 
 ProgressFactory = Callable[[str], AbstractContextManager[ProgressFn | None]]
 """progress(label) → a context manager giving a ``ProgressFn`` (or None) for that stage."""
@@ -100,6 +105,12 @@ def _check_outputs(s: DriveSession) -> None:
     """Refuse too many frames, or a directory or link at an output's name, before the drive."""
     _, duration = script_events(s.script, s.duration)
     frames = frame_count(duration, s.fps, s.max_frames)
+    check_memory(
+        frames * TRAJECTORY_BYTES_PER_FRAME,
+        f"duration {duration:g} s at {s.fps:g} fps: {frames:,} frames",
+        "lower --fps or --duration",
+        s.max_memory,
+    )
     check_out_dir(s.out)
     if s.crowd:
         check_crowd_resources(
