@@ -18,11 +18,13 @@ from surfwalk.pose import perspective, pose_to_matrix, quat_from_yaw
 from surfwalk.surface import Surface, terrain
 from surfwalk.viewer import meshes
 from surfwalk.viewer.crowd_lod import (
+    CHUNK_WALKERS,
     HYSTERESIS,
     LEVELS,
     LOW_MIN_PX,
     SPHERE_MIN_PX,
     SPRITE_MIN_PX,
+    SPRITE_SHIFT_RADII,
     CrowdLod,
 )
 from surfwalk.viewer.renderer import Renderer
@@ -79,16 +81,20 @@ def expected_levels(p: np.ndarray, view: np.ndarray, proj: np.ndarray) -> tuple[
         ["sphere", "low", "sprite"],
         "dot",
     )
-    # A sprite or dot whose centre is off screen is drawn as the coarse mesh.
-    off_screen = (np.abs(cam[:, 0]) > tan_x * depth) | (np.abs(cam[:, 1]) > tan_y * depth)
+    # A sprite or dot whose point would have its centre off screen is drawn as the coarse mesh: the
+    # point is centred up to SPRITE_SHIFT_RADII radii off the walker's centre, in the view plane.
+    shift = SPRITE_SHIFT_RADII * RADIUS
+    off_screen = (np.abs(cam[:, 0]) + shift > tan_x * depth) | (
+        np.abs(cam[:, 1]) + shift > tan_y * depth
+    )
     level = np.where(np.isin(level, ["sprite", "dot"]) & off_screen, "low", level)
     level = np.where(culled, "culled", level)
     near_threshold = np.zeros(len(p), dtype=bool)
     for t in (SPHERE_MIN_PX, LOW_MIN_PX, SPRITE_MIN_PX):
         near_threshold |= np.abs(size_px / t - 1.0) < SIZE_MARGIN
     near_plane = np.any(np.abs(outside - bound) < PLANE_MARGIN_M, axis=1)
-    centre_at_edge = (np.abs(np.abs(cam[:, 0]) - tan_x * depth) < PLANE_MARGIN_M) | (
-        np.abs(np.abs(cam[:, 1]) - tan_y * depth) < PLANE_MARGIN_M
+    centre_at_edge = (np.abs(np.abs(cam[:, 0]) + shift - tan_x * depth) < PLANE_MARGIN_M) | (
+        np.abs(np.abs(cam[:, 1]) + shift - tan_y * depth) < PLANE_MARGIN_M
     )
     return level, near_threshold | near_plane | centre_at_edge
 
@@ -252,23 +258,56 @@ def test_neighbouring_levels_look_alike_at_their_threshold(
         assert np.abs(a[both] - b[both]).mean() < 12.0
 
 
-def test_gather_writes_one_float32_array_grouped_by_level() -> None:
+def test_select_writes_each_levels_rows_as_float32_in_walker_order() -> None:
     lod = CrowdLod()
     view, _ = straight_ahead(0.0)
     proj = perspective(math.radians(60.0), 1.0, 0.1, 1000.0)
     focal_px = 100.0
-    # Sizes 200, 3, 50, 20, 1 px and one behind the eye, in that walker order.
-    depth = np.array([0.5, 33.3, 2.0, 5.0, 100.0, -4.0])
-    p = np.column_stack([depth, np.zeros(6), np.zeros(6)])
-    q = np.array([quat_from_yaw(0.1 * i) for i in range(6)])
-    lod.classify(p, proj @ view, focal_px, RADIUS)
-    out = np.zeros((8, 8), np.float32)
+    # Sizes 200, 3, 50, 28.6, 1 px and one behind the eye, in that walker order; read as the
+    # viewer reads a Crowd: strided columns of a wider array.
+    depth = np.array([0.5, 33.3, 2.0, 3.5, 100.0, -4.0])
+    state = np.zeros((6, 12))
+    state[:, 0] = depth
+    state[:, 5:9] = [quat_from_yaw(0.1 * i) for i in range(6)]
+    p, q = state[:, 0:3], state[:, 5:9]
     origin = np.array([1.0, 2.0, 3.0])
-    k = lod.gather(p, q, origin, out)
-    assert k == 5
-    # sphere: walkers 0, 2 (200, 50 px); low: walker 3 (20 px); sprite: walker 1; dot: walker 4.
-    order = [0, 2, 3, 1, 4]
-    assert out[:k, 7].tolist() == order
-    assert np.allclose(out[:k, :3], p[order] - origin)
-    assert np.allclose(out[:k, 3:7], q[order])
-    assert np.all(out[k:] == 0.0)
+    counts = lod.select(p, q, origin, proj @ view, focal_px, RADIUS)
+    # sphere: walkers 0, 2 (200, 50 px); low: walker 3 (28.6 px); sprite: walker 1; dot: walker 4.
+    assert counts.tolist() == [2, 1, 1, 1]
+    assert lod.levels.tolist() == [0, 2, 0, 1, 3, -1]
+    for level, walkers in enumerate([[0, 2], [3], [1], [4]]):
+        (rows,) = lod.segments(level)
+        assert rows.dtype == np.float32 and rows.shape == (len(walkers), 8)
+        assert rows[:, 7].tolist() == walkers
+        assert np.allclose(rows[:, :3], p[walkers] - origin)
+        assert np.allclose(rows[:, 3:7], q[walkers])
+    # Without orientations every walker faces +x.
+    lod.select(p, None, origin, proj @ view, focal_px, RADIUS)
+    assert np.array_equal(lod.segments(0)[0][:, 3:7], [[1.0, 0.0, 0.0, 0.0]] * 2)
+
+
+def test_a_big_crowd_is_selected_in_chunks_in_walker_order() -> None:
+    """More walkers than one chunk: the pass runs chunk by chunk (on all cores) and gives the same
+    levels and, per level, the same rows in walker order as one small pass per walker would."""
+    n = 2 * CHUNK_WALKERS + 5
+    view, _ = straight_ahead(0.0)
+    proj = perspective(math.radians(60.0), 1.0, 0.1, 1000.0)
+    rng = np.random.default_rng(11)
+    # Ahead at 0.5-200 m (every level), some beside the view or behind the eye.
+    p = np.column_stack(
+        [rng.uniform(-20.0, 200.0, n), rng.uniform(-60.0, 60.0, n), rng.uniform(-5.0, 5.0, n)]
+    )
+    q = np.array([quat_from_yaw(a) for a in rng.uniform(-math.pi, math.pi, 64)])[np.arange(n) % 64]
+    lod = CrowdLod()
+    counts = lod.select(p, q, np.zeros(3), proj @ view, 100.0, RADIUS)
+    single = np.array(  # each walker alone, with no memory of an earlier frame
+        [CrowdLod().classify(p[i : i + 1], proj @ view, 100.0, RADIUS)[0] for i in range(0, n, 997)]
+    )
+    assert np.array_equal(lod.levels[::997], single)
+    for level in range(len(LEVELS)):
+        walkers = np.flatnonzero(lod.levels == level)
+        assert counts[level] == len(walkers) > 0
+        rows = np.concatenate(lod.segments(level))
+        assert len(lod.segments(level)) >= 2  # parts from the two full chunks at least
+        assert np.array_equal(rows[:, 7], walkers.astype(np.float32))
+        assert np.allclose(rows[:, :3], p[walkers]) and np.allclose(rows[:, 3:7], q[walkers])

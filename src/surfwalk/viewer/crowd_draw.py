@@ -1,12 +1,12 @@
-"""The crowd on the GPU: one float32 buffer per frame, four draw calls, a level of detail each.
+"""The crowd on the GPU: one pass over the walkers and one float32 buffer per frame, four draw calls.
 
-Per frame (``upload``): :class:`~surfwalk.viewer.crowd_lod.CrowdLod` culls the walkers to the view
-and gives each a level by its size on screen; the drawn walkers are gathered, grouped by level, into
-one float32 array of ``INSTANCE_FLOATS`` per walker (centre in the renderer's local frame,
-quaternion w, x, y, z, the walker's index for its colour) and written to one buffer. ``draw`` then
-makes one draw call per level, each reading its group of that buffer: the full walker mesh
-instanced, the coarse one instanced, one point sprite per far walker (shaded as the sphere) and one
-round dot per walker only a few pixels across.
+Per frame (``upload``): :class:`~surfwalk.viewer.crowd_lod.CrowdLod` culls the walkers to the view,
+gives each a level by its size on screen and writes the drawn ones' rows (``INSTANCE_FLOATS``
+float32: centre in the renderer's local frame, quaternion w, x, y, z, the walker's index for its
+colour) level by level, in one pass; each level's rows are written as they are into its part of one
+buffer (finest level first; a big crowd's pass runs in chunks, each level one write per chunk). ``draw`` then makes one draw call per level, each reading its part of
+that buffer: the full walker mesh instanced, the coarse one instanced, one point sprite per far
+walker (shaded as the sphere) and one round dot per walker only a few pixels across.
 No Python runs per walker.
 """
 
@@ -60,11 +60,10 @@ class CrowdDrawer:
                 index_element_size=4,
             )
             self._meshes.append((vbo, ibo, vao, len(indices)))
-        self._data = np.empty((0, INSTANCE_FLOATS), dtype=np.float32)
+        self._capacity = 0
         self._buffer: moderngl.Buffer | None = None
         self._sprite_vao: moderngl.VertexArray | None = None
         self._dot_vao: moderngl.VertexArray | None = None
-        self._drawn = 0
 
     @property
     def programs(self) -> tuple[moderngl.Program, ...]:
@@ -76,16 +75,13 @@ class CrowdDrawer:
         return {**dict(zip(LEVELS, self.counts.tolist(), strict=True)), "culled": self.culled}
 
     def _reserve(self, n: int) -> None:
-        """Room for n walkers in the array and the buffer (grown by doubling)."""
-        if n <= len(self._data):
+        """Room for n walkers in the buffer (grown by doubling)."""
+        if n <= self._capacity:
             return
-        capacity = max(n, MIN_CAPACITY, 2 * len(self._data))
-        self._data = np.empty((capacity, INSTANCE_FLOATS), dtype=np.float32)
-        if self._buffer is not None:
-            self._buffer.release()
-        for vao in (self._sprite_vao, self._dot_vao):
-            if vao is not None:
-                vao.release()
+        for obj in (self._sprite_vao, self._dot_vao, self._buffer):
+            if obj is not None:
+                obj.release()
+        capacity = self._capacity = max(n, MIN_CAPACITY, 2 * self._capacity)
         self._buffer = self.ctx.buffer(reserve=capacity * _STRIDE, dynamic=True)
         self._sprite_vao = self.ctx.vertex_array(
             self._sprite_prog,
@@ -108,17 +104,20 @@ class CrowdDrawer:
         (w, x, y, z; None: all facing +x) for this frame's ``clip_from_world`` (4, 4) and write the
         drawn ones to the buffer, centres relative to ``centre`` (3,) (the renderer's local origin).
         ``focal_px``: pixels per unit of y / distance; ``radius``: the spheres' radius (m)."""
-        levels = self.lod.classify(positions, clip_from_world, focal_px, radius)
-        self.counts = self.lod.counts.copy()
-        k = int(self.counts.sum())
-        self.culled = len(levels) - k
-        self._drawn = k
+        lod = self.lod
+        counts = lod.select(positions, orientations, centre, clip_from_world, focal_px, radius)
+        self.counts = counts.copy()
+        k = int(counts.sum())
+        self.culled = len(lod.levels) - k
         if k == 0:
             return
         self._reserve(k)
-        self.lod.gather(positions, orientations, centre, self._data)
         assert self._buffer is not None
-        self._buffer.write(self._data[:k])
+        row = 0
+        for level in range(len(LEVELS)):
+            for segment in lod.segments(level):
+                self._buffer.write(segment, offset=row * _STRIDE)
+                row += len(segment)
 
     def draw(
         self,
@@ -131,7 +130,7 @@ class CrowdDrawer:
         """The walkers of the last upload (``view_from_local`` / ``clip_from_view``: (4, 4), the
         local frame being the upload's ``centre``; ``eye_local``: the eye in that frame): one
         draw call per level that has any."""
-        if self._drawn == 0 or self._sprite_vao is None or self._dot_vao is None:
+        if not self.counts.any() or self._sprite_vao is None or self._dot_vao is None:
             return
         clip_from_local = np.asarray(clip_from_view) @ np.asarray(view_from_local)
         for prog in self.programs:

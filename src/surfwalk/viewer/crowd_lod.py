@@ -15,14 +15,20 @@ R whose heading nose reaches ``meshes.NOSE_TIP_X`` R from its centre, so a spher
    it crossed, so one that hovers at a threshold while the camera bobs does not flicker.
 4. A sprite or dot whose centre is outside the viewport would be dropped whole by OpenGL (points
    are clipped by their centre) and its visible part would pop away at the screen's edge: such
-   walkers are drawn "low" instead.
+   walkers are drawn "low" instead. A sprite is centred on the box around the sphere and its nose,
+   up to ``SPRITE_SHIFT_RADII`` R from the sphere's centre, so the sphere's centre must be that far
+   inside the screen's sides.
 
-Then the drawn walkers are written, grouped by level (finest first, each group in walker order),
-into one float32 array of rows (centre - origin, quaternion w x y z, walker index).
+In the same pass (``select``) each drawn walker's row goes to its level's part of one float32
+array (centre - origin, quaternion w x y z, walker index; each level in walker order), so the
+crowd's state is read once per frame, row by row as it lies in memory, and the drawing code copies
+each level's rows to the GPU as they are.
 
-Both passes are compiled loops over the walkers (numba, cached, one thread): the same steps in
+The pass is a compiled loop over the walkers (numba, cached; on all cores, chunk by chunk, for
+crowds of more than ``CHUNK_WALKERS``): the same steps in
 vectorized numpy made a dozen (n, 9) temporaries and measured 20-100 ms for 100,000 walkers on the
-shared 2-core machine, the loops well under a millisecond unloaded.
+shared 2-core machine. A Crowd's positions and orientations are columns of a wider per-walker state
+array; the loop reads those views as they are (one pass touches each walker's cache lines once).
 """
 
 from __future__ import annotations
@@ -31,6 +37,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from surfwalk.surface.heightfield import one_thread_unless
 from surfwalk.viewer.meshes import NOSE_TIP_X
 
 #: The levels of detail, finest first; ``CULLED`` marks a walker outside the view.
@@ -39,8 +46,9 @@ SPHERE, LOW, SPRITE, DOT = 0, 1, 2, 3
 CULLED = -1
 #: A walker is drawn as the full sphere mesh from this radius on screen (pixels) up ...
 SPHERE_MIN_PX = 32.0
-#: ... as the coarse mesh from this radius (pixels) up ...
-LOW_MIN_PX = 12.0
+#: ... as the coarse mesh from this radius (pixels) up (on llvmpipe a sprite below it costs less
+#: than the mesh's triangles: at 2,000 walkers 12 px made the crowd's draw about 20 % dearer) ...
+LOW_MIN_PX = 24.0
 #: ... as a point sprite shaded as the sphere from this radius (pixels) up, and below it as a dot.
 SPRITE_MIN_PX = 2.0
 #: Hysteresis of the level thresholds (a ratio of the size on screen): a walker changes level only
@@ -48,8 +56,14 @@ SPRITE_MIN_PX = 2.0
 HYSTERESIS = 0.15
 #: Radius of the sphere that bounds a walker and its nose, in sphere radii.
 BOUND_RADII = NOSE_TIP_X
+#: A point sprite's centre lies at most this far (sphere radii, in the view plane) from the sphere's:
+#: the middle of the box around the unit disc and the nose reaching NOSE_TIP_X along the heading.
+SPRITE_SHIFT_RADII = 0.5 * (NOSE_TIP_X - 1.0)
 #: Floats per row of the instance array: centre 3, quaternion 4, walker index 1.
 INSTANCE_FLOATS = 8
+#: The pass runs on all cores in chunks of this many walkers (a crowd of at most one chunk: on the
+#: calling thread).
+CHUNK_WALKERS = 32768
 
 
 def frustum_planes(clip_from_world: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -76,81 +90,76 @@ def _level_of(size_px: float, sphere_px: float, low_px: float, sprite_px: float)
     return DOT
 
 
-@numba.njit(cache=True, nogil=True)
-def _classify(
-    p: NDArray[np.float64],
-    m: NDArray[np.float64],
-    planes: NDArray[np.float64],
-    focal_px: float,
-    radius: float,
-    sphere_px: float,
-    low_px: float,
-    sprite_px: float,
-    prev: NDArray[np.int8],
-    use_prev: bool,
-    level: NDArray[np.int8],
-    size: NDArray[np.float64],
-    counts: NDArray[np.int64],
-) -> None:
-    h = 1.0 + HYSTERESIS
-    margin = -BOUND_RADII * radius
-    counts[:] = 0
-    for i in range(p.shape[0]):
-        x, y, z = p[i, 0], p[i, 1], p[i, 2]
-        visible = True
-        for k in range(6):
-            if planes[k, 0] * x + planes[k, 1] * y + planes[k, 2] * z + planes[k, 3] < margin:
-                visible = False
-                break
-        w = m[3, 0] * x + m[3, 1] * y + m[3, 2] * z + m[3, 3]
-        s = focal_px * radius / w if w > 0.0 else np.inf
-        size[i] = s
-        if not visible:
-            level[i] = CULLED
-            continue
-        lv = _level_of(s, sphere_px, low_px, sprite_px)
-        if use_prev and prev[i] >= 0:
-            # Keep last frame's level while this size is within the band around the threshold.
-            finest = _level_of(s * h, sphere_px, low_px, sprite_px)
-            coarsest = _level_of(s / h, sphere_px, low_px, sprite_px)
-            lv = min(max(int(prev[i]), finest), coarsest)
-        if lv >= SPRITE:
-            cx = m[0, 0] * x + m[0, 1] * y + m[0, 2] * z + m[0, 3]
-            cy = m[1, 0] * x + m[1, 1] * y + m[1, 2] * z + m[1, 3]
-            if abs(cx) > w or abs(cy) > w:  # centre off screen: a point would be dropped
-                lv = LOW
-        level[i] = lv
-        counts[lv] += 1
+# Indices into the pass's scalar parameters.
+_FOCAL, _RADIUS, _EDGE_X, _EDGE_Y, _SPHERE_PX, _LOW_PX, _SPRITE_PX = range(7)
 
 
-@numba.njit(cache=True, nogil=True)
-def _gather(
+@numba.njit(cache=True, nogil=True, parallel=True)
+def _select(
     p: NDArray[np.float64],
     q: NDArray[np.float64],
     has_q: bool,
     origin: NDArray[np.float64],
+    m: NDArray[np.float64],
+    planes: NDArray[np.float64],
+    prm: NDArray[np.float64],
+    prev: NDArray[np.int8],
+    use_prev: bool,
     level: NDArray[np.int8],
     counts: NDArray[np.int64],
-    out: NDArray[np.float32],
+    rows: NDArray[np.float32],
+    write_rows: bool,
+    chunk: int,
 ) -> None:
-    cursor = np.zeros(len(counts), dtype=np.int64)
-    for lv in range(1, len(counts)):
-        cursor[lv] = cursor[lv - 1] + counts[lv - 1]
-    for i in range(p.shape[0]):
-        lv = level[i]
-        if lv < 0:
-            continue
-        r = cursor[lv]
-        cursor[lv] = r + 1
-        for a in range(3):
-            out[r, a] = p[i, a] - origin[a]
-        if has_q:
-            for a in range(4):
-                out[r, 3 + a] = q[i, a]
-        else:
-            out[r, 3] = 1.0
-            out[r, 4] = out[r, 5] = out[r, 6] = 0.0
-        out[r, 7] = i
+    """Walkers [c·chunk, (c+1)·chunk) for each row c of ``counts`` (chunks, levels), on all
+    threads: their levels, the chunk's counts per level, and the rows of chunk c's walkers at
+    level lv in ``rows[lv, c·chunk : c·chunk + counts[c, lv]]``."""
+    focal_px, radius = prm[_FOCAL], prm[_RADIUS]
+    edge_x, edge_y = prm[_EDGE_X], prm[_EDGE_Y]
+    sphere_px, low_px, sprite_px = prm[_SPHERE_PX], prm[_LOW_PX], prm[_SPRITE_PX]
+    h = 1.0 + HYSTERESIS
+    margin = -BOUND_RADII * radius
+    for c in numba.prange(counts.shape[0]):
+        lo = c * chunk
+        for lv in range(counts.shape[1]):
+            counts[c, lv] = 0
+        for i in range(lo, min(p.shape[0], lo + chunk)):
+            x, y, z = p[i, 0], p[i, 1], p[i, 2]
+            visible = True
+            for k in range(6):
+                if planes[k, 0] * x + planes[k, 1] * y + planes[k, 2] * z + planes[k, 3] < margin:
+                    visible = False
+                    break
+            if not visible:
+                level[i] = CULLED
+                continue
+            w = m[3, 0] * x + m[3, 1] * y + m[3, 2] * z + m[3, 3]
+            s = focal_px * radius / w if w > 0.0 else np.inf
+            lv = _level_of(s, sphere_px, low_px, sprite_px)
+            if use_prev and prev[i] >= 0:
+                # Keep last frame's level while this size is within the band around the threshold.
+                finest = _level_of(s * h, sphere_px, low_px, sprite_px)
+                coarsest = _level_of(s / h, sphere_px, low_px, sprite_px)
+                lv = min(max(int(prev[i]), finest), coarsest)
+            if lv >= SPRITE:
+                cx = m[0, 0] * x + m[0, 1] * y + m[0, 2] * z + m[0, 3]
+                cy = m[1, 0] * x + m[1, 1] * y + m[1, 2] * z + m[1, 3]
+                if abs(cx) + edge_x > w or abs(cy) + edge_y > w:  # a point would be dropped
+                    lv = LOW
+            level[i] = lv
+            r = lo + counts[c, lv]
+            counts[c, lv] += 1
+            if write_rows:
+                rows[lv, r, 0] = x - origin[0]
+                rows[lv, r, 1] = y - origin[1]
+                rows[lv, r, 2] = z - origin[2]
+                if has_q:
+                    for a in range(4):
+                        rows[lv, r, 3 + a] = q[i, a]
+                else:
+                    rows[lv, r, 3] = 1.0
+                    rows[lv, r, 4] = rows[lv, r, 5] = rows[lv, r, 6] = 0.0
+                rows[lv, r, 7] = i
 
 
 class CrowdLod:
@@ -163,9 +172,11 @@ class CrowdLod:
         self.low_min_px = LOW_MIN_PX
         self.sprite_min_px = SPRITE_MIN_PX
         self.levels = np.empty(0, dtype=np.int8)  #: last frame's level per walker, CULLED = -1
-        self.size_px = np.empty(0)  #: last frame's radius on screen per walker (pixels)
         self.counts = np.zeros(len(LEVELS), dtype=np.int64)  #: walkers per level, last frame
         self._prev = np.empty(0, dtype=np.int8)
+        #: (len(LEVELS), n, INSTANCE_FLOATS) float32: the last ``select``'s rows, level by level.
+        self._rows = np.empty((len(LEVELS), 0, INSTANCE_FLOATS), dtype=np.float32)
+        self._chunk_counts = np.zeros((1, len(LEVELS)), dtype=np.int64)
 
     def classify(
         self,
@@ -174,10 +185,27 @@ class CrowdLod:
         focal_px: float,
         radius: float,
     ) -> NDArray[np.int8]:
-        """(n,) level per walker (``SPHERE``, ``LOW``, ``SPRITE`` or ``CULLED``) for centres
-        ``positions`` (n, 3) (world), the view ``clip_from_world`` (4, 4), ``focal_px`` pixels per
-        unit of y / distance (the projection's y scale times half the viewport's height) and
-        spheres of ``radius`` (m). Also kept as ``self.levels``, with the sizes and counts."""
+        """(n,) level per walker (``SPHERE``, ``LOW``, ``SPRITE``, ``DOT`` or ``CULLED``) for
+        centres ``positions`` (n, 3) (world), the view ``clip_from_world`` (4, 4), ``focal_px``
+        pixels per unit of y / distance (the projection's y scale times half the viewport's
+        height) and spheres of ``radius`` (m). Also kept as ``self.levels``, with the counts."""
+        self.select(positions, None, None, clip_from_world, focal_px, radius)
+        return self.levels
+
+    def select(
+        self,
+        positions: NDArray[np.float64],
+        orientations: NDArray[np.float64] | None,
+        origin: NDArray[np.float64] | None,
+        clip_from_world: NDArray[np.float64],
+        focal_px: float,
+        radius: float,
+    ) -> NDArray[np.int64]:
+        """``classify`` and, in the same pass over the walkers, the drawn ones' rows (unless
+        ``origin`` is None): for each level, ``segments(level)``: (count, ``INSTANCE_FLOATS``)
+        float32 in walker order: centre - ``origin`` (3,), quaternion (w, x, y, z;
+        ``orientations`` None: all facing +x), walker index. Returns the counts per level (also
+        ``self.counts``)."""
         p = _rows(positions, 3)
         m = np.ascontiguousarray(clip_from_world, dtype=np.float64)
         n = len(p)
@@ -186,56 +214,70 @@ class CrowdLod:
         self._prev, level = self.levels, self._prev
         if len(level) != n:
             level = np.empty(n, dtype=np.int8)
-        if len(self.size_px) != n:
-            self.size_px = np.empty(n)
-        _classify(
-            p,
-            m,
-            frustum_planes(m),
-            float(focal_px),
-            float(radius),
-            float(self.sphere_min_px),
-            float(self.low_min_px),
-            float(self.sprite_min_px),
-            self._prev if use_prev else level,
-            use_prev,
-            level,
-            self.size_px,
-            self.counts,
+        write_rows = origin is not None
+        if write_rows and self._rows.shape[1] < n:
+            self._rows = np.empty((len(LEVELS), n, INSTANCE_FLOATS), dtype=np.float32)
+        has_q = orientations is not None
+        q = _rows(orientations, 4) if orientations is not None else np.zeros((1, 4))
+        # A sprite's centre is up to SPRITE_SHIFT_RADII R off the sphere's, in the view plane: at
+        # most that times the length of clip x's (y's) gradient in clip x (y).
+        shift = SPRITE_SHIFT_RADII * float(radius)
+        prm = np.array(
+            [
+                focal_px,
+                radius,
+                shift * float(np.linalg.norm(m[0, :3])),
+                shift * float(np.linalg.norm(m[1, :3])),
+                self.sphere_min_px,
+                self.low_min_px,
+                self.sprite_min_px,
+            ],
+            dtype=np.float64,
         )
+        chunks = max(1, -(-n // CHUNK_WALKERS))
+        if self._chunk_counts.shape[0] != chunks:
+            self._chunk_counts = np.zeros((chunks, len(LEVELS)), dtype=np.int64)
+        with one_thread_unless(chunks > 1):
+            _select(
+                p,
+                q,
+                has_q,
+                np.zeros(3) if origin is None else np.asarray(origin, np.float64),
+                m,
+                frustum_planes(m),
+                prm,
+                self._prev if use_prev else level,
+                use_prev,
+                level,
+                self._chunk_counts,
+                self._rows,
+                write_rows,
+                CHUNK_WALKERS,
+            )
+        self.counts = self._chunk_counts.sum(axis=0)
         self.levels = level
-        return level
+        return self.counts
+
+    def segments(self, level: int) -> list[NDArray[np.float32]]:
+        """The last ``select``'s rows of the walkers drawn at ``level``, in walker order: one
+        (k, ``INSTANCE_FLOATS``) float32 array per chunk of ``CHUNK_WALKERS`` walkers that has any
+        (views, valid until the next ``select``)."""
+        return [
+            self._rows[level, c * CHUNK_WALKERS : c * CHUNK_WALKERS + k]
+            for c, k in enumerate(self._chunk_counts[:, level].tolist())
+            if k
+        ]
 
     def warm_up(self) -> None:
-        """Compile (or load from numba's cache) both passes now, on one walker, so that the first
+        """Compile (or load from numba's cache) the pass now, on one walker, so that the first
         frame with a crowd does not stall (the viewer calls it while it sets up; about a second
         from the cache on this machine)."""
         lod = CrowdLod()
-        out = np.empty((1, INSTANCE_FLOATS), np.float32)
         # Contiguous arrays, and strided views such as a Crowd's (rows of a wider state array).
         for row in (np.zeros((1, 3)), np.zeros((1, 8))[:, :3]):
             lod.classify(row, np.eye(4), 1.0, 1.0)
-            lod.gather(row, None, np.zeros(3), out)
-            lod.gather(row, np.zeros((1, 8))[:, 3:7], np.zeros(3), out)
-
-    def gather(
-        self,
-        positions: NDArray[np.float64],
-        orientations: NDArray[np.float64] | None,
-        origin: NDArray[np.float64],
-        out: NDArray[np.float32],
-    ) -> int:
-        """Write the rows of the walkers drawn in the last ``classify`` into ``out`` (k,
-        ``INSTANCE_FLOATS``) float32, grouped by level: centre - ``origin`` (3,), quaternion
-        (w, x, y, z; None: all facing +x), walker index. Returns k, the walkers drawn."""
-        p = _rows(positions, 3)
-        has_q = orientations is not None
-        q = _rows(orientations, 4) if orientations is not None else np.zeros((1, 4))
-        k = int(self.counts.sum())
-        if out.shape[0] < k or out.shape[1] != INSTANCE_FLOATS or out.dtype != np.float32:
-            raise ValueError(f"gather: out must be (>= {k}, {INSTANCE_FLOATS}) float32")
-        _gather(p, q, has_q, np.asarray(origin, np.float64), self.levels, self.counts, out)
-        return k
+            lod.select(row, None, np.zeros(3), np.eye(4), 1.0, 1.0)
+            lod.select(row, np.zeros((1, 8))[:, 3:7], np.zeros(3), np.eye(4), 1.0, 1.0)
 
 
 def _rows(a: NDArray[np.float64], width: int) -> NDArray[np.float64]:

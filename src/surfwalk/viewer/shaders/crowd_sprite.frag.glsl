@@ -11,12 +11,13 @@ flat in mat3 v_body_from_view;
 flat in vec3 v_axis_view;
 flat in vec3 v_color;
 flat in float v_extent;
+flat in vec2 v_shift;
 
 out vec4 f_color;
 
 void main() {
     // The fragment in the view plane through the centre, in sphere radii (+y up).
-    vec2 s = (gl_PointCoord * 2.0 - 1.0) * vec2(1.0, -1.0) * v_extent;
+    vec2 s = (gl_PointCoord * 2.0 - 1.0) * vec2(1.0, -1.0) * v_extent + v_shift;
     float r2 = dot(s, s);
     bool sphere = r2 < 1.0;
     float z_sphere = sqrt(max(1.0 - r2, 0.0));  // towards the eye
