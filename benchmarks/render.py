@@ -31,8 +31,8 @@ Crowd rows (``--parts crowd``): on ``CROWD_TERRAIN`` the same drive with a Crowd
 ``--crowds`` around the walker's start (placed as ``surfwalk view --crowd N`` places it, driven by
 the same keys), all sizes interleaved frame by frame in one process, so the ratio to the row
 without a crowd is measured side by side. Per frame: the crowd's tick (``Crowd.update``) and the
-frame (draw + read back), and inside the frame the crowd's upload (classification, gather and the
-one buffer write), timed separately.
+frame (draw + read back), and inside the frame the crowd's upload (the one pass that culls, picks the
+levels and writes the rows, and the buffer writes), timed separately.
 
 Window rows (``--parts window``): ``surfwalk view --terrain CROWD_TERRAIN --crowd N --no-vsync``
 in a real window on a virtual screen (Xvfb), driven by ``WINDOW_SCRIPT``; the frame time is the
