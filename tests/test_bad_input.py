@@ -200,6 +200,12 @@ def _record_with(line: int = 2, replace: bool = False, **fields: object) -> Call
     return setup
 
 
+def _record_of(frames: int) -> Callable[[Path], None]:
+    """rec.jsonl: ``frames`` record lines at 60 fps (some 125 B each)."""
+    lines = [{**RECORD_LINE, "t": i / 60.0} for i in range(frames)]
+    return lambda tmp: (tmp / "rec.jsonl").write_text("".join(json.dumps(x) + "\n" for x in lines))
+
+
 def _empty(name: str) -> Callable[[Path], None]:
     return lambda tmp: (tmp / name).write_bytes(b"")
 
@@ -409,6 +415,65 @@ CASES: dict[str, Case] = {
             "more than 2 GB (the --max-memory limit)",
             "lower --fps or --duration",
         ),
+    ),
+    # leftovers of the leftovers: stated ranges, no silent clamping, one limit on every path
+    "--fps 1e-300 (a frame or two)": Case(
+        (*DRIVE, "--fps", "1e-300"), ("--fps", "must be at least 1 Hz", "1e-300")
+    ),
+    "--walkable 0:HUGE (clamped to the faces)": Case(
+        (*DRIVE, "--terrain", "tri.obj", "--walkable", "0:99999999"),
+        ("tri.obj", "--walkable", "'0:99999999'", "goes past the end", "has 1 face"),
+        _triangle,
+    ),
+    "info --walkable -5: (clamped to the faces)": Case(
+        ("info", "tri.obj", "--walkable=-5:"), ("--walkable", "'-5:'", "has 1 face"), _triangle
+    ),
+    "--sim-fps 30,60,30.0 (a rate twice)": Case(
+        ("drive", "--out", "out", "--quiet", "--sim-fps", "30,60,30.0"),
+        ("--sim-fps '30,60,30.0'", "30 given more than once"),
+    ),
+    "--compare with --max-frames raised past the memory": Case(
+        (
+            *DRIVE,
+            "--compare",
+            "--fps",
+            "1000",
+            "--duration",
+            "86400",
+            "--max-frames",
+            "100000000",
+            "--max-memory",
+            "2",
+        ),
+        ("86,400,001 frames × 5 modes", "more than 2 GB (the --max-memory limit)"),
+    ),
+    "--sim-fps with --max-frames raised past the memory": Case(
+        (
+            "drive",
+            "--out",
+            "out",
+            "--quiet",
+            "--sim-fps",
+            "30,1000",
+            "--duration",
+            "86400",
+            "--max-frames",
+            "100000000",
+            "--max-memory",
+            "2",
+        ),
+        ("at 1000 fps: 86,400,001 frames", "more than 2 GB (the --max-memory limit)"),
+    ),
+    # 100 frames x 5 modes x 400 B = 0.2 MB of trajectories; the record itself plans 6 x 12.5 KB
+    "--replay --compare past the memory": Case(
+        (*DRIVE, "--replay", "rec.jsonl", "--compare", "--max-memory", "0.0001"),
+        ("--replay rec.jsonl: 100 frames × 5 modes", "(the --max-memory limit)"),
+        _record_of(100),
+    ),
+    "--replay past --max-frames": Case(
+        (*DRIVE, "--replay", "rec.jsonl", "--max-frames", "50"),
+        ("--replay rec.jsonl: 100 frames", "more than the limit 50", "raise --max-frames"),
+        _record_of(100),
     ),
     # 10. options that do not apply
     "info --z-scale 0": Case(

@@ -27,6 +27,7 @@ from surfwalk.export.gltf import DEFAULT_CROWD_CAP
 from surfwalk.headless.checks import (
     MAX_FPS_HZ,
     MAX_FRAMES,
+    MIN_FPS_HZ,
     check_count,
     check_duration,
     check_fps,
@@ -35,7 +36,7 @@ from surfwalk.headless.checks import (
 )
 from surfwalk.headless.crowd import DEFAULT_SAMPLE_EVERY
 from surfwalk.headless.feed import SETTLE_S
-from surfwalk.motion.modes import ALL, mode_labels
+from surfwalk.motion.modes import ALL, mode_labels, parse_modes
 from surfwalk.motion.script import MAX_DURATION_S
 
 #: The default tour of ``hills`` (19 s of keys, 20 s with the settle time), from the terrain's start
@@ -94,7 +95,7 @@ def register(subparsers: Any) -> None:
         "--fps",
         default=f"{DEFAULT_FPS:g}",
         metavar="HZ",
-        help=f"frames per second, at most {MAX_FPS_HZ:g}" + d,
+        help=f"frames per second, {MIN_FPS_HZ:g} to {MAX_FPS_HZ:g}" + d,
     )
     opt(
         "--start",
@@ -247,13 +248,20 @@ def run(args: argparse.Namespace) -> int:
     motion_params_from_args(args)  # every motion option checked before any loading
     check_out_dir(args.out)
     file_options(args)  # the terrain argument and its file options, before any loading
-    common: dict[str, Any] = dict(duration=duration, jitter=jitter, seed=seed)
+    common: dict[str, Any] = dict(
+        duration=duration, jitter=jitter, seed=seed, max_frames=max_frames
+    )
 
     if args.replay is not None:
         if sim_fps is not None:
             raise UsageError("--sim-fps: not with --replay (a recording has its own frame times)")
-        return _run_replay(args, start_arg, modes)
+        return _run_replay(args, start_arg, modes, max_frames)
     script = load_script(args.script)
+    if args.compare or sim_fps is not None:  # the frames every mode drives, before any loading
+        _check_lab_frames(
+            script, duration, max([fps] if sim_fps is None else sim_fps), max_frames,
+            file_options(args).get("max_memory"), _drives_held(args, modes),
+        )  # fmt: skip
     surface, terrain_name = _terrain(
         DEFAULT_TERRAIN if args.terrain is None else args.terrain,
         file_options(args),
@@ -286,7 +294,6 @@ def run(args: argparse.Namespace) -> int:
         crowd=crowd_n,
         crowd_every=crowd_every,
         frames=None if frame_size is None else FrameSpec(frame_size, frame_every),
-        max_frames=max_frames,
         max_memory=file_options(args).get("max_memory"),
         gltf=args.gltf,
         gltf_crowd_cap=gltf_cap,
@@ -315,7 +322,6 @@ def _run_compare(
     common: dict[str, Any],
 ) -> int:
     from surfwalk.headless.compare import run_compare
-    from surfwalk.motion.modes import parse_modes
 
     pairs = parse_modes(ALL) if modes is None else modes
     with _progress_factory(args)("comparing") as progress:
@@ -324,6 +330,35 @@ def _run_compare(
         )
     _write_compare(args, runs, surface, f"{terrain}, {len(runs)} modes at {fps:g} fps", terrain)
     return 0
+
+
+def _check_lab_frames(
+    script: Any,
+    duration: float | None,
+    fps: float,
+    max_frames: int,
+    max_memory: float | None,
+    drives: int,
+) -> None:
+    """Refuse a --compare / --sim-fps drive of more than ``max_frames`` frames at ``fps`` (the
+    highest rate), or whose ``drives`` trajectories held at once pass the memory limit."""
+    from surfwalk.headless.feed import script_events
+    from surfwalk.headless.frame_times import frame_count
+    from surfwalk.headless.session import check_drive_memory
+
+    _, length = script_events(script, duration)
+    frames = frame_count(length, fps, max_frames)
+    what = f"duration {length:g} s at {fps:g} fps: {frames:,} frames"
+    check_drive_memory(
+        frames, what + (f" × {drives} modes" if drives > 1 else ""),
+        "lower --fps or --duration" + (", or fewer --modes" if drives > 1 else ""),
+        max_memory, drives,
+    )  # fmt: skip
+
+
+def _drives_held(args: argparse.Namespace, modes: list[tuple[str, bool]] | None) -> int:
+    """How many trajectories a run holds at once: one per mode with --compare, else one."""
+    return len(parse_modes(ALL) if modes is None else modes) if args.compare else 1
 
 
 def _write_compare(
@@ -378,7 +413,10 @@ def _run_study(
 
 
 def _run_replay(
-    args: argparse.Namespace, start_arg: Any, modes: list[tuple[str, bool]] | None
+    args: argparse.Namespace,
+    start_arg: Any,
+    modes: list[tuple[str, bool]] | None,
+    max_frames: int,
 ) -> int:
     from surfwalk.headless.out_dir import prepare_out_dir
     from surfwalk.headless.replay import load_recording, max_replay_error, recorded_params, replay
@@ -387,14 +425,29 @@ def _run_replay(
 
     if start_arg is not None:
         raise UsageError("--start: not with --replay (the recording has its start)")
-    recording = load_recording(args.replay, max_memory=file_options(args).get("max_memory"))
+    from surfwalk.headless.session import check_drive_memory
+
+    max_memory = file_options(args).get("max_memory")
+    recording = load_recording(args.replay, max_memory=max_memory)
+    frames = len(recording.times)
+    what = f"--replay {args.replay}: {frames:,} frames"
+    if frames > max_frames:
+        raise UsageError(
+            f"{what}, more than the limit {max_frames:,} (replay a shorter recording, or raise "
+            "--max-frames)"
+        )
+    drives = _drives_held(args, modes)
+    check_drive_memory(
+        frames, what + (f" × {drives} modes" if drives > 1 else ""),
+        "replay a shorter recording" + (" or fewer --modes" if drives > 1 else ""),
+        max_memory, drives,
+    )  # fmt: skip
     terrain_arg = args.terrain if args.terrain is not None else recording.terrain or DEFAULT_TERRAIN
     surface, terrain_name = _terrain(terrain_arg, file_options(args), _progress_enabled(args))
     params = motion_params_from_args(args, recorded_params(recording))
     changed = sorted(motion_changes_from_args(args))
     if args.compare:
         from surfwalk.headless.compare import compare_modes
-        from surfwalk.motion.modes import parse_modes
 
         def one(p: Any) -> Any:
             return replay(surface, recording, p, keep_mode=True)
@@ -461,7 +514,6 @@ def _progress_factory(args: argparse.Namespace) -> Any:
 
 def _modes(args: argparse.Namespace) -> list[tuple[str, bool]] | None:
     """--modes LIST, or --mode all (taken out of the motion options); None if neither."""
-    from surfwalk.motion.modes import parse_modes
 
     mode = getattr(args, "motion_mode", None)
     if mode is not None and mode.strip().lower() == ALL:
@@ -490,7 +542,14 @@ def _fps_list(text: str) -> list[float]:
     words = [w for w in text.replace(" ", "").split(",") if w]
     if not words:
         raise UsageError(f"--sim-fps {text!r}: give frame rates, e.g. {DEFAULT_SIM_FPS}")
-    return [check_fps("--sim-fps", _float("--sim-fps", w)) for w in words]
+    rates = [check_fps("--sim-fps", _float("--sim-fps", w)) for w in words]
+    twice = sorted({r for r in rates if rates.count(r) > 1})
+    if twice:
+        raise UsageError(
+            f"--sim-fps {text!r}: {', '.join(f'{r:g}' for r in twice)} given more than once "
+            "(give each frame rate once)"
+        )
+    return rates
 
 
 def _frame_size(text: str) -> tuple[int, int]:

@@ -18,6 +18,9 @@ from surfwalk.motion.script import MAX_DURATION_S
 #: Highest frame rate of a headless drive (Hz): ten times a fast monitor's. Frames are computed,
 #: not shown, so more only costs time (``--fps 1e6`` ran past a minute for a 20 s script).
 MAX_FPS_HZ = 1000.0
+#: Lowest frame rate of a headless drive (Hz): one frame a second. Below it a drive is a frame or
+#: two (``--fps 1e-300`` gave the start and one frame a day later), not a trajectory.
+MIN_FPS_HZ = 1.0
 
 #: Most frames one headless drive computes (duration · fps + 1): about 4.6 h at 60 fps, some
 #: 200 MB of trajectory and a minute or two of work. ``max_frames=`` (``--max-frames``) raises it.
@@ -45,10 +48,12 @@ def check_duration(name: str, value: Any) -> float:
 
 
 def check_fps(name: str, value: Any) -> float:
-    """``value`` as a float if it is a frame rate in (0, ``MAX_FPS_HZ``] Hz."""
+    """``value`` as a float if it is a frame rate in [``MIN_FPS_HZ``, ``MAX_FPS_HZ``] Hz."""
     fps = check_positive(name, value)
     if fps > MAX_FPS_HZ:
         raise UsageError(f"{name}: must be at most {MAX_FPS_HZ:g} Hz, got {value:g}")
+    if fps < MIN_FPS_HZ:
+        raise UsageError(f"{name}: must be at least {MIN_FPS_HZ:g} Hz, got {value:g}")
     return fps
 
 

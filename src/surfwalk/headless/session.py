@@ -40,6 +40,15 @@ GLB_NAME = "drive.glb"
 #: --max-frames is raised past its default (1,000,000 frames: 0.4 GB).
 TRAJECTORY_BYTES_PER_FRAME = 400
 
+
+def check_drive_memory(
+    frames: int, what: str, lower: str, max_memory: float | None, drives: int = 1
+) -> None:
+    """Refuse ``drives`` trajectories of ``frames`` rows held at once past the memory limit
+    (``TRAJECTORY_BYTES_PER_FRAME`` a row; ``max_memory`` bytes, None: the default)."""
+    check_memory(drives * frames * TRAJECTORY_BYTES_PER_FRAME, what, lower, max_memory)
+
+
 ProgressFactory = Callable[[str], AbstractContextManager[ProgressFn | None]]
 """progress(label) → a context manager giving a ``ProgressFn`` (or None) for that stage."""
 
@@ -105,8 +114,8 @@ def _check_outputs(s: DriveSession) -> None:
     """Refuse too many frames, or a directory or link at an output's name, before the drive."""
     _, duration = script_events(s.script, s.duration)
     frames = frame_count(duration, s.fps, s.max_frames)
-    check_memory(
-        frames * TRAJECTORY_BYTES_PER_FRAME,
+    check_drive_memory(
+        frames,
         f"duration {duration:g} s at {s.fps:g} fps: {frames:,} frames",
         "lower --fps or --duration",
         s.max_memory,

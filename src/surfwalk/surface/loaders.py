@@ -167,6 +167,13 @@ def walkable_from_file(
         start, stop, _ = face_range.indices(n_faces)
         if start >= stop:
             raise SurfaceError(f"{path}: walkable {walkable!r} selects no face of the {n_faces:,}")
+        if any(
+            end is not None and abs(end) > n_faces for end in (face_range.start, face_range.stop)
+        ):
+            raise SurfaceError(
+                f"{path}: walkable (--walkable) {walkable!r} goes past the end: the mesh has "
+                f"{n_faces:,} face{'' if n_faces == 1 else 's'} (0:{n_faces} is all of them)"
+            )
         return face_range
     wanted = [w.strip() for w in walkable.split(",") if w.strip()]
     if not wanted:
