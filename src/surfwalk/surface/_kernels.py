@@ -12,14 +12,52 @@ import warnings
 from typing import Any
 
 import numpy as np
-from numba import njit, prange
+from llvmlite import ir
+from numba import njit, prange, types
+from numba.core import cgutils
 from numba.core.errors import NumbaWarning
+from numba.extending import intrinsic
 
 from surfwalk.surface.heightfield import UNIT_FAST_MAX, UNIT_FAST_MIN
 
 # numba tries TBB first and warns when the installed TBB is too old, then uses OpenMP or its
 # own work queue anyway; the warning says nothing a surfwalk user can act on.
 warnings.filterwarnings("ignore", message=".*TBB threading layer", category=NumbaWarning)
+
+
+def _prefetch_codegen(rw):  # pragma: no cover
+    """Code of LLVM's prefetch of the cache line of arr[idx] (rw 0: to read, 1: to write)."""
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(
+            context, builder, signature.args[0], ary, [args[1]], wraparound=False
+        )
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
+        locality, data = ir.Constant(i32, 3), ir.Constant(i32, 1)
+        builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, rw), locality, data])
+        return context.get_dummy_value()
+
+    return codegen
+
+
+def _prefetch_read(typingctx, arr, idx):  # pragma: no cover
+    return types.void(arr, idx), _prefetch_codegen(0)
+
+
+def _prefetch_write(typingctx, arr, idx):  # pragma: no cover
+    return types.void(arr, idx), _prefetch_codegen(1)
+
+
+prefetch_read: Any = intrinsic(_prefetch_read)
+"""prefetch_read(arr, idx): ask for the cache line of arr[idx] (1-D), to be read (compiled
+code only; a hint, it never faults)."""
+prefetch_write: Any = intrinsic(_prefetch_write)
+"""prefetch_write(arr, idx): the same, for a line about to be written."""
+
 
 # ---------------------------------------------------------------------------------------------
 # The watertight vertical-ray / triangle test: see watertight.py for the derivation. It lives here
@@ -43,12 +81,12 @@ def vertical_hit(ax, ay, az, bx, by, bz, cx, cy, cz, px, py, bound):  # pragma: 
     u = tcx * tby - tcy * tbx
     v = tax * tcy - tay * tcx
     w = tbx * tay - tby * tax
-    # non-short-circuit & and | : one branch per triangle instead of six unpredictable ones
-    if ((u < -bound) | (v < -bound) | (w < -bound)) & ((u > bound) | (v > bound) | (w > bound)):
+    # the smallest and the largest edge function decide: one branch per triangle, few compares
+    lo = min(u, v, w)
+    hi = max(u, v, w)
+    if (lo < -bound) & (hi > bound):
         return False, 0.0  # two signs certainly differ
-    if not (
-        ((u > bound) & (v > bound) & (w > bound)) | ((u < -bound) & (v < -bound) & (w < -bound))
-    ):
+    if not ((lo > bound) | (hi < -bound)):  # some sign is uncertain
         su = _exact_edge_sign(bx, by, cx, cy, px, py)
         sv = _exact_edge_sign(cx, cy, ax, ay, px, py)
         sw = _exact_edge_sign(ax, ay, bx, by, px, py)
@@ -262,15 +300,29 @@ one), and 2 bytes per list entry instead of 4."""
 
 UINT16_SPAN = 65_535
 
+CELL_AHEAD, ROWS_AHEAD, VERTS_AHEAD = 16, 8, 4
+"""A batch asks for its memory ahead of time, in three stages (points ahead of the one being
+answered): the cell entry of a point CELL_AHEAD ahead (and, grouped, its result slots), the
+first triangle row and list of the point ROWS_AHEAD ahead (its cell entry has arrived), and the
+first and last vertex of that row for the point VERTS_AHEAD ahead: the cache misses of several
+points overlap instead of following each other (about 15 % of a grouped batch)."""
+
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _unpack(ints, params):  # pragma: no cover
-    """(cells, (ids32, ids16, wide), face_id, corners) views of the packed int32 array."""
+    """(cells, (ids32, ids16, wide), face_id, corners) views of the packed int32 array; the
+    corners as uint32: unsigned indices spare numba's negative-index wraparound on every vertex
+    read (about a tenth of a query)."""
     b = int(params[P_FACE_ID])
     c = int(params[P_CORNERS])
     d = int(params[P_IDS])
     ids = ints[d:]
-    return ints[:b], (ids, ids.view(np.uint16), params[P_WIDE] != 0.0), ints[b:c], ints[c:d]
+    return (
+        ints[:b],
+        (ids, ids.view(np.uint16), params[P_WIDE] != 0.0),
+        ints[b:c],
+        ints[c:d].view(np.uint32),
+    )
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -501,7 +553,7 @@ def _hit_list(
     best = -np.inf
     best_face = -1
     for k in range(start, stop):
-        t = base + ids[k]
+        t = np.uint32(base + ids[k])  # unsigned: no wraparound on the corner reads
         ia = corners[3 * t]
         ib = corners[3 * t + 1]
         ic = corners[3 * t + 2]
@@ -513,7 +565,7 @@ def _hit_list(
         )  # fmt: skip
         if hit and z <= z_ref and (z > best or (z == best and face_id[t] < face_id[best_face])):
             best = z
-            best_face = t
+            best_face = int(t)
     return best, best_face
 
 
@@ -552,7 +604,16 @@ def _face_normal(verts, corners, t):  # pragma: no cover
     return unit_vector(nx, ny, nz)
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+GRID_QUERY_SIGNATURE = (
+    "Tuple((float64, float64, float64, float64, int64))"
+    "(float64[::1], float64[:, ::1], float64, float64, float64)"
+)
+"""grid_query's one compiled signature: numba then converts int (and float32) arguments itself
+(Surface.ground needs no float() calls) and refuses others with a TypeError, compiling nothing
+new."""
+
+
+@njit(GRID_QUERY_SIGNATURE, cache=True, nogil=True, error_model="numpy")
 def grid_query(buf, verts, x, y, z_ref):  # pragma: no cover
     """One ground query at the world point (x, y): (z, nx, ny, nz, face). buf is the index's
     one float64 buffer [params | ints] (GridIndex._allocate), verts its (n, 3) vertices."""
@@ -575,6 +636,29 @@ def grid_query(buf, verts, x, y, z_ref):  # pragma: no cover
         return np.nan, np.nan, np.nan, np.nan, -1
     nx, ny, nz = _face_normal(verts, corners, f)
     return z, nx, ny, nz, face_id[f]
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _prefetch_ahead(verts_flat, corners, cells, ids16, params, xs, ys, k):  # pragma: no cover
+    """The three prefetch stages of CELL_AHEAD's docstring, for the batch xs, ys at point k
+    (in wide mode the list's line is a guess: a hint only)."""
+    n = xs.shape[0]
+    cx = params[P_CX]
+    cy = params[P_CY]
+    if k + CELL_AHEAD < n:
+        c = _grid_cell(params, xs[k + CELL_AHEAD] - cx, ys[k + CELL_AHEAD] - cy)
+        prefetch_read(cells, 2 * c)
+    if k + ROWS_AHEAD < n:
+        c = _grid_cell(params, xs[k + ROWS_AHEAD] - cx, ys[k + ROWS_AHEAD] - cy)
+        if cells[2 * c] < cells[2 * c + 2]:
+            prefetch_read(corners, 3 * cells[2 * c + 1])
+            prefetch_read(ids16, cells[2 * c])
+    if k + VERTS_AHEAD < n:
+        c = _grid_cell(params, xs[k + VERTS_AHEAD] - cx, ys[k + VERTS_AHEAD] - cy)
+        if cells[2 * c] < cells[2 * c + 2]:
+            b = cells[2 * c + 1]
+            prefetch_read(verts_flat, 3 * corners[3 * b])
+            prefetch_read(verts_flat, 3 * corners[3 * b + 2])
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -617,7 +701,9 @@ def _parallel_impl(
     verts, corners, cells, ids32, ids16, wide, face_id, params, xs, ys, zr, oz, on, of
 ):  # pragma: no cover
     tri_ids = (ids32, ids16, wide)
+    flat = verts.reshape(-1)
     for i in prange(xs.shape[0]):
+        _prefetch_ahead(flat, corners, cells, ids16, params, xs, ys, i)
         _grid_point_to(
             verts, corners, face_id, cells, tri_ids, params, xs[i], ys[i], zr[i], oz, on, of, i
         )
@@ -683,7 +769,16 @@ def _scatter_impl(
     verts, corners, cells, ids32, ids16, wide, face_id, params, xs, ys, zr, idx, oz, on, of
 ):  # pragma: no cover
     tri_ids = (ids32, ids16, wide)
-    for k in prange(xs.shape[0]):
+    n = xs.shape[0]
+    flat_n = on.reshape(-1)
+    flat_v = verts.reshape(-1)
+    for k in prange(n):
+        if k + CELL_AHEAD < n:  # the result slots: scattered writes
+            j = idx[k + CELL_AHEAD]
+            prefetch_write(oz, j)
+            prefetch_write(flat_n, 3 * j)
+            prefetch_write(of, j)
+        _prefetch_ahead(flat_v, corners, cells, ids16, params, xs, ys, k)
         _grid_point_to(
             verts, corners, face_id, cells, tri_ids, params, xs[k], ys[k], zr[k], oz, on, of,
             idx[k],
