@@ -39,35 +39,30 @@ def sources_hash() -> str:
     return h.hexdigest()
 
 
-class _SourcesHashStamp:
-    """The stamp of every function of motion/_kernels.py: the hash of ``SOURCES``."""
+class _SourcesHashed:
+    """What both locators add to numba's: only functions of motion/_kernels.py, stamped with the
+    hash of ``SOURCES``."""
 
     _stamp: str | None = None
 
     def get_source_stamp(self) -> Any:
-        if _SourcesHashStamp._stamp is None:
-            _SourcesHashStamp._stamp = sources_hash()
-        return _SourcesHashStamp._stamp
+        if _SourcesHashed._stamp is None:
+            _SourcesHashed._stamp = sources_hash()
+        return _SourcesHashed._stamp
+
+    @classmethod
+    def from_function(cls, py_func: Any, py_file: str) -> Any:
+        if Path(py_file).resolve() != KERNEL_FILE:
+            return None
+        return super().from_function(py_func, py_file)  # type: ignore[misc]
 
 
-class SourcesHashLocator(_SourcesHashStamp, caching.InTreeCacheLocator):
+class SourcesHashLocator(_SourcesHashed, caching.InTreeCacheLocator):
     """numba's in-tree locator (``__pycache__``), validated by the hash of ``SOURCES``."""
 
-    @classmethod
-    def from_function(cls, py_func: Any, py_file: str) -> Any:
-        if Path(py_file).resolve() != KERNEL_FILE:
-            return None
-        return super().from_function(py_func, py_file)
 
-
-class SourcesHashUserLocator(_SourcesHashStamp, caching.UserProvidedCacheLocator):
+class SourcesHashUserLocator(_SourcesHashed, caching.UserProvidedCacheLocator):
     """numba's ``NUMBA_CACHE_DIR`` locator, validated by the hash of ``SOURCES``."""
-
-    @classmethod
-    def from_function(cls, py_func: Any, py_file: str) -> Any:
-        if Path(py_file).resolve() != KERNEL_FILE:
-            return None
-        return super().from_function(py_func, py_file)
 
 
 def register() -> None:
