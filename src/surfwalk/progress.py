@@ -9,6 +9,7 @@ rates: that is display only, nothing of the motion or the drive depends on it.
 from __future__ import annotations
 
 import math
+import re
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -34,7 +35,9 @@ class _Lines:
 
     def write(self, text: str) -> None:
         line = text.replace("\r", "").replace("\x1b[A", "").strip()
-        count = line.split(" [")[0]  # label, percentage, bar and n/total, without the timings
+        # label, percentage and n/total, without the bar (its width follows the length of the
+        # timings, which ncols leaves it) and without the timings
+        count = re.sub(r"\|.*\|", "|", line.split(" [")[0])
         if line and count != self._last:
             self.stream.write(line + "\n")
             self._last = count
