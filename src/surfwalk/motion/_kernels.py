@@ -37,7 +37,7 @@ from surfwalk.motion import _numba_cache
 
 _numba_cache.register()
 
-from surfwalk.surface._kernels import _hf_point, grid_query  # noqa: E402 (after the locator)
+from surfwalk.surface._kernels import _hf_point, grid_ground  # noqa: E402 (after the locator)
 from surfwalk.surface._obstacle_kernels import obstacle_nearest  # noqa: E402
 
 #: Options of the small per-walker helpers: inlined by LLVM (``forceinline``; numba's own
@@ -112,7 +112,8 @@ I_FRAMES = 0  # the lecture's i: updates after the one that started the segment
 I_FRESH = 1  # no update has run since the segment started
 I_STATUS = 2
 I_EVENTS = 3  # events processed
-NI = 4
+I_HINT = 4  # the grid index's row of the shown pose's last ground (a hint: any value is safe)
+NI = 5
 
 # options prm
 (
@@ -338,11 +339,20 @@ def _ground(
     """(z, nx, ny, nz) of the ground under (x, y) at or below z_ref; NaN where there is none.
     ``kind`` GROUND_HEIGHTFIELD: hz the heights, gb = (dx, dy, x0, y0); GROUND_GRID: hz the
     vertices, gb the grid index's buffer."""
-    if kind == GROUND_HEIGHTFIELD:
-        z, nx, ny, nz, _ = _hf_point(hz, gb[0], gb[1], gb[2], gb[3], x, y, z_ref)
-    else:
-        z, nx, ny, nz, _ = grid_query(gb, hz, x, y, z_ref)
+    z, nx, ny, nz, _ = _ground_hinted(kind, hz, gb, x, y, z_ref, -1)
     return z, nx, ny, nz
+
+
+@numba.njit(**_INLINE)
+def _ground_hinted(
+    kind: int, hz: Any, gb: Any, x: float, y: float, z_ref: float, hint: int
+) -> tuple[float, float, float, float, int]:
+    """_ground and the grid index's row of the face found (-1: none; on a heightfield its
+    face), which the next query of the same walker takes as its ``hint``: the face tried first
+    (surface/_kernels.py grid_ground; the answer is the same for any hint)."""
+    if kind == GROUND_HEIGHTFIELD:
+        return _hf_point(hz, gb[0], gb[1], gb[2], gb[3], x, y, z_ref)
+    return grid_ground(gb, hz, x, y, z_ref, hint)
 
 
 @numba.njit(cache=True)
@@ -714,9 +724,11 @@ def _pose(i: int, t: float, prm: Any, F: Any, ints: Any, kind: int, hz: Any, gb:
     if prm[P_ON_GROUND] != 0.0:
         x = F[i, F_CP]
         y = F[i, F_CP + 1]
-        g = _ground(kind, hz, gb, x, y, (F[i, F_CP + 2] - h) + prm[P_STEP_HEIGHT])[0]
+        z_ref = (F[i, F_CP + 2] - h) + prm[P_STEP_HEIGHT]
+        g, _, _, _, row = _ground_hinted(kind, hz, gb, x, y, z_ref, ints[i, I_HINT])
         if g != g:  # a straight line more than step_height under a crest takes the top
-            g = _ground(kind, hz, gb, x, y, math.inf)[0]
+            g, _, _, _, row = _ground_hinted(kind, hz, gb, x, y, math.inf, ints[i, I_HINT])
+        ints[i, I_HINT] = row
         if g == g:
             F[i, F_SH + 2] = g + h
     tau = prm[P_ZTAU]

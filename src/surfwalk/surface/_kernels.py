@@ -72,6 +72,15 @@ def vertical_hit(ax, ay, az, bx, by, bz, cx, cy, cz, px, py, bound):  # pragma: 
     ``bound`` (m^2) bounds the rounding error of the three edge functions (watertight.py): a
     sign farther than it from 0 is certain; when one that decides is not, the signs are
     computed exactly (``_exact_edge_sign``), so the inclusion is the exact one."""
+    hit, z, _ = vertical_hit_inside(ax, ay, az, bx, by, bz, cx, cy, cz, px, py, bound)
+    return hit, z
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def vertical_hit_inside(ax, ay, az, bx, by, bz, cx, cy, cz, px, py, bound):  # pragma: no cover
+    """(hit, z, inside) of vertical_hit, inside True when (px, py) is certainly in the open
+    triangle (every edge function farther than ``bound`` from 0, all of one sign): on no edge
+    or vertex, where another triangle could also hold the point."""
     tax = ax - px
     tay = ay - py
     tbx = bx - px
@@ -85,19 +94,20 @@ def vertical_hit(ax, ay, az, bx, by, bz, cx, cy, cz, px, py, bound):  # pragma: 
     lo = min(u, v, w)
     hi = max(u, v, w)
     if (lo < -bound) & (hi > bound):
-        return False, 0.0  # two signs certainly differ
-    if not ((lo > bound) | (hi < -bound)):  # some sign is uncertain
+        return False, 0.0, False  # two signs certainly differ
+    inside = (lo > bound) | (hi < -bound)
+    if not inside:  # some sign is uncertain
         su = _exact_edge_sign(bx, by, cx, cy, px, py)
         sv = _exact_edge_sign(cx, cy, ax, ay, px, py)
         sw = _exact_edge_sign(ax, ay, bx, by, px, py)
         if ((su < 0) | (sv < 0) | (sw < 0)) & ((su > 0) | (sv > 0) | (sw > 0)):
-            return False, 0.0
+            return False, 0.0, False
         if (su == 0) & (sv == 0) & (sw == 0):
-            return False, 0.0  # zero xy-area: never ground
+            return False, 0.0, False  # zero xy-area: never ground
     det = u + v + w
     if det == 0.0:  # a sliver whose rounded edge functions cancel (as the reference skips it)
-        return False, 0.0
-    return True, (u * az + v * bz + w * cz) / det
+        return False, 0.0, False
+    return True, (u * az + v * bz + w * cz) / det, inside
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -116,6 +126,8 @@ def _two_product(a, b):  # pragma: no cover
 #: numba's private option to keep reference counting: _exact_edge_sign allocates, and a caller
 #: compiled without it (motion's tick) would otherwise make it inherit theirs
 _REFCOUNTED: dict[str, Any] = {"_nrt": True}
+#: ...and to drop it (grid_query, grid_ground: their views of the caller's arrays need none)
+_UNCOUNTED: dict[str, Any] = {"_nrt": False}
 
 
 @njit(cache=True, nogil=True, error_model="numpy", **_REFCOUNTED)
@@ -528,6 +540,110 @@ def grid_lists(verts, params, pad, ref_count, ints, wide):  # pragma: no cover
     return span
 
 
+SINGLE_LAYER = -(2**31)
+"""The flag bit of a cell's base row (bit 31 of cells[2c + 1], set by grid_layers): no two of
+the cell's triangles overlap seen from above (their xy interiors are disjoint), so a point
+certainly inside one of them (vertical_hit_inside) is in no other and the search can stop."""
+BASE_MASK = 2**31 - 1
+"""cells[2c + 1] & BASE_MASK: the cell's base row without the SINGLE_LAYER bit."""
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _orient_sign(p1x, p1y, p2x, p2y, px, py, bound):  # pragma: no cover
+    """The exact sign of _exact_edge_sign's edge function, by the rounded one where it is
+    farther than ``bound`` from 0 (vertical_hit's bound: the same kind of expression over
+    points of the grid), 0 for p at an end of the edge, else exactly."""
+    d = (p2x - px) * (p1y - py) - (p2y - py) * (p1x - px)
+    if d > bound:
+        return 1
+    if d < -bound:
+        return -1
+    if ((px == p1x) & (py == p1y)) | ((px == p2x) & (py == p2y)):
+        return 0
+    return _exact_edge_sign(p1x, p1y, p2x, p2y, px, py)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _edge_separates(p1x, p1y, p2x, p2y, side, b, bound):  # pragma: no cover
+    """Whether the three points b (6 floats) lie on the line p1 p2 or on its side away from
+    ``side`` (the sign of the own triangle's third vertex)."""
+    return (
+        _orient_sign(p1x, p1y, p2x, p2y, b[0], b[1], bound) * side <= 0
+        and _orient_sign(p1x, p1y, p2x, p2y, b[2], b[3], bound) * side <= 0
+        and _orient_sign(p1x, p1y, p2x, p2y, b[4], b[5], bound) * side <= 0
+    )
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _separated_by_edge_of(a, b, bound):  # pragma: no cover
+    """Whether an edge of triangle a (6 floats: xy of its vertices) has all of b on its outer
+    side or on it (a zero-area a has no interior: True)."""
+    side = _orient_sign(a[0], a[1], a[2], a[3], a[4], a[5], bound)
+    if side == 0:
+        return True
+    return (
+        _edge_separates(a[0], a[1], a[2], a[3], side, b, bound)
+        or _edge_separates(a[2], a[3], a[4], a[5], side, b, bound)
+        or _edge_separates(a[4], a[5], a[0], a[1], side, b, bound)
+    )
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _tri_of_row(verts, corners, r):  # pragma: no cover
+    """xy of row r's three vertices (the caller's coordinates)."""
+    ia = corners[3 * r]
+    ib = corners[3 * r + 1]
+    ic = corners[3 * r + 2]
+    return verts[ia, 0], verts[ia, 1], verts[ib, 0], verts[ib, 1], verts[ic, 0], verts[ic, 1]
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _interiors_disjoint(a, b, bound):  # pragma: no cover
+    """Whether the open xy triangles a and b (6 floats each) do not meet: exactly (their boxes
+    apart, or a line through an edge of one of them separates them: two convex polygons with
+    disjoint interiors always have such an edge)."""
+    if (
+        max(a[0], a[2], a[4]) <= min(b[0], b[2], b[4])
+        or max(b[0], b[2], b[4]) <= min(a[0], a[2], a[4])
+        or max(a[1], a[3], a[5]) <= min(b[1], b[3], b[5])
+        or max(b[1], b[3], b[5]) <= min(a[1], a[3], a[5])
+    ):
+        return True
+    return _separated_by_edge_of(a, b, bound) or _separated_by_edge_of(b, a, bound)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def grid_layers(verts, ints, params):  # pragma: no cover
+    """Set the SINGLE_LAYER bit of every cell whose triangles are pairwise disjoint seen from
+    above (and clear it elsewhere); returns the number of cells marked."""
+    cells, (ids32, ids16, wide), _face_id, corners = _unpack(ints, params)
+    n = int(params[P_NX]) * int(params[P_NY])
+    return _layers_impl(verts, corners, cells, ids32, ids16, wide, n, params[P_BOUND])
+
+
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def _layers_impl(verts, corners, cells, ids32, ids16, wide, n, bound):  # pragma: no cover
+    marked = 0
+    for c in prange(n):
+        start = cells[2 * c]
+        stop = cells[2 * c + 2]
+        base = cells[2 * c + 1] & BASE_MASK
+        single = True
+        for k in range(start, stop):
+            ra = ids32[k] if wide else base + ids16[k]
+            a = _tri_of_row(verts, corners, ra)
+            for j in range(k + 1, stop):
+                rb = ids32[j] if wide else base + ids16[j]
+                if not _interiors_disjoint(a, _tri_of_row(verts, corners, rb), bound):
+                    single = False
+                    break
+            if not single:
+                break
+        cells[2 * c + 1] = (base | SINGLE_LAYER) if single else base
+        marked += 1 if single else 0
+    return marked
+
+
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _grid_cell(params, px, py):  # pragma: no cover
     """Index of the cell holding the relative point (px, py); the empty cell nx*ny outside."""
@@ -542,27 +658,36 @@ def _grid_cell(params, px, py):  # pragma: no cover
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _hit_list(
-    verts, corners, face_id, ids, base, start, stop, x, y, z_ref, bound
+    verts, corners, face_id, ids, base, start, stop, x, y, z_ref, bound, single
 ):  # pragma: no cover
     """(z, row) of the highest hit <= z_ref among rows base + ids[start:stop] (row -1: none);
-    equal heights: the lowest original face index face_id[row].
+    equal heights: the lowest original face index face_id[row]. ``single``: the rows are
+    pairwise disjoint seen from above (SINGLE_LAYER), so a point certainly inside one of them
+    is in no other: its hit is the answer (none above z_ref), the rest is not tested.
 
-    The edge functions take differences of the caller's coordinates (vertex - point): where the
-    centre is used, (v - c) - (p - c) == v - p exactly (both subtractions are exact), so this
-    is the centred computation without its two subtractions per vertex."""
+    The rows are visited last first: a cell lists its rows in storage order, the triangles
+    whose centroid is in the cell after those of the cells before it, and it is those that
+    mostly hold the cell's points (the others only reach in). The edge functions take
+    differences of the caller's coordinates (vertex - point): where the centre is used,
+    (v - c) - (p - c) == v - p exactly (both subtractions are exact), so this is the centred
+    computation without its two subtractions per vertex."""
     best = -np.inf
     best_face = -1
-    for k in range(start, stop):
-        t = np.uint32(base + ids[k])  # unsigned: no wraparound on the corner reads
+    for j in range(stop - start):
+        t = np.uint32(base + ids[stop - 1 - j])  # unsigned: no wraparound on the corner reads
         ia = corners[3 * t]
         ib = corners[3 * t + 1]
         ic = corners[3 * t + 2]
-        hit, z = vertical_hit(
+        hit, z, inside = vertical_hit_inside(
             verts[ia, 0], verts[ia, 1], verts[ia, 2],
             verts[ib, 0], verts[ib, 1], verts[ib, 2],
             verts[ic, 0], verts[ic, 1], verts[ic, 2],
             x, y, bound,
         )  # fmt: skip
+        if inside and single:
+            if z <= z_ref:
+                return z, int(t)
+            return -np.inf, -1
         if hit and z <= z_ref and (z > best or (z == best and face_id[t] < face_id[best_face])):
             best = z
             best_face = int(t)
@@ -576,11 +701,12 @@ def _grid_cell_hit(
     """(z, row) of the highest hit <= z_ref among the cell's triangles (row -1: none)."""
     start = cells[2 * cell]
     stop = cells[2 * cell + 2]
+    single = cells[2 * cell + 1] < 0
     ids32, ids16, wide = ids
     if wide:
-        return _hit_list(verts, corners, face_id, ids32, 0, start, stop, x, y, z_ref, bound)
-    base = cells[2 * cell + 1]
-    return _hit_list(verts, corners, face_id, ids16, base, start, stop, x, y, z_ref, bound)
+        return _hit_list(verts, corners, face_id, ids32, 0, start, stop, x, y, z_ref, bound, single)
+    base = cells[2 * cell + 1] & BASE_MASK
+    return _hit_list(verts, corners, face_id, ids16, base, start, stop, x, y, z_ref, bound, single)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -610,10 +736,12 @@ GRID_QUERY_SIGNATURE = (
 )
 """grid_query's one compiled signature: numba then converts int (and float32) arguments itself
 (Surface.ground needs no float() calls) and refuses others with a TypeError, compiling nothing
-new."""
+new. It is compiled without numba's reference counting (the private ``_nrt=False``): its views
+of the buffer need none (the caller holds the arrays), and counting them cost two thirds of a
+query (atomic operations, on a counter both of the tick's threads share)."""
 
 
-@njit(GRID_QUERY_SIGNATURE, cache=True, nogil=True, error_model="numpy")
+@njit(GRID_QUERY_SIGNATURE, cache=True, nogil=True, error_model="numpy", **_UNCOUNTED)
 def grid_query(buf, verts, x, y, z_ref):  # pragma: no cover
     """One ground query at the world point (x, y): (z, nx, ny, nz, face). buf is the index's
     one float64 buffer [params | ints] (GridIndex._allocate), verts its (n, 3) vertices."""
@@ -621,7 +749,7 @@ def grid_query(buf, verts, x, y, z_ref):  # pragma: no cover
     ints = buf[N_PARAMS:].view(np.int32)
     cells, tri_ids, face_id, corners = _unpack(ints, params)
     cell = _grid_cell(params, x - params[P_CX], y - params[P_CY])
-    base = cells[2 * cell + 1]
+    base = cells[2 * cell + 1] & BASE_MASK
     if cells[2 * cell] < cells[2 * cell + 2] and not tri_ids[2]:
         # a cell's first entry is its base row (offset 0): load that row, its first vertex and
         # its face id now, while the list is still on its way from memory (dependent cache
@@ -638,6 +766,54 @@ def grid_query(buf, verts, x, y, z_ref):  # pragma: no cover
     return z, nx, ny, nz, face_id[f]
 
 
+GRID_GROUND_SIGNATURE = (
+    "Tuple((float64, float64, float64, float64, int64))"
+    "(float64[::1], float64[:, ::1], float64, float64, float64, int64)"
+)
+"""grid_ground's one compiled signature."""
+
+
+@njit(GRID_GROUND_SIGNATURE, cache=True, nogil=True, error_model="numpy", **_UNCOUNTED)
+def grid_ground(buf, verts, x, y, z_ref, hint):  # pragma: no cover
+    """grid_query's answer for the motion kernel: (z, nx, ny, nz, row), ``row`` the index's row
+    of the face (-1: none), tried first as the next call's ``hint`` (any int: a walker's face
+    of its last query).
+
+    The hint's row is the answer when the point is certainly inside it (vertical_hit_inside)
+    and the point's cell is SINGLE_LAYER: every triangle holding the point is listed in that
+    cell, and no two of those overlap, so no other holds it. The same z (vertical_hit's
+    arithmetic on the same row) and normal as the full query, which answers otherwise. A
+    walker's point moves a few centimetres a frame over metre-sized triangles: the hint is
+    mostly right, and its test costs two dependent reads (its corners, their vertices) instead
+    of four (the cell, its list, the corners, the vertices)."""
+    params = buf[:N_PARAMS]
+    ints = buf[N_PARAMS:].view(np.int32)
+    cells, tri_ids, face_id, corners = _unpack(ints, params)
+    cell = _grid_cell(params, x - params[P_CX], y - params[P_CY])
+    bound = params[P_BOUND]
+    if cells[2 * cell + 1] < 0 and 0 <= hint < face_id.shape[0]:
+        t = np.uint32(hint)
+        ia = corners[3 * t]
+        ib = corners[3 * t + 1]
+        ic = corners[3 * t + 2]
+        _, z, inside = vertical_hit_inside(
+            verts[ia, 0], verts[ia, 1], verts[ia, 2],
+            verts[ib, 0], verts[ib, 1], verts[ib, 2],
+            verts[ic, 0], verts[ic, 1], verts[ic, 2],
+            x, y, bound,
+        )  # fmt: skip
+        if inside:
+            if not z <= z_ref:
+                return np.nan, np.nan, np.nan, np.nan, -1
+            nx, ny, nz = _face_normal(verts, corners, t)
+            return z, nx, ny, nz, hint
+    z, f = _grid_cell_hit(verts, corners, face_id, cells, tri_ids, cell, x, y, z_ref, bound)
+    if f < 0:
+        return np.nan, np.nan, np.nan, np.nan, -1
+    nx, ny, nz = _face_normal(verts, corners, f)
+    return z, nx, ny, nz, f
+
+
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _prefetch_ahead(verts_flat, corners, cells, ids16, params, xs, ys, k):  # pragma: no cover
     """The three prefetch stages of CELL_AHEAD's docstring, for the batch xs, ys at point k
@@ -651,12 +827,12 @@ def _prefetch_ahead(verts_flat, corners, cells, ids16, params, xs, ys, k):  # pr
     if k + ROWS_AHEAD < n:
         c = _grid_cell(params, xs[k + ROWS_AHEAD] - cx, ys[k + ROWS_AHEAD] - cy)
         if cells[2 * c] < cells[2 * c + 2]:
-            prefetch_read(corners, 3 * cells[2 * c + 1])
+            prefetch_read(corners, 3 * (cells[2 * c + 1] & BASE_MASK))
             prefetch_read(ids16, cells[2 * c])
     if k + VERTS_AHEAD < n:
         c = _grid_cell(params, xs[k + VERTS_AHEAD] - cx, ys[k + VERTS_AHEAD] - cy)
         if cells[2 * c] < cells[2 * c + 2]:
-            b = cells[2 * c + 1]
+            b = cells[2 * c + 1] & BASE_MASK
             prefetch_read(verts_flat, 3 * corners[3 * b])
             prefetch_read(verts_flat, 3 * corners[3 * b + 2])
 

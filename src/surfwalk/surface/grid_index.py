@@ -205,6 +205,7 @@ class GridIndex:
             self._allocate(params, n_cell_ints + 4 * m + refs)
             self.ints[n_cell_ints : n_cell_ints + 4 * m] = rows
             _kernels.grid_lists(v, self.params, pad, ref_count, self.ints, True)
+        self.n_single_cells = int(_kernels.grid_layers(v, self.ints, self.params))
         if face_ids is not None:  # ascending: ties (lowest index) still go the same way
             rows = self.face_id
             rows[:] = np.asarray(face_ids, dtype=np.int64)[rows]
