@@ -32,6 +32,8 @@ from typing import Any
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import intrinsic
 
 from surfwalk.motion import _numba_cache
 
@@ -63,9 +65,7 @@ _STOP_DIST = 0.01  # LECTURE_STOP_DISTANCE (m)
 _STOP_QUAT = 0.01  # LECTURE_STOP_QUAT_DISTANCE
 _FPS = 60.0  # LECTURE_FPS (Hz)
 _LERP_BELOW_SIN = 1e-6  # pose.SLERP_LERP_THRESHOLD
-_LERP_ABOVE_COS = math.cos(_LERP_BELOW_SIN)
 _LN_KEEP_POS = math.log(1.0 - _POS_FACTOR)
-_LN_KEEP_ROT = math.log(1.0 - _SLERP_FACTOR)
 
 #: A vertical discontinuity smaller than this (m) is not a pop (z_smoothing ignores it).
 POP_MIN_M = 1e-3
@@ -127,6 +127,43 @@ N_PARAMS = 30
 GROUND_HEIGHTFIELD, GROUND_GRID = 0, 1
 
 # ------------------------------------------------------------------------------- rotations
+# The lecture path does numpy's operations in numpy's order (motion/reference.py; the lecture
+# fixtures are bit for bit): a quaternion is normalized as q / sqrt(np.dot(q, q)) and np.dot of
+# 3- and 4-vectors is OpenBLAS's ddot, a chain of fused multiply-adds from 0 (x86-64 with FMA).
+
+
+def _fma_typing(typingctx: Any, a: Any, b: Any, c: Any) -> Any:
+    """fma(a, b, c) = a·b + c rounded once (llvm.fma.f64), as C's fma and Python 3.13's math.fma."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        return builder.fma(*args)
+
+    return sig, codegen
+
+
+_fma: Any = intrinsic(_fma_typing)
+
+
+@numba.njit(**_INLINE)
+def _dot3(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float) -> float:
+    """np.dot of two 3-vectors (OpenBLAS ddot: fused multiply-adds in order from 0)."""
+    return _fma(a2, b2, _fma(a1, b1, _fma(a0, b0, 0.0)))
+
+
+@numba.njit(**_INLINE)
+def _dot4(
+    a0: float, a1: float, a2: float, a3: float, b0: float, b1: float, b2: float, b3: float
+) -> float:
+    """np.dot of two 4-vectors (OpenBLAS ddot: fused multiply-adds in order from 0)."""
+    return _fma(a3, b3, _fma(a2, b2, _fma(a1, b1, _fma(a0, b0, 0.0))))
+
+
+@numba.njit(**_INLINE)
+def _unit4(w: float, x: float, y: float, z: float) -> tuple[float, float, float, float]:
+    """pose.normalize_quat: q / np.linalg.norm(q) (a division, not a product by 1/|q|)."""
+    n = math.sqrt(_dot4(w, x, y, z, w, x, y, z))
+    return w / n, x / n, y / n, z / n
 
 
 @numba.njit(**_INLINE)
@@ -147,42 +184,39 @@ def _slerp_prep(
     a0: float, a1: float, a2: float, a3: float, b0: float, b1: float, b2: float, b3: float
 ) -> tuple[float, float, float, float, float, float, float, float, float, float]:
     """The part of pose.slerp(a, b, ·) that does not depend on t: (a (4) normalized, b (4)
-    normalized and turned to the short way, theta, 1/sin(theta) or 0 for the normalized lerp)."""
-    ia = 1.0 / math.sqrt(a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3)
-    ib = 1.0 / math.sqrt(b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3)
-    a0, a1, a2, a3 = a0 * ia, a1 * ia, a2 * ia, a3 * ia
-    b0, b1, b2, b3 = b0 * ib, b1 * ib, b2 * ib, b3 * ib
-    d = a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3
+    normalized and turned to the short way, theta, sin(theta) or 0 for the normalized lerp)."""
+    a0, a1, a2, a3 = _unit4(a0, a1, a2, a3)
+    b0, b1, b2, b3 = _unit4(b0, b1, b2, b3)
+    d = _dot4(a0, a1, a2, a3, b0, b1, b2, b3)
     if d < 0.0:
         b0, b1, b2, b3, d = -b0, -b1, -b2, -b3, -d
-    d = min(1.0, d)
-    if d >= _LERP_ABOVE_COS:
-        return a0, a1, a2, a3, b0, b1, b2, b3, 0.0, 0.0
-    theta = math.acos(d)
+    theta = math.acos(min(1.0, d))
     s = math.sin(theta)
-    return a0, a1, a2, a3, b0, b1, b2, b3, theta, (1.0 / s if s >= _LERP_BELOW_SIN else 0.0)
+    return a0, a1, a2, a3, b0, b1, b2, b3, theta, (s if s >= _LERP_BELOW_SIN else 0.0)
 
 
 @numba.njit(**_INLINE)
 def _slerp_eval(
     a0: float, a1: float, a2: float, a3: float, b0: float, b1: float, b2: float, b3: float,
-    theta: float, inv_s: float, t: float,
+    theta: float, s: float, t: float,
 ) -> tuple[float, float, float, float]:  # fmt: skip
-    """slerp at t from _slerp_prep's (a, b, theta, inv_s), normalized."""
-    if inv_s == 0.0:
+    """slerp at t from _slerp_prep's (a, b, theta, s), normalized: pose.slerp's expressions."""
+    if s == 0.0:
         r0 = a0 + (b0 - a0) * t
         r1 = a1 + (b1 - a1) * t
         r2 = a2 + (b2 - a2) * t
         r3 = a3 + (b3 - a3) * t
     else:
-        wa = math.sin((1.0 - t) * theta) * inv_s
-        wb = math.sin(t * theta) * inv_s
+        if t == 1.0:  # arrived: sin(0·theta) / s and sin(theta) / s are 0 and 1, exactly
+            wa, wb = 0.0, 1.0
+        else:
+            wa = math.sin((1.0 - t) * theta) / s
+            wb = math.sin(t * theta) / s
         r0 = wa * a0 + wb * b0
         r1 = wa * a1 + wb * b1
         r2 = wa * a2 + wb * b2
         r3 = wa * a3 + wb * b3
-    inv = 1.0 / math.sqrt(r0 * r0 + r1 * r1 + r2 * r2 + r3 * r3)
-    return r0 * inv, r1 * inv, r2 * inv, r3 * inv
+    return _unit4(r0, r1, r2, r3)
 
 
 @numba.njit(**_INLINE)
@@ -191,14 +225,14 @@ def _slerp4(
     t: float,
 ) -> tuple[float, float, float, float]:  # fmt: skip
     """pose.slerp((a0..a3), (b0..b3), t): shortest path, normalized lerp when nearly parallel."""
-    p0, p1, p2, p3, q0, q1, q2, q3, theta, inv_s = _slerp_prep(a0, a1, a2, a3, b0, b1, b2, b3)
-    return _slerp_eval(p0, p1, p2, p3, q0, q1, q2, q3, theta, inv_s, t)
+    p0, p1, p2, p3, q0, q1, q2, q3, theta, s = _slerp_prep(a0, a1, a2, a3, b0, b1, b2, b3)
+    return _slerp_eval(p0, p1, p2, p3, q0, q1, q2, q3, theta, s, t)
 
 
 @numba.njit(**_INLINE)
 def _rot_setup(F: Any, i: int) -> None:
     """Prepare the segment's slerp(q0, q_t, ·) once (_slerp_prep): q0 normalized in place;
-    F_ROT = (b (4), theta, 1/sin(theta) or 0)."""
+    F_ROT = (b (4), theta, sin(theta) or 0)."""
     q0, r = F_SEG_Q0, F_ROT
     p = _slerp_prep(
         F[i, q0], F[i, q0 + 1], F[i, q0 + 2], F[i, q0 + 3],
@@ -219,10 +253,6 @@ def rot_setup_all(F: Any) -> None:
 @numba.njit(**_INLINE)
 def _rot_at(F: Any, i: int, t: float, out: int) -> None:
     """F[i, out:out+4] = slerp(q0, q_t, t) from the prepared F_ROT."""
-    if t == 1.0:  # arrived: the target itself
-        for c in range(4):
-            F[i, out + c] = F[i, F_ROT + c]
-        return
     q0, r = F_SEG_Q0, F_ROT
     r0, r1, r2, r3 = _slerp_eval(
         F[i, q0], F[i, q0 + 1], F[i, q0 + 2], F[i, q0 + 3],
@@ -237,8 +267,7 @@ def _orient(
 ) -> tuple[float, float, float, float]:
     """The target orientation: the heading (upright), or the heading tilted so that the body's
     up axis is the ground normal n (the shortest rotation of +Z onto n, after the heading)."""
-    nn = math.sqrt(hw * hw + hx * hx + hy * hy + hz * hz)
-    qw, qx, qy, qz = hw / nn, hx / nn, hy / nn, hz / nn
+    qw, qx, qy, qz = _unit4(hw, hx, hy, hz)
     if not tilt or (nx == 0.0 and ny == 0.0) or nz != nz:
         return qw, qx, qy, qz
     # the rotation taking +Z to n: axis z × n, angle acos(n_z); as a quaternion (1 + n_z, z × n)
@@ -261,7 +290,7 @@ def _fractions(mode: int, dt: float, rate: float) -> tuple[float, float]:
         v = min(max(dt * rate, 0.0), 1.0)
         return v, v
     e = _FPS * max(dt, 0.0)
-    return 1.0 - math.exp(e * _LN_KEEP_POS), 1.0 - math.exp(e * _LN_KEEP_ROT)
+    return 1.0 - (1.0 - _POS_FACTOR) ** e, 1.0 - (1.0 - _SLERP_FACTOR) ** e  # np.power's
 
 
 @numba.njit(**_INLINE)
@@ -293,12 +322,12 @@ def _lecture_step(F: Any, i: int) -> None:
     d0 = F[i, F_TP] - F[i, F_CP]
     d1 = F[i, F_TP + 1] - F[i, F_CP + 1]
     d2 = F[i, F_TP + 2] - F[i, F_CP + 2]
-    dist = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    dist = math.sqrt(_dot3(d0, d1, d2, d0, d1, d2))
     e0 = F[i, F_TQ] - F[i, F_CQ]
     e1 = F[i, F_TQ + 1] - F[i, F_CQ + 1]
     e2 = F[i, F_TQ + 2] - F[i, F_CQ + 2]
     e3 = F[i, F_TQ + 3] - F[i, F_CQ + 3]
-    dq = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
+    dq = math.sqrt(_dot4(e0, e1, e2, e3, e0, e1, e2, e3))
     if dist <= _STOP_DIST and dq <= _STOP_QUAT:
         return
     F[i, F_CP] += d0 * _POS_FACTOR
@@ -626,9 +655,7 @@ def _event(
     falls = False
     if not move:
         c, sn = (yaw[0], yaw[1]) if a == 2 else (yaw[2], yaw[3])
-        rw, rx, ry, rz = _qmul(hw, hx, hy, hz_, c, 0.0, 0.0, sn)
-        nn = math.sqrt(rw * rw + rx * rx + ry * ry + rz * rz)
-        hw, hx, hy, hz_ = rw / nn, rx / nn, ry / nn, rz / nn
+        hw, hx, hy, hz_ = _unit4(*_qmul(hw, hx, hy, hz_, c, 0.0, 0.0, sn))
     else:
         # pose.quat_rotate(h, (1, 0, 0)): (h · (0, 1, 0, 0)) · conj(h), vector part
         tw, tx, ty, tz = _qmul(hw, hx, hy, hz_, 0.0, 1.0, 0.0, 0.0)
@@ -662,8 +689,8 @@ def _event(
     else:
         _segment_pose(F, i, tc, mode, prm[P_RATE], F_SEG_P0, F_SEG_Q0)
     qw, qx, qy, qz = _orient(prm[P_TILT] != 0.0, hw, hx, hy, hz_, nx, ny, nz)
-    s0 = F[i, F_SEG_Q0] * qw + F[i, F_SEG_Q0 + 1] * qx + F[i, F_SEG_Q0 + 2] * qy
-    if s0 + F[i, F_SEG_Q0 + 3] * qz < 0.0:
+    q0 = F_SEG_Q0
+    if _dot4(qw, qx, qy, qz, F[i, q0], F[i, q0 + 1], F[i, q0 + 2], F[i, q0 + 3]) < 0.0:
         qw, qx, qy, qz = -qw, -qx, -qy, -qz
     F[i, F_HEAD], F[i, F_HEAD + 1], F[i, F_HEAD + 2], F[i, F_HEAD + 3] = hw, hx, hy, hz_
     F[i, F_TQ], F[i, F_TQ + 1], F[i, F_TQ + 2], F[i, F_TQ + 3] = qw, qx, qy, qz
