@@ -14,7 +14,7 @@ import pytest
 from motion_support import Input, frame_times, hold, run_session, sampled
 
 from surfwalk import pose
-from surfwalk.headless import run_drive
+from surfwalk.headless import feed_events, run_drive, script_events
 from surfwalk.motion import STATUSES, Crowd, MotionParams, Walker
 from surfwalk.motion.script import parse_script
 from surfwalk.surface import Surface, terrain
@@ -320,6 +320,50 @@ def test_ralph_never_stands_on_or_nears_a_rock_or_a_tree(ralph: Surface) -> None
     first = traj.status.index("blocked")
     np.testing.assert_allclose(traj.position[:first], alone.position[:first], atol=1e-9)
     assert first > 60  # it walked a while before the first obstacle
+
+
+def test_ralph_where_nothing_blocks_a_step_it_is_the_step_on_the_ground_alone(
+    ralph: Surface,
+) -> None:
+    # Over the whole 60 s drive on the full scene, every step event that is not refused as
+    # "blocked" is made again from the same state (the target and heading before it) by a walker
+    # on ralph_world_ground.ply alone, the scene's first 2,040 faces without its rocks and trees:
+    # the same target within 1e-9 m and the same status.
+    p = MotionParams()
+    ground = Surface.load(RALPH / "ralph_world_ground.ply")
+    w = Walker(ralph, start=RALPH_START, params=p)
+    events, duration = script_events(parse_script(RALPH_TOUR))
+    pressed: dict[str, float] = {}
+    step_s = 0.0  # how long W or S is held, all told
+    for e in events:
+        if e.kind == "press":
+            pressed[e.action] = e.t
+        elif e.action in ("forward", "back"):
+            step_s += e.t - pressed.pop(e.action)
+    k = 0  # the script's events handed to the walker
+    compared, blocked = 0, 0
+    for t in frame_times(60.0, duration):
+        before, heading = w.target_position, pose.yaw_of(w.target_orientation)
+        n = w.events_processed
+        k = feed_events(w, events, k, float(t))
+        w.update(float(t))
+        steps = w.actions_down & {"forward", "back"}
+        if w.events_processed == n or not steps:
+            continue
+        assert w.events_processed == n + 1 and len(w.actions_down) == 1  # one key at a time
+        if w.status == "blocked":
+            blocked += 1
+            continue
+        alone = Walker(ground, start=(before[0], before[1], heading), params=p)
+        alone.press(next(iter(steps)), float(t))
+        alone.update(float(t))
+        assert alone.events_processed == 1
+        assert np.abs(alone.target_position - w.target_position).max() <= 1e-9, t
+        assert alone.status == w.status, t
+        compared += 1
+    assert blocked >= 10  # obstacles refused steps, and the drive went on
+    assert compared >= 400
+    assert compared + blocked == pytest.approx(step_s * p.event_rate)  # every step event
 
 
 # ------------------------------------------------------------------ one model: Walker == Crowd
