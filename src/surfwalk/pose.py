@@ -225,22 +225,30 @@ def translation(v: ArrayLike) -> Vec:
 
 def look_at(eye: ArrayLike, center: ArrayLike, up: ArrayLike) -> Vec:
     """View matrix camera_from_world (glm::lookAt): the camera looks down its -z, y is up."""
-    e = np.asarray(eye, dtype=np.float64)
-    f = np.asarray(center, dtype=np.float64) - e
-    fn = float(np.linalg.norm(f))
+    # Plain floats: for 3-vectors Python's arithmetic is several times faster than numpy calls
+    # (the viewer's cameras call this every frame).
+    ex, ey, ez = np.asarray(eye, dtype=np.float64).tolist()
+    cx, cy, cz = np.asarray(center, dtype=np.float64).tolist()
+    ux, uy, uz = np.asarray(up, dtype=np.float64).tolist()
+    fx, fy, fz = cx - ex, cy - ey, cz - ez
+    fn = math.sqrt(fx * fx + fy * fy + fz * fz)
     if fn == 0.0:
         raise ValueError("look_at: eye and center coincide")
-    f /= fn
-    s = np.cross(f, np.asarray(up, dtype=np.float64))
-    sn = float(np.linalg.norm(s))
+    fx, fy, fz = fx / fn, fy / fn, fz / fn
+    sx, sy, sz = fy * uz - fz * uy, fz * ux - fx * uz, fx * uy - fy * ux  # f x up
+    sn = math.sqrt(sx * sx + sy * sy + sz * sz)
     if sn < MIN_SCALE:
         raise ValueError("look_at: up is parallel to the view direction")
-    s /= sn
-    u = np.cross(s, f)
-    m = np.eye(4)
-    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
-    m[:3, 3] = -m[:3, :3] @ e
-    return m
+    sx, sy, sz = sx / sn, sy / sn, sz / sn
+    vx, vy, vz = sy * fz - sz * fy, sz * fx - sx * fz, sx * fy - sy * fx  # s x f
+    return np.array(
+        [
+            [sx, sy, sz, -(sx * ex + sy * ey + sz * ez)],
+            [vx, vy, vz, -(vx * ex + vy * ey + vz * ez)],
+            [-fx, -fy, -fz, fx * ex + fy * ey + fz * ez],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
 
 
 def perspective(fovy: float, aspect: float, near: float, far: float) -> Vec:

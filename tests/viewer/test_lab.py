@@ -113,7 +113,8 @@ def test_history_window_and_plot_lines_land_in_their_rectangles() -> None:
     red, green = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)
     rects = layout((1280, 720))
     lines = plot_vertices(h, [red, green], now, rects)
-    segments = lines.vertices.reshape(-1, 2, VERTEX_FLOATS)
+    segments = lines.segment_vertices()
+    assert segments.shape[1:] == (2, VERTEX_FLOATS)
     for seg in segments:  # both ends of every segment in one plot's rectangle
         inside = [
             r

@@ -4,8 +4,10 @@ Drawn after the scene into the same framebuffer (so the terrain hides them where
 in one instanced draw of an indexed mesh with the scene's object shading: each walker a sphere with
 its heading nose, in its colour, a little larger per walker so walkers that stand in one place nest
 as shells instead of flickering through each other (the outermost shows). Opaque, one draw call
-and one instance-buffer write per frame, and a coarser sphere than the scene's walker
-(GHOST_MESH): a software rasteriser shades every vertex of every instance on the CPU.
+and one instance-buffer write per frame of each walker's position and quaternion (the vertex
+shader turns them into its matrix: no per-walker matrix math in Python), and a coarser sphere than
+the scene's walker (GHOST_MESH): a software rasteriser shades every vertex of every instance on
+the CPU.
 """
 
 from __future__ import annotations
@@ -30,9 +32,10 @@ Mat = NDArray[np.float64]
 
 #: The k-th walker is drawn at radius x (1 + GHOST_SHELL_STEP x (k + 1)).
 GHOST_SHELL_STEP = 0.03
-#: Most walkers drawn at once, and floats per instance (a column-major mat4, an RGB colour).
+#: Most walkers drawn at once, and floats per instance: its offset from the first walker (3), its
+#: orientation (a quaternion w, x, y, z: 4), its radius (1) and its RGB colour (3).
 MAX_GHOSTS = 16
-INSTANCE_FLOATS = 19
+INSTANCE_FLOATS = 11
 #: The ghosts' mesh: (sphere segments, sphere rings, nose segments), the crowd's near level of
 #: detail (about 400 triangles against the scene walker's 1,000).
 GHOST_MESH = meshes.CROWD_SPHERE_MESH
@@ -50,14 +53,19 @@ class Ghosts:
         self._indices = len(indices)
         self._instances = ctx.buffer(reserve=MAX_GHOSTS * INSTANCE_FLOATS * 4)
         self._data = np.zeros((MAX_GHOSTS, INSTANCE_FLOATS), dtype=np.float32)
-        self._colors: list[tuple[float, float, float]] = []  # those in _data
-        self._radii_key: tuple[float, int] | None = None
-        self._radii_of = np.ones((0, 1, 1))
+        self._style: tuple[object, ...] | None = None  # (radius, colours) in _data
         self._vao = ctx.vertex_array(
             self.program,
             [
                 (self._vbo, "3f 3f 1f", "in_position", "in_normal", "in_mark"),
-                (self._instances, "16f 3f/i", "in_local_from_body", "in_color"),
+                (
+                    self._instances,
+                    "3f 4f 1f 3f/i",
+                    "in_offset",
+                    "in_quat",
+                    "in_radius",
+                    "in_color",
+                ),
             ],
             self._ibo,
             index_element_size=4,
@@ -70,14 +78,6 @@ class Ghosts:
         self._set("u_stripe_half_width", STRIPE_HALF_WIDTH)
         self._set("u_alpha", 1.0)
 
-    def _radii(self, radius: float, n: int) -> NDArray[np.float64]:
-        """(n, 1, 1): the k-th walker's radius, radius x (1 + GHOST_SHELL_STEP x (k + 1))."""
-        key = (radius, n)
-        if self._radii_key != key:
-            k = np.arange(1, n + 1, dtype=np.float64)[:, None, None]
-            self._radii_of, self._radii_key = radius * (1.0 + GHOST_SHELL_STEP * k), key
-        return self._radii_of
-
     def _set(self, name: str, value: object) -> None:
         set_uniform(self.program, name, value)
 
@@ -85,31 +85,32 @@ class Ghosts:
         self,
         view: Mat,
         proj: Mat,
-        models: Sequence[Mat],
+        positions: Mat,
+        quats: Mat,
         colors: Sequence[tuple[float, float, float]],
         radius: float,
     ) -> None:
-        """Each (4, 4) world_from_body in ``models`` as a sphere of ``radius`` m in its colour."""
-        n = min(len(models), MAX_GHOSTS)
+        """Each walker (``positions`` (n, 3) m, ``quats`` (n, 4) w, x, y, z) as a sphere of
+        ``radius`` m in its colour."""
+        n = min(len(positions), MAX_GHOSTS)
         if n == 0:
             return
-        m = np.array(models[:n], dtype=np.float64)  # (n, 4, 4), a copy
         # GPU coordinates relative to the first walker: float32 keeps millimetres far from 0.
-        origin = m[0, :3, 3].copy()
+        origin = positions[0]
         clip_from_local = proj @ view
         clip_from_local[:, 3] += clip_from_local[:, :3] @ origin  # @ translation(origin)
         self._set("u_clip_from_local", matrix_bytes(clip_from_local))
         eye = -view[:3, :3].T @ view[:3, 3] - origin  # the view is rigid (a camera's pose)
         self._set("u_eye", tuple(eye.tolist()))
-        m[:, :3, :3] *= self._radii(radius, n)  # world_from_body @ diag(r, r, r, 1)
-        m[:, :3, 3] -= origin
         data = self._data[:n]
         # outermost first (reversed): the inner shells then fail the depth test early
-        data[:, :16] = m[::-1].transpose(0, 2, 1).reshape(n, 16)  # column-major, as GLSL's
-        if self._colors != (colors := list(colors[:n])):
-            data[:, 16:] = np.asarray(colors, dtype=np.float64)[::-1]
-            self._colors = colors
-        self._instances.write(data.tobytes())
+        data[:, 0:3] = positions[n - 1 :: -1] - origin
+        data[:, 3:7] = quats[n - 1 :: -1]
+        if self._style != (style := (radius, n, *colors[:n])):
+            shells = radius * (1.0 + GHOST_SHELL_STEP * np.arange(n, 0, -1))
+            data[:, 7], data[:, 8:] = shells, np.asarray(colors[:n], np.float64)[::-1]
+            self._style = style
+        self._instances.write(data)
         ctx = self.ctx
         ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.disable(moderngl.BLEND)

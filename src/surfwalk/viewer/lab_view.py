@@ -142,31 +142,24 @@ class LabView:
         """The compared walkers over the scene just drawn (and where their name tags go)."""
         self._tags = []
         if self.compare is not None:
-            models = [w.model_matrix for w in self.compare.walkers]
-            self._ghosts.draw(view, proj, models, self.compare.colors, radius)
-            self._tags = self._tag_positions(view, proj, models, radius)
+            walkers = self.compare.walkers
+            positions = np.array([w.position for w in walkers])
+            quats = np.array([w.orientation for w in walkers])
+            self._ghosts.draw(view, proj, positions, quats, self.compare.colors, radius)
+            self._tags = self._tag_positions(view, proj, positions, radius)
 
-    def _tag_positions(
-        self, view: Mat, proj: Mat, models: Sequence[Mat], radius: float
-    ) -> list[Tag]:
-        """The compared walkers' name tags, just over and under each walker in view as drawn (its
-        sphere's projected radius)."""
-        assert self.compare is not None
+    def _tag_positions(self, view: Mat, proj: Mat, centres: Mat, radius: float) -> list[Tag]:
+        """The compared walkers' name tags, just over and under each walker (``centres`` (n, 3))
+        in view as drawn (its sphere's projected radius)."""
         fw, fh = self.ctx.fbo.size
-        centre = np.array([m[:3, 3] for m in models])
-        clip = np.c_[centre, np.ones(len(centre))] @ (proj @ view).T
-        gap = TAG_GAP_RADII * radius * proj[1, 1] * fh / 2.0  # pixels, times 1 / w
-        w = clip[:, 3]
-        seen = (w > 1e-6) & (np.abs(clip[:, 0]) < w) & (np.abs(clip[:, 1]) < w)
-        w = np.where(seen, w, 1.0)
-        px, py = (clip[:, 0] / w + 1.0) / 2.0 * fw, (1.0 - clip[:, 1] / w) / 2.0 * fh
-        tags = [
-            Tag(rows, x, y - gap / ww, y + gap / ww)
-            for rows, x, y, ww, ok in zip(
-                self._tag_rows, px.tolist(), py.tolist(), w.tolist(), seen.tolist(), strict=True
-            )
-            if ok
-        ]
+        clip_from_world = proj @ view
+        clip = (centres @ clip_from_world[:, :3].T + clip_from_world[:, 3]).tolist()
+        gap = TAG_GAP_RADII * radius * float(proj[1, 1]) * fh / 2.0  # pixels, times 1 / w
+        tags = []
+        for rows, (x, y, _, w) in zip(self._tag_rows, clip, strict=True):
+            if w > 1e-6 and abs(x) < w and abs(y) < w:  # in front of the eye and in view
+                px, py = (x / w + 1.0) / 2.0 * fw, (1.0 - y / w) / 2.0 * fh
+                tags.append(Tag(rows, px, py - gap / w, py + gap / w))
         return tags
 
     def draw_plots(self, hud: Hud, now: float, framebuffer: tuple[int, int]) -> None:

@@ -2,9 +2,11 @@
 time, one line per walker in its colour, drawn with OpenGL lines (no matplotlib per frame).
 
 ``layout`` and ``plot_vertices`` are plain numpy (tested without a window): every line of every
-plot as line segments with their colours, from the History's already binned rows in a few
-whole-array operations. ``Plots`` writes them into one vertex buffer per frame and draws all the
-lines in one call (the backgrounds, in a buffer written when the layout changes, in another).
+plot as points with their colours and the index pairs of the segments to draw (both ends
+sampled), from the History's already binned rows in a few whole-array operations. ``Plots``
+writes them into one vertex and one index buffer per frame and draws all the lines in one
+indexed call, each point shaded once (the backgrounds, in a buffer written when the layout
+changes, in another).
 Axis ranges are rounded up to 1, 2 or 5 x 10^k so the labels (drawn by the HUD) change rarely.
 """
 
@@ -72,12 +74,18 @@ def layout(framebuffer: tuple[int, int], scale: float = 1.0) -> list[Rect]:
 
 @dataclass
 class PlotLines:
-    """What one frame of plots draws: the line segments (2N, VERTEX_FLOATS) float32, two vertices
-    each (GL_LINES), the plot ranges (lo, hi) per plot, and the rectangles."""
+    """What one frame of plots draws: the points (N, VERTEX_FLOATS) float32, the line segments
+    as index pairs into them (M, 2) uint32 (GL_LINES), the plot ranges (lo, hi) per plot, and the
+    rectangles."""
 
-    vertices: NDArray[np.float32]
+    points: NDArray[np.float32]
+    segments: NDArray[np.uint32]
     ranges: list[tuple[float, float]]
     rects: list[Rect]
+
+    def segment_vertices(self) -> NDArray[np.float32]:
+        """(M, 2, VERTEX_FLOATS): both ends of every segment."""
+        return self.points[self.segments]
 
 
 def _range(k: int, lo: float, hi: float) -> tuple[float, float]:
@@ -122,22 +130,25 @@ def plot_vertices(
     plot, starts, right, per_s, bottom, height, rgba = _rows(
         history.walkers, tuple(rects), tuple(colors)
     )
-    ok = ~np.isnan(v)
+    ok = np.isfinite(v)  # NaN: no sample (an infinite one is not drawn either)
     lo = np.minimum.reduceat(np.where(ok, v, np.inf).min(axis=1), starts)  # inf: no data
     hi = np.maximum.reduceat(np.where(ok, v, -np.inf).max(axis=1), starts)
-    ranges = [_range(k, float(a), float(b)) for k, (a, b) in enumerate(zip(lo, hi, strict=True))]
-    r_lo, r_hi = (np.array(c)[plot][:, None] for c in zip(*ranges, strict=True))
+    ranges = [_range(k, a, b) for k, (a, b) in enumerate(zip(lo.tolist(), hi.tolist()))]
+    r_lo, r_hi = np.array(ranges).T
     rows, size = v.shape
     points = np.empty((rows, size, VERTEX_FLOATS), np.float32)
-    points[..., 0] = right[:, None] + (t - now) * per_s[:, None]
-    with np.errstate(invalid="ignore"):  # NaN where there is no sample: not drawn
-        frac = np.clip((v - r_lo) / (r_hi - r_lo), 0.0, 1.0)
-    points[..., 1] = bottom[:, None] - frac * height[:, None]
+    points[..., 0] = (t - now) * per_s[:, None] + right[:, None]
+    # (v - lo) / (hi - lo) in [0, 1] (the ranges hold the finite data), times the height, up
+    # from the bottom; no segment ends where there is no finite sample.
+    scale = (height / (r_hi - r_lo)[plot])[:, None]
+    points[..., 1] = bottom[:, None] + (r_lo[plot][:, None] - v) * scale
     points[..., 2:] = rgba[:, None, :]
-    pairs = np.empty((rows, size - 1, 2, VERTEX_FLOATS), np.float32)
-    pairs[:, :, 0], pairs[:, :, 1] = points[:, :-1], points[:, 1:]
-    out = pairs[ok[:, :-1] & ok[:, 1:]]  # the segments with both ends sampled and in view
-    return PlotLines(out.reshape(-1, VERTEX_FLOATS), ranges, list(rects))
+    # Segment k of a row joins its points k and k + 1 (point index k + row, as a row has one
+    # point more than segments) where both are sampled and in the window.
+    k = np.flatnonzero(ok[:, :-1] & ok[:, 1:])
+    first = (k + k // (size - 1)).astype(np.uint32)
+    segments = np.column_stack([first, first + 1])
+    return PlotLines(points.reshape(-1, VERTEX_FLOATS), segments, ranges, list(rects))
 
 
 def range_label(title: str, lo: float, hi: float) -> str:
@@ -155,7 +166,7 @@ class Plots:
     """Draws PlotLines over the current framebuffer (blending on, depth test off): the
     backgrounds, then every line in one draw call."""
 
-    #: Line-vertex buffer capacity (vertices) at first; it doubles when a frame needs more.
+    #: Line buffers' capacity (points, and segments) at first; it doubles when a frame needs more.
     INITIAL_CAPACITY = 8192
 
     def __init__(self, ctx: moderngl.Context) -> None:
@@ -163,6 +174,7 @@ class Plots:
         self.program = program(ctx, "plot.vert.glsl", "plot.frag.glsl")
         self._capacity = 0
         self._vbo: moderngl.Buffer | None = None
+        self._ibo: moderngl.Buffer | None = None
         self._vao: moderngl.VertexArray | None = None
         self._ensure(self.INITIAL_CAPACITY)
         bg = len(TITLES) * 6
@@ -170,18 +182,26 @@ class Plots:
         self._bg_vao = self._vertex_array(self._bg_vbo)
         self._bg_rects: list[Rect] = []
 
-    def _vertex_array(self, vbo: moderngl.Buffer) -> moderngl.VertexArray:
-        return self.ctx.vertex_array(self.program, [(vbo, "2f 4f", "in_px", "in_color")])
+    def _vertex_array(
+        self, vbo: moderngl.Buffer, ibo: moderngl.Buffer | None = None
+    ) -> moderngl.VertexArray:
+        content = [(vbo, "2f 4f", "in_px", "in_color")]
+        return self.ctx.vertex_array(self.program, content, ibo, index_element_size=4)
+
+    def _release_lines(self) -> None:
+        for obj in (self._vao, self._vbo, self._ibo):
+            if obj is not None:
+                obj.release()
 
     def _ensure(self, n: int) -> None:
+        """Room for ``n`` points and ``n`` segments."""
         if n <= self._capacity:
             return
-        if self._vao is not None and self._vbo is not None:
-            self._vao.release()
-            self._vbo.release()
+        self._release_lines()
         self._capacity = max(n, 2 * self._capacity)
         self._vbo = self.ctx.buffer(reserve=self._capacity * VERTEX_FLOATS * 4)
-        self._vao = self._vertex_array(self._vbo)
+        self._ibo = self.ctx.buffer(reserve=self._capacity * 2 * 4)
+        self._vao = self._vertex_array(self._vbo, self._ibo)
 
     def draw(self, lines: PlotLines, framebuffer: tuple[int, int]) -> None:
         """The backgrounds, then every line, into a framebuffer of this size (pixels)."""
@@ -191,24 +211,23 @@ class Plots:
             bg[:, :2], bg[:, 2:] = quads, PLOT_BACKGROUND_RGBA
             self._bg_vbo.write(bg.tobytes())
             self._bg_rects = list(lines.rects)
-        n = len(lines.vertices)
-        self._ensure(n)
-        assert self._vbo is not None and self._vao is not None
+        n = len(lines.segments)
+        self._ensure(max(len(lines.points), n))
+        assert self._vbo is not None and self._ibo is not None and self._vao is not None
         if n:
-            self._vbo.write(lines.vertices.tobytes())
+            self._vbo.write(lines.points)
+            self._ibo.write(lines.segments)
         with self.ctx.scope(self.ctx.fbo, enable_only=moderngl.BLEND):
             self.ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
             self.ctx.viewport = (0, 0, *framebuffer)
             set_uniform(self.program, "viewport_px", (float(framebuffer[0]), float(framebuffer[1])))
             self._bg_vao.render(moderngl.TRIANGLES, vertices=6 * len(self._bg_rects))
             if n:
-                self._vao.render(moderngl.LINES, vertices=n)
+                self._vao.render(moderngl.LINES, vertices=2 * n)
 
     def release(self) -> None:
         """Free the GPU objects."""
-        if self._vao is not None and self._vbo is not None:
-            self._vao.release()
-            self._vbo.release()
+        self._release_lines()
         self._bg_vao.release()
         self._bg_vbo.release()
         self.program.release()
