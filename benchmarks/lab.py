@@ -120,9 +120,7 @@ def _app(size: tuple[int, int]) -> tuple[Any, list[float]]:
     surface = resolve_terrain("hills")
     ctx = offscreen_context()
     options = ViewOptions(size=size, vsync=False, compare=True, plots=True)
-    app = App(
-        OffscreenWindow(size), ctx, surface, Walker(surface), options, terrain_name="hills"
-    )
+    app = App(OffscreenWindow(size), ctx, surface, Walker(surface), options, terrain_name="hills")
     app.renderer.release()  # the window's renderer: this one draws into its own framebuffer
     app.renderer = Renderer(ctx, surface, offscreen=True, size=size)
     now = [0.0]

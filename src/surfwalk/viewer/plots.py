@@ -133,7 +133,9 @@ def plot_vertices(
     ok = np.isfinite(v)  # NaN: no sample (an infinite one is not drawn either)
     lo = np.minimum.reduceat(np.where(ok, v, np.inf).min(axis=1), starts)  # inf: no data
     hi = np.maximum.reduceat(np.where(ok, v, -np.inf).max(axis=1), starts)
-    ranges = [_range(k, a, b) for k, (a, b) in enumerate(zip(lo.tolist(), hi.tolist()))]
+    ranges = [
+        _range(k, a, b) for k, (a, b) in enumerate(zip(lo.tolist(), hi.tolist(), strict=True))
+    ]
     r_lo, r_hi = np.array(ranges).T
     rows, size = v.shape
     points = np.empty((rows, size, VERTEX_FLOATS), np.float32)
