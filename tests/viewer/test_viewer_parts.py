@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 import glfw
+import moderngl
 import numpy as np
 import pytest
 from PIL import ImageFont
@@ -316,3 +317,43 @@ def test_bad_arguments_are_one_line_errors(args: list[str], words: list[str]) ->
     for word in words:
         assert word in last
     assert "display" not in last  # rejected before a window was tried
+
+
+def test_a_changed_line_rendered_alone_is_the_whole_panel_there() -> None:
+    font = hud.load_font()
+    blue = (50, 110, 255)
+    before = ["fps 60.0", hud.Colored("lag 0.42 m", blue), "status ok"]
+    after = ["fps 59.9", hud.Colored("lag 1.07 m", blue), "status ok"]
+    layout = hud.panel_layout(after, font)
+    assert (layout.width, layout.height) == hud.render_panel(before, font).size
+    image = np.array(hud.render_panel(before, font))
+    for i in (0, 1):  # the changed lines written over the old panel
+        top = layout.row_top(i)
+        image[top : top + layout.pitch] = np.asarray(hud.render_line(layout, font, i))
+    np.testing.assert_array_equal(image, np.asarray(hud.render_panel(after, font)))
+
+
+def test_hud_refreshed_in_place_shows_what_a_fresh_hud_shows(gl_ctx: moderngl.Context) -> None:
+    size = (480, 200)
+    fbo = gl_ctx.simple_framebuffer(size)
+    fbo.use()
+
+    def shown(h: hud.Hud) -> np.ndarray:
+        fbo.clear(0.2, 0.4, 0.1, 1.0)
+        h.draw(size)
+        return np.frombuffer(fbo.read(components=3), np.uint8).copy()
+
+    lines = [f"fps {60.0 + k:6.1f}" for k in range(3)]
+    changed = [lines[0], "fps   12.5", lines[2]]  # the same width: only line 1 is set again
+    longer = [*changed, "a new, longer last line"]  # another size: the whole panel
+    refreshed = hud.Hud(gl_ctx)
+    refreshed.set_status(lines)
+    shown(refreshed)
+    for rows in (changed, longer, lines):
+        refreshed.set_status(rows)
+        fresh = hud.Hud(gl_ctx)
+        fresh.set_status(rows)
+        np.testing.assert_array_equal(shown(refreshed), shown(fresh))
+        fresh.release()
+    refreshed.release()
+    fbo.release()

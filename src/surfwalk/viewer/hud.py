@@ -1,8 +1,10 @@
 """The HUD and the help overlay: text set in a real font with Pillow, shown as textured screen quads.
 
-Each panel is one RGBA image (a semi-transparent rounded rectangle with the text on it), made
-only when its text changes, uploaded to a texture and drawn as a quad at whole-pixel positions
-with nearest filtering, so glyphs stay exactly as Pillow rasterised them. The font is DejaVu Sans
+Each panel is one RGBA image (a semi-transparent rounded rectangle with the text on it) in a
+texture, drawn as a quad at whole-pixel positions with nearest filtering, so glyphs stay exactly
+as Pillow rasterised them. It is set again only when its text changes, and then only its changed
+lines when the panel keeps its size (the viewer re-sets its changing numbers at most 10 times a
+second, viewer/app.py ``HUD_REFRESH_S``: a refresh costs those few lines, not whole panels). The font is DejaVu Sans
 Mono from matplotlib's bundled fonts (matplotlib is a dependency, so it is always there): a
 monospaced face keeps the changing numbers from jittering sideways, and lets every character be
 rasterised by Pillow once (``Glyphs``) and a line be set by placing the cached glyphs on a grid of
@@ -13,7 +15,7 @@ cost milliseconds each refresh; placing cached glyphs costs microseconds).
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import cast
@@ -154,6 +156,79 @@ def glyphs(font: ImageFont.FreeTypeFont) -> Glyphs:
     return Glyphs(font)
 
 
+Piece = tuple[int, str, tuple[int, int, int]]
+
+
+@dataclass(frozen=True)
+class PanelLayout:
+    """Where a panel's text goes: its size (pixels), line pitch and padding, and per line its
+    pieces (x, text, colour); line ``i`` owns the band of ``pitch`` pixel rows from
+    ``row_top(i)`` (the panel's background there is flat: the corners are in the padding)."""
+
+    width: int
+    height: int
+    pitch: int
+    pad: int
+    pieces: tuple[tuple[Piece, ...], ...]
+
+    def row_top(self, i: int) -> int:
+        return self.pad + i * self.pitch
+
+
+def panel_layout(
+    rows: Sequence[Row],
+    font: ImageFont.FreeTypeFont,
+    *,
+    scale: float = 1.0,
+    title: str | None = None,
+) -> PanelLayout:
+    """The layout of a panel with one line per row (and the title first); a (key, text) row is
+    set in two aligned columns."""
+    g = glyphs(font)
+    pad = round(PADDING_PX * scale)
+    gap = round(COLUMN_GAP_PX * scale)
+    lines: list[Row] = [title] if title else []
+    lines.extend(rows)
+    key_w = max((g.width(r[0]) for r in lines if isinstance(r, tuple)), default=0)
+    pieces: list[tuple[Piece, ...]] = []
+    for row in lines:
+        if isinstance(row, Colored):
+            pieces.append(((pad, row.text, row.rgb),))
+        elif isinstance(row, tuple):
+            pieces.append(((pad, row[0], KEY_RGB), (pad + key_w + gap, row[1], TEXT_RGB)))
+        else:
+            pieces.append(((pad, row, TEXT_RGB),))
+    width = max((x + g.width(text) for p in pieces for x, text, _ in p), default=0) + pad
+    pitch = round(g.height * LINE_SPACING)
+    return PanelLayout(width, pitch * len(lines) + 2 * pad, pitch, pad, tuple(pieces))
+
+
+def _text_layer(
+    layout: PanelLayout, g: Glyphs, lines: Sequence[int], top: int, height: int
+) -> Image.Image:
+    """The text of ``lines`` (indices) in the band of panel rows [top, top + height), as one
+    RGBA layer: solid colour with the glyphs' coverage as alpha (drawing anti-aliased text
+    straight onto a transparent image would darken its edges)."""
+    width = layout.width
+    coverage = np.zeros((height, width), dtype=np.uint8)
+    text = Image.new("RGB", (width, height), TEXT_RGB)
+    draw = ImageDraw.Draw(text)
+    a = g.advance
+    for i in lines:
+        y = layout.row_top(i) - top
+        bottom = min(height, y + g.height)
+        for x, s, rgb in layout.pieces[i]:
+            mask = g.line(s)
+            x0 = x - a  # the mask's left margin
+            lo, hi = max(0, x0), min(width, x0 + mask.shape[1])
+            cov = coverage[y:bottom, lo:hi]
+            np.maximum(cov, mask[: bottom - y, lo - x0 : hi - x0], out=cov)
+            if rgb != TEXT_RGB:  # a later piece's colour wins where margins overlap
+                draw.rectangle((lo, y, hi - 1, bottom - 1), fill=rgb)
+    text.putalpha(Image.fromarray(coverage, "L"))
+    return text.convert("RGBA")
+
+
 def render_panel(
     rows: Sequence[Row],
     font: ImageFont.FreeTypeFont,
@@ -166,47 +241,54 @@ def render_panel(
 
     Straight (not premultiplied) alpha: blend with SRC_ALPHA, ONE_MINUS_SRC_ALPHA.
     """
-    g = glyphs(font)
-    pitch = round(g.height * LINE_SPACING)
-    pad = round(PADDING_PX * scale)
-    gap = round(COLUMN_GAP_PX * scale)
-    lines: list[Row] = [title] if title else []
-    lines.extend(rows)
-    key_w = max((g.width(r[0]) for r in lines if isinstance(r, tuple)), default=0)
-    # Each row as (x, text, colour) pieces.
-    pieces: list[list[tuple[int, str, tuple[int, int, int]]]] = []
-    for row in lines:
-        if isinstance(row, Colored):
-            pieces.append([(pad, row.text, row.rgb)])
-        elif isinstance(row, tuple):
-            pieces.append([(pad, row[0], KEY_RGB), (pad + key_w + gap, row[1], TEXT_RGB)])
-        else:
-            pieces.append([(pad, row, TEXT_RGB)])
-    width = max((x + g.width(text) for p in pieces for x, text, _ in p), default=0) + pad
-    height = pitch * len(lines) + 2 * pad
-    panel = Image.new("RGBA", (width, height), (0, 0, 0, 0))
+    layout = panel_layout(rows, font, scale=scale, title=title)
+    w, h = layout.width, layout.height
+    panel = Image.new("RGBA", (w, h), (0, 0, 0, 0))
     ImageDraw.Draw(panel).rounded_rectangle(
-        (0, 0, width - 1, height - 1), radius=round(CORNER_RADIUS_PX * scale), fill=background
+        (0, 0, w - 1, h - 1), radius=round(CORNER_RADIUS_PX * scale), fill=background
     )
-    # The text as one layer of solid colour with the glyphs' coverage as alpha, composited once
-    # (drawing anti-aliased text straight onto a transparent image would darken its edges).
-    coverage = np.zeros((height, width), dtype=np.uint8)
-    text = Image.new("RGB", (width, height), TEXT_RGB)
-    draw = ImageDraw.Draw(text)
-    a = g.advance
-    for i, row_pieces in enumerate(pieces):
-        y = pad + i * pitch
-        bottom = min(height, y + g.height)
-        for x, s, rgb in row_pieces:
-            mask = g.line(s)
-            x0 = x - a  # the mask's left margin
-            lo, hi = max(0, x0), min(width, x0 + mask.shape[1])
-            cov = coverage[y:bottom, lo:hi]
-            np.maximum(cov, mask[: bottom - y, lo - x0 : hi - x0], out=cov)
-            if rgb != TEXT_RGB:  # a later piece's colour wins where margins overlap
-                draw.rectangle((lo, y, hi - 1, bottom - 1), fill=rgb)
-    text.putalpha(Image.fromarray(coverage, "L"))
-    return Image.alpha_composite(panel, text.convert("RGBA"))
+    text = _text_layer(layout, glyphs(font), range(len(layout.pieces)), 0, h)
+    return Image.alpha_composite(panel, text)
+
+
+@functools.lru_cache(maxsize=64)
+def _over(background: tuple[int, int, int, int], rgb: tuple[int, int, int]) -> NDArray[np.uint8]:
+    """(256, 4): text of colour ``rgb`` at each coverage 0..255 composited over ``background``,
+    by Pillow (as ``render_panel`` composites it)."""
+    text = Image.new("RGB", (256, 1), rgb)
+    text.putalpha(Image.fromarray(np.arange(256, dtype=np.uint8)[None, :], "L"))
+    under = Image.new("RGBA", (256, 1), background)
+    return np.asarray(Image.alpha_composite(under, text.convert("RGBA")))[0]
+
+
+def render_line(
+    layout: PanelLayout,
+    font: ImageFont.FreeTypeFont,
+    i: int,
+    background: tuple[int, int, int, int] = PANEL_RGBA,
+) -> NDArray[np.uint8]:
+    """Line ``i`` of a panel of this layout: its band (``layout.pitch`` rows from
+    ``layout.row_top(i)``) as RGBA (pitch, width, 4), the same pixels as ``render_panel``'s there.
+
+    The band's background is flat, so each pixel is a function of its coverage and colour: a
+    table lookup per colour (no image compositing).
+    """
+    g = glyphs(font)
+    width, a = layout.width, g.advance
+    coverage = np.zeros((layout.pitch, width), dtype=np.uint8)
+    spans: list[tuple[int, int, tuple[int, int, int]]] = []
+    for x, s, rgb in layout.pieces[i]:
+        mask = g.line(s)
+        x0 = x - a  # the mask's left margin
+        lo, hi = max(0, x0), min(width, x0 + mask.shape[1])
+        cov = coverage[: g.height, lo:hi]
+        np.maximum(cov, mask[:, lo - x0 : hi - x0], out=cov)
+        if rgb != TEXT_RGB:
+            spans.append((lo, hi, rgb))
+    out: NDArray[np.uint8] = np.take(_over(background, TEXT_RGB), coverage, axis=0)
+    for lo, hi, rgb in spans:  # a later piece's colour wins where margins overlap
+        out[:, lo:hi] = np.take(_over(background, rgb), coverage[:, lo:hi], axis=0)
+    return out
 
 
 @dataclass
@@ -214,6 +296,7 @@ class _Panel:
     key: tuple[object, ...] | None = None
     texture: moderngl.Texture | None = None
     size: tuple[int, int] = (0, 0)
+    layout: PanelLayout | None = None
 
 
 class Hud:
@@ -232,6 +315,9 @@ class Hud:
         self.font = load_font(self.scale)
         self.program = gl.program(ctx, "hud.vert.glsl", "hud.frag.glsl")
         self.vao = ctx.vertex_array(self.program, [])
+        self._rect = cast(moderngl.Uniform, self.program["rect_px"])
+        self._viewport = cast(moderngl.Uniform, self.program["viewport_px"])
+        cast(moderngl.Uniform, self.program["panel"]).value = 0  # texture unit 0
         self._status = _Panel()
         self._help = _Panel()
         self._status_lines: tuple[str, ...] = ()
@@ -277,33 +363,47 @@ class Hud:
         return self._help_rows is not None
 
     def _upload(
-        self, panel: _Panel, key: tuple[object, ...], make: Callable[[], Image.Image]
+        self,
+        panel: _Panel,
+        rows: Sequence[Row],
+        *,
+        title: str | None = None,
+        background: tuple[int, int, int, int] = PANEL_RGBA,
     ) -> None:
-        """Render (``make()``) and upload the panel's image unless its text is unchanged."""
+        """Set the panel's image to these rows unless they are unchanged: when its size stays,
+        only the changed lines are rendered and written (a refresh of changing numbers costs
+        its few lines, not the panel), else the whole panel."""
+        key = (title, background, *rows)
         if panel.key == key:
             return
-        image = make()
-        size = image.size
-        if panel.texture is None or panel.size != size:
-            if panel.texture is not None:
-                panel.texture.release()
-            panel.texture = self.ctx.texture(size, 4)
-            panel.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            panel.size = size
-        panel.texture.write(image.tobytes())
-        panel.key = key
+        layout = panel_layout(rows, self.font, scale=self.scale, title=title)
+        old = panel.layout
+        size = (layout.width, layout.height)
+        if old is not None and panel.texture is not None and panel.size == size:
+            for i, (new, was) in enumerate(zip(layout.pieces, old.pieces, strict=True)):
+                if new != was:
+                    line = render_line(layout, self.font, i, background)
+                    viewport = (0, layout.row_top(i), layout.width, layout.pitch)
+                    panel.texture.write(line, viewport=viewport)
+        else:
+            image = render_panel(
+                rows, self.font, scale=self.scale, title=title, background=background
+            )
+            if panel.texture is None or panel.size != size:
+                if panel.texture is not None:
+                    panel.texture.release()
+                panel.texture = self.ctx.texture(size, 4)
+                panel.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+                panel.size = size
+            panel.texture.write(image.tobytes())
+        panel.key, panel.layout = key, layout
 
-    def _uniform(self, name: str, value: object) -> None:
-        cast(moderngl.Uniform, self.program[name]).value = value
-
-    def _quad(self, panel: _Panel, left: int, top: int, viewport: tuple[int, int]) -> None:
+    def _quad(self, panel: _Panel, left: int, top: int) -> None:
         assert panel.texture is not None
         w, h = panel.size
         self._drawn.append((left, top, left + w, top + h))
-        self._uniform("rect_px", (float(left), float(top), float(left + w), float(top + h)))
-        self._uniform("viewport_px", (float(viewport[0]), float(viewport[1])))
+        self._rect.value = (float(left), float(top), float(left + w), float(top + h))
         panel.texture.use(location=0)
-        self._uniform("panel", 0)
         self.vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
 
     def draw(self, framebuffer_size: tuple[int, int]) -> None:
@@ -318,56 +418,41 @@ class Hud:
         with self.ctx.scope(self.ctx.fbo, enable_only=moderngl.BLEND):
             self.ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
             self.ctx.viewport = (0, 0, fw, fh)
+            self._viewport.value = (float(fw), float(fh))
             if lines:
-                self._upload(
-                    self._status, lines, lambda: render_panel(lines, self.font, scale=self.scale)
-                )
-                self._quad(self._status, margin, margin, (fw, fh))
+                self._upload(self._status, lines)
+                self._quad(self._status, margin, margin)
             if rows is not None:
-                title = self.help_title
-                self._upload(
-                    self._help,
-                    (title, *rows),
-                    lambda: render_panel(
-                        rows, self.font, scale=self.scale, title=title, background=HELP_PANEL_RGBA
-                    ),
-                )
+                self._upload(self._help, rows, title=self.help_title, background=HELP_PANEL_RGBA)
                 w, h = self._help.size
                 left = max(0, (fw - w) // 2)
                 if lines:  # beside the status panel when there is room, so both stay readable
                     beside = margin + self._status.size[0] + margin
                     if beside + w + margin <= fw:
                         left = max(left, beside)
-                self._quad(self._help, left, max(margin, (fh - h) // 2), (fw, fh))
-            self._draw_lab(margin, (fw, fh))
+                self._quad(self._help, left, max(margin, (fh - h) // 2))
+            self._draw_lab(margin, fh)
 
-    def _label_image(self, text: str) -> Image.Image:
-        return render_panel([text], self.font, scale=self.scale, background=CLEAR)
-
-    def _draw_lab(self, margin: int, viewport: tuple[int, int]) -> None:
+    def _draw_lab(self, margin: int, fh: int) -> None:
         rows = self._lab_rows
         if rows:
-            self._upload(self._lab, rows, lambda: render_panel(rows, self.font, scale=self.scale))
-            self._quad(self._lab, margin, viewport[1] - margin - self._lab.size[1], viewport)
+            self._upload(self._lab, rows)
+            self._quad(self._lab, margin, fh - margin - self._lab.size[1])
         while len(self._labels) < len(self._label_rows):
             self._labels.append(_Panel())
         pad = round(PADDING_PX * self.scale)
         for panel, (text, left, top) in zip(self._labels, self._label_rows, strict=False):
-            self._upload(panel, (text,), functools.partial(self._label_image, text))
-            self._quad(panel, left - pad, top - pad, viewport)
-        self._draw_tags(viewport)
+            self._upload(panel, (text,), background=CLEAR)
+            self._quad(panel, left - pad, top - pad)
+        self._draw_tags()
 
-    def _draw_tags(self, viewport: tuple[int, int]) -> None:
+    def _draw_tags(self) -> None:
         """Each tag above its thing, else below it, else left out: a tag never covers a panel or
         an earlier tag."""
         while len(self._tags) < len(self._tag_rows):
             self._tags.append(_Panel())
         for panel, tag in zip(self._tags, self._tag_rows, strict=False):
-            self._upload(
-                panel,
-                tag.rows,
-                functools.partial(render_panel, tag.rows, self.font, scale=self.scale),
-            )
+            self._upload(panel, tag.rows)
             w, h = panel.size
             left = round(tag.x - w / 2)
             for top in (round(tag.above - h), round(tag.below)):
@@ -375,7 +460,7 @@ class Hud:
                     b[0] < left + w and left < b[2] and b[1] < top + h and top < b[3]
                     for b in self._drawn
                 ):
-                    self._quad(panel, left, top, viewport)
+                    self._quad(panel, left, top)
                     break
 
     def release(self) -> None:

@@ -167,7 +167,8 @@ class Probe:
         self._target = target
         self.lag_m = math.dist(pt, p)
         self.v = self._split(p, q, pt, qt)
-        self.height_m = float(walker.height_over_ground) if walker.ground is not None else math.nan
+        ground = walker.ground  # one ground query
+        self.height_m = p[2] - float(ground.z) if ground is not None else math.nan
         self._t, self._position = t, p
 
     def _split(self, p: list[float], q: list[float], pt: list[float], qt: list[float]) -> float:
