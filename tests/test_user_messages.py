@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import argparse
+
 import pytest
 
-from surfwalk.cli import main
+from surfwalk.cli import build_parser, main
 
 
 @pytest.mark.parametrize(
@@ -37,3 +39,36 @@ def test_degree_options_help_does_not_speak_radians(capsys):
     text = capsys.readouterr().out
     assert "pi/2" not in text
     assert "None:" not in text
+
+
+def _subparsers() -> dict[str, argparse.ArgumentParser]:
+    root = build_parser()
+    sub = next(a for a in root._actions if isinstance(a, argparse._SubParsersAction))
+    return dict(sub.choices)
+
+
+@pytest.mark.parametrize("command", ["drive", "view", "info"])
+def test_every_value_an_option_takes_is_named_by_its_unit_or_its_words(command: str) -> None:
+    # argparse's own metavars say nothing: --z-scale Z_SCALE, --up {y,z}, --key KEY
+    for action in _subparsers()[command]._actions:
+        if action.option_strings and action.nargs != 0:
+            assert action.metavar is not None, action.option_strings
+
+
+def test_the_terrain_file_options_name_their_units(capsys) -> None:
+    with pytest.raises(SystemExit):
+        main(["info", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for usage in ("--z-scale M/UNIT", "--up y|z", "--key NAME", "--cell-size DX [DY ...]"):
+        assert f"[{usage}]" in text
+    assert "metres per stored height unit (default 1 m/unit)" in text
+
+
+def test_the_view_options_name_their_units_or_words(capsys) -> None:
+    with pytest.raises(SystemExit):
+        main(["view", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for usage in ("--camera spring|lecture", "--fps-cap HZ", "--sim-fps HZ|jitter",
+                  "--record REC.jsonl", "--replay REC.jsonl", "--script TEXT|@FILE",
+                  "--assumed-fps HZ|measured"):  # fmt: skip
+        assert f"[{usage}]" in text

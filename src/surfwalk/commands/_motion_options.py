@@ -95,7 +95,10 @@ class MotionOption:
         if self.choices is not None:
             return "|".join(self.choices)
         number = "DEG" if self.degrees else UNIT_METAVARS.get(self.unit, self.unit.upper())
-        return number + (f"|{NONE_WORD}" if type(None) in self.types else "")
+        words = [*self.field.metadata.get("words", ())]
+        if type(None) in self.types:
+            words.append(NONE_WORD)
+        return "|".join([number, *words])
 
     def parse(self, text: str) -> Any:
         """The API value of the text given to the option (radians for degrees); UsageError."""

@@ -18,11 +18,15 @@ def add_file_options(parser: argparse.ArgumentParser) -> None:
         "--cell-size",
         type=float,
         nargs="+",
-        metavar="M",
-        help="heightmap files: cell size in metres, DX or DX DY (default 1)",
+        metavar=("DX", "DY"),
+        help="heightmap files: cell size (m) along x, and along y if it differs: DX or DX DY "
+        "(default 1 m)",
     )
     g.add_argument(
-        "--z-scale", type=float, help="heightmap files: metres per stored height unit (default 1)"
+        "--z-scale",
+        type=float,
+        metavar="M/UNIT",
+        help="heightmap files: metres per stored height unit (default 1 m/unit)",
     )
     g.add_argument(
         "--origin",
@@ -32,9 +36,16 @@ def add_file_options(parser: argparse.ArgumentParser) -> None:
         help="heightmap files: world x, y (m) of the south-west corner (default 0 0)",
     )
     g.add_argument(
-        "--up", choices=("y", "z"), help="mesh files: the file's up axis (default z; glTF: y)"
+        "--up",
+        choices=("y", "z"),
+        metavar="y|z",
+        help="mesh files: the file's up axis, y or z (default z; glTF: y)",
     )
-    g.add_argument("--key", help=".npz files: the array to read (default: the first)")
+    g.add_argument(
+        "--key",
+        metavar="NAME",
+        help=".npz files: the name of the array to read (default: the first)",
+    )
     g.add_argument(
         "--max-memory",
         type=float,

@@ -80,13 +80,15 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--terrain",
         default=None,
-        metavar="NAME|PATH",
-        help=f"hills | jacksboro | PATH (default {DEFAULT_TERRAIN}, or a replay's own)",
+        metavar="hills|jacksboro|PATH",
+        help=f"a built-in terrain name or a mesh / heightmap file (default {DEFAULT_TERRAIN}, or "
+        "a replay's own)",
     )
     p.add_argument(
         "--camera",
         choices=("spring", "lecture"),
         default="spring",
+        metavar="spring|lecture",
         help="the follow camera: spring = a spring arm that the terrain shortens, with lag "
         "(default); lecture = the lecture's fixed camera_delta · camera_transformation · "
         "inverse(object_transformation)",
@@ -108,14 +110,16 @@ def register(subparsers: Any) -> None:
         "--fps-cap",
         type=_fps_cap,
         default=0.0,
-        metavar="N",
-        help="sleep to hold at most N frames per second (for displays where vsync does nothing, "
+        metavar="HZ",
+        help="sleep to hold at most HZ frames per second (for displays where vsync does nothing, "
         "such as Xvfb); 0 = uncapped (default)",
     )
-    p.add_argument("--record", metavar="FILE", help="write one JSON line per frame to FILE")
+    p.add_argument(
+        "--record", metavar="REC.jsonl", help="write one JSON line per frame to REC.jsonl"
+    )
     p.add_argument(
         "--script",
-        metavar="SCRIPT",
+        metavar="TEXT|@FILE",
         help='drive the window with a key script, as `surfwalk drive` ("w 3s, a 0.5s" or @FILE)',
     )
     p.add_argument(
@@ -169,13 +173,13 @@ def register(subparsers: Any) -> None:
     lab.add_argument("--plots", action="store_true", help="start with the live plots shown (key P)")
     lab.add_argument(
         "--sim-fps",
-        metavar="RATE",
+        metavar="HZ|jitter",
         help="step the walkers at a simulated frame rate: 15, 30, 60, 144, 240 or jitter "
         "(keys [ and ]; default: the display's own)",
     )
     lab.add_argument(
         "--replay",
-        metavar="FILE",
+        metavar="REC.jsonl",
         help="replay a --record file: its key events at their times, the walker updated at the "
         "recorded times (its terrain, start and options unless given here)",
     )

@@ -3,7 +3,8 @@
 Units: metres, seconds, radians, hertz (docs/CONVENTIONS.md). Every field is declared with
 ``field(default=..., metadata={"unit": ..., "help": ..., "cli"?: "deg"})``; the command line builds
 its options from these (``metadata["cli"] == "deg"``: the CLI takes degrees, as ``--NAME-deg``;
-``metadata["choices"]``: the words a string field takes).
+``metadata["choices"]``: the words a string field takes; ``metadata["words"]``: the words a number
+field also takes, e.g. ``assumed_fps`` "measured").
 A default is written here and nowhere else.
 
 The character-controller rules (issue 7 §2) are fields too, each with the value that switches it
@@ -109,7 +110,10 @@ class MotionParams:
     )
     per_frame: bool = _f(False, "", "the lecture's frame-counted interpolation (else time-based)")
     assumed_fps: float | str = _f(
-        60.0, "Hz", "frame rate the frame-counted linear split assumes, or 'measured'"
+        60.0,
+        "Hz",
+        "frame rate the frame-counted linear split assumes, or 'measured'",
+        words=(MEASURED,),
     )
     on_ground: bool = _f(True, "", "re-project interpolated positions onto the ground")
     step_height: float = _f(
