@@ -10,7 +10,8 @@ import pytest
 
 import surfwalk as sw
 from surfwalk.viewer import lab
-from surfwalk.viewer.plots import VERTEX_FLOATS, layout, nice_ceiling, plot_vertices
+from surfwalk.viewer.plot_lines import nice_ceiling
+from surfwalk.viewer.plots import VERTEX_FLOATS, layout, plot_vertices
 
 STEP_M, RATE_HZ = 0.5, 12.0
 

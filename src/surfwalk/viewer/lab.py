@@ -246,15 +246,18 @@ class _BinnedRing:
     from t = 0, so a bin's point stays put as the window moves) the largest sample of each series
     at its own time, in a ring of the last ``bins + 2`` bins (a window touches at most bins + 1)."""
 
-    def __init__(self, n: int, seconds: float, bins: int) -> None:
+    def __init__(self, t: Vec, v: Vec, heads: NDArray[np.int64], seconds: float, bins: int) -> None:
+        """The ring fills ``t`` and ``v`` (n, bins + 2) and keeps the column of the newest bin
+        in ``heads`` (n,): views of the History's arrays."""
         self.seconds = seconds
         self.bin_s = seconds / bins
-        size = bins + 2
-        self.t = np.full((n, size), -math.inf)
-        self.v = np.full((n, size), math.nan)
+        self.t, self.v, self._heads = t, v, heads
+        t.fill(-math.inf)
+        v.fill(math.nan)
+        heads.fill(0)
         self._head = 0
         self._bin: int | None = None
-        self._order = np.arange(1, size + 1) % size  # oldest first, for head 0
+        self._order = np.arange(1, bins + 3) % (bins + 2)  # oldest first, for head 0
 
     def add(self, t: float, values: Vec) -> None:
         """One sample of every series (``values`` (n,), NaN for none) at time ``t`` (s)."""
@@ -262,6 +265,7 @@ class _BinnedRing:
         h = self._head
         if b != self._bin:
             h = self._head = (h + 1) % self.t.shape[1]
+            self._heads[:] = h
             self._bin = b
             self.t[:, h], self.v[:, h] = t, values
             return
@@ -284,14 +288,23 @@ class History:
     seconds (v: V_HISTORY_S), binned to HISTORY_BINS points per window as they come.
 
     Rows of ``window``, in plot order: v of every walker, speed of every walker, lag, height, and
-    last the frame time (ms).
+    last the frame time (ms). The rings as stored, for a pass over all of them at once: ``t`` and
+    ``v`` (rows, HISTORY_BINS + 2), per row ``heads`` (the column of its newest bin) and
+    ``seconds`` (its window).
     """
 
     def __init__(self, walkers: int, bins: int = HISTORY_BINS) -> None:
         self.walkers = walkers
-        self._v = _BinnedRing(walkers, V_HISTORY_S, bins)
-        self._rest = _BinnedRing(walkers * (len(SERIES) - 1), HISTORY_S, bins)
-        self._frames = _BinnedRing(1, HISTORY_S, bins)
+        rows = walkers * len(SERIES) + 1
+        self.t, self.v = np.empty((rows, bins + 2)), np.empty((rows, bins + 2))
+        self.heads = np.zeros(rows, dtype=np.int64)
+        self.seconds = np.full(rows, HISTORY_S)
+        self.seconds[:walkers] = V_HISTORY_S
+        blocks = (slice(0, walkers), slice(walkers, rows - 1), slice(rows - 1, rows))
+        self._v, self._rest, self._frames = (
+            _BinnedRing(self.t[b], self.v[b], self.heads[b], seconds, bins)
+            for b, seconds in zip(blocks, (V_HISTORY_S, HISTORY_S, HISTORY_S), strict=True)
+        )
         self._sample = np.empty((len(SERIES), walkers))
 
     def add(self, t: float, probes: Sequence[Probe]) -> None:

@@ -1,9 +1,9 @@
 """The lab's live plots (key P): the last seconds of v, speed, lag, height over ground and frame
 time, one line per walker in its colour, drawn with OpenGL lines (no matplotlib per frame).
 
-``layout`` and ``plot_vertices`` are plain numpy (tested without a window): every line of every
-plot as points with their colours and the index pairs of the segments to draw (both ends
-sampled), from the History's already binned rows in a few whole-array operations. ``Plots``
+``layout`` and ``plot_vertices`` need no window (tested without one): every line of every plot
+as points with their colours and the index pairs of the segments to draw (both ends sampled),
+from the History's already binned rings in one compiled pass (viewer/plot_lines.py). ``Plots``
 writes them into one vertex and one index buffer per frame and draws all the lines in one
 indexed call, each point shaded once (the backgrounds, in a buffer written when the layout
 changes, in another).
@@ -13,7 +13,6 @@ Axis ranges are rounded up to 1, 2 or 5 x 10^k so the labels (drawn by the HUD) 
 from __future__ import annotations
 
 import functools
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -23,6 +22,12 @@ from numpy.typing import NDArray
 
 from surfwalk.viewer.gl import program, set_uniform
 from surfwalk.viewer.lab import HISTORY_S, SERIES, V_HISTORY_S, History
+from surfwalk.viewer.plot_lines import (
+    RANGE_AROUND,
+    RANGE_FROM_ZERO,
+    RANGE_UNIT,
+    fill_lines,
+)
 
 Vec = NDArray[np.float64]
 
@@ -41,17 +46,6 @@ TITLES: tuple[str, ...] = (
 )
 #: Floats per plot vertex: x, y (framebuffer pixels, origin top-left), RGBA.
 VERTEX_FLOATS = 6
-
-
-def nice_ceiling(x: float) -> float:
-    """The smallest 1, 2 or 5 x 10^k >= x (x > 0); 1 for x <= 0 or not finite."""
-    if not (math.isfinite(x) and x > 0.0):
-        return 1.0
-    k = math.floor(math.log10(x))
-    for m in (1.0, 2.0, 5.0, 10.0):
-        if m * 10.0**k >= x * (1.0 - 1e-12):
-            return m * 10.0**k
-    return 10.0 ** (k + 1)
 
 
 @dataclass(frozen=True)
@@ -88,34 +82,32 @@ class PlotLines:
         return self.points[self.segments]
 
 
-def _range(k: int, lo: float, hi: float) -> tuple[float, float]:
-    """The range of plot ``k`` with data from ``lo`` to ``hi`` (NaN: none): v [0, 1], height
-    around its values, else [0, nice]."""
-    if k == 0 or not (math.isfinite(lo) and math.isfinite(hi)):
-        return 0.0, 1.0
-    if k < len(SERIES) and SERIES[k][0] == "height":
-        span = nice_ceiling(max(hi - lo, 1e-3))
-        base = math.floor(lo / span) * span
-        return base, base + 2.0 * span if hi > base + span else base + span
-    return 0.0, nice_ceiling(hi)
+#: Per plot (TITLES order), the kind of its range: v [0, 1], height around its values, the others
+#: from 0 (plot_lines.RANGE_*).
+RANGE_KINDS = np.array(
+    [
+        RANGE_UNIT,
+        *(RANGE_AROUND if name == "height" else RANGE_FROM_ZERO for name, _ in SERIES[1:]),
+        RANGE_FROM_ZERO,
+    ]
+)
 
 
 @functools.lru_cache(maxsize=8)
 def _rows(
     walkers: int, rects: tuple[Rect, ...], colors: tuple[tuple[float, float, float], ...]
-) -> tuple[NDArray[np.int64], NDArray[np.int64], Vec, Vec, Vec, Vec, NDArray[np.float32]]:
-    """Per History row (plot order): its plot, each plot's first row, and the row's x at now
-    (px), x per second, bottom and height (px) and colour (RGBA float32)."""
+) -> tuple[NDArray[np.int64], Vec, NDArray[np.float32]]:
+    """Per History row (plot order): its plot, its (right, px per s, bottom, height) and its
+    colour (RGBA float32)."""
     counts = [walkers] * len(SERIES) + [1]
     plot = np.repeat(np.arange(len(counts)), counts)
-    starts = np.cumsum([0, *counts[:-1]])
     seconds = np.array([V_HISTORY_S] + [HISTORY_S] * (len(counts) - 1))[plot]
-    right = np.array([r.left + r.width for r in rects])[plot]
-    per_s = np.array([r.width for r in rects])[plot] / seconds
-    bottom = np.array([r.top + r.height for r in rects])[plot]
-    height = np.array([r.height for r in rects])[plot]
+    geometry = np.array([(r.left + r.width, r.width, r.top + r.height, r.height) for r in rects])[
+        plot
+    ]
+    geometry[:, 1] /= seconds
     rgba = np.array([(*c, 1.0) for c in (*(colors * len(SERIES)), FRAME_TIME_RGB)], np.float32)
-    return plot, starts, right, per_s, bottom, height, rgba
+    return plot, geometry, rgba
 
 
 def plot_vertices(
@@ -126,31 +118,16 @@ def plot_vertices(
 ) -> PlotLines:
     """The lines of every plot for the windows ending at ``now`` (s): one per walker and series
     in its colour (``colors``, one per walker), and the frame time."""
-    t, v = history.window(now)  # rows in plot order, each oldest first
-    plot, starts, right, per_s, bottom, height, rgba = _rows(
-        history.walkers, tuple(rects), tuple(colors)
-    )
-    ok = np.isfinite(v)  # NaN: no sample (an infinite one is not drawn either)
-    lo = np.minimum.reduceat(np.where(ok, v, np.inf).min(axis=1), starts)  # inf: no data
-    hi = np.maximum.reduceat(np.where(ok, v, -np.inf).max(axis=1), starts)
-    ranges = [
-        _range(k, a, b) for k, (a, b) in enumerate(zip(lo.tolist(), hi.tolist(), strict=True))
-    ]
-    r_lo, r_hi = np.array(ranges).T
-    rows, size = v.shape
-    points = np.empty((rows, size, VERTEX_FLOATS), np.float32)
-    points[..., 0] = (t - now) * per_s[:, None] + right[:, None]
-    # (v - lo) / (hi - lo) in [0, 1] (the ranges hold the finite data), times the height, up
-    # from the bottom; no segment ends where there is no finite sample.
-    scale = (height / (r_hi - r_lo)[plot])[:, None]
-    points[..., 1] = bottom[:, None] + (r_lo[plot][:, None] - v) * scale
-    points[..., 2:] = rgba[:, None, :]
-    # Segment k of a row joins its points k and k + 1 (point index k + row, as a row has one
-    # point more than segments) where both are sampled and in the window.
-    k = np.flatnonzero(ok[:, :-1] & ok[:, 1:])
-    first = (k + k // (size - 1)).astype(np.uint32)
-    segments = np.column_stack([first, first + 1])
-    return PlotLines(points.reshape(-1, VERTEX_FLOATS), segments, ranges, list(rects))
+    plot, geometry, rgba = _rows(history.walkers, tuple(rects), tuple(colors))
+    rows, size = history.t.shape
+    ranges = np.empty((len(TITLES), 2))
+    points = np.empty((rows * size, VERTEX_FLOATS), np.float32)
+    segments = np.empty((rows * (size - 1), 2), np.uint32)
+    n = fill_lines(
+        history.t, history.v, history.heads, history.seconds, now, plot, RANGE_KINDS,
+        geometry, rgba, ranges, points, segments,
+    )  # fmt: skip
+    return PlotLines(points, segments[:n], [(lo, hi) for lo, hi in ranges.tolist()], list(rects))
 
 
 def range_label(title: str, lo: float, hi: float) -> str:
