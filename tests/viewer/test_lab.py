@@ -10,7 +10,8 @@ import pytest
 
 import surfwalk as sw
 from surfwalk.viewer import lab
-from surfwalk.viewer.plots import VERTEX_FLOATS, layout, nice_ceiling, plot_vertices
+from surfwalk.viewer.plot_lines import nice_ceiling
+from surfwalk.viewer.plots import VERTEX_FLOATS, layout, plot_vertices
 
 STEP_M, RATE_HZ = 0.5, 12.0
 
@@ -113,7 +114,8 @@ def test_history_window_and_plot_lines_land_in_their_rectangles() -> None:
     red, green = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)
     rects = layout((1280, 720))
     lines = plot_vertices(h, [red, green], now, rects)
-    segments = lines.vertices.reshape(-1, 2, VERTEX_FLOATS)
+    segments = lines.segment_vertices()
+    assert segments.shape[1:] == (2, VERTEX_FLOATS)
     for seg in segments:  # both ends of every segment in one plot's rectangle
         inside = [
             r

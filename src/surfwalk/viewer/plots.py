@@ -1,17 +1,18 @@
 """The lab's live plots (key P): the last seconds of v, speed, lag, height over ground and frame
 time, one line per walker in its colour, drawn with OpenGL lines (no matplotlib per frame).
 
-``layout`` and ``plot_vertices`` are plain numpy (tested without a window): every line of every
-plot as line segments with their colours, from the History's already binned rows in a few
-whole-array operations. ``Plots`` writes them into one vertex buffer per frame and draws all the
-lines in one call (the backgrounds, in a buffer written when the layout changes, in another).
+``layout`` and ``plot_vertices`` need no window (tested without one): every line of every plot
+as points with their colours and the index pairs of the segments to draw (both ends sampled),
+from the History's already binned rings in one compiled pass (viewer/plot_lines.py). ``Plots``
+writes them into one vertex and one index buffer per frame and draws all the lines in one
+indexed call, each point shaded once (the backgrounds, in a buffer written when the layout
+changes, in another).
 Axis ranges are rounded up to 1, 2 or 5 x 10^k so the labels (drawn by the HUD) change rarely.
 """
 
 from __future__ import annotations
 
 import functools
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -21,6 +22,12 @@ from numpy.typing import NDArray
 
 from surfwalk.viewer.gl import program, set_uniform
 from surfwalk.viewer.lab import HISTORY_S, SERIES, V_HISTORY_S, History
+from surfwalk.viewer.plot_lines import (
+    RANGE_AROUND,
+    RANGE_FROM_ZERO,
+    RANGE_UNIT,
+    fill_lines,
+)
 
 Vec = NDArray[np.float64]
 
@@ -39,17 +46,6 @@ TITLES: tuple[str, ...] = (
 )
 #: Floats per plot vertex: x, y (framebuffer pixels, origin top-left), RGBA.
 VERTEX_FLOATS = 6
-
-
-def nice_ceiling(x: float) -> float:
-    """The smallest 1, 2 or 5 x 10^k >= x (x > 0); 1 for x <= 0 or not finite."""
-    if not (math.isfinite(x) and x > 0.0):
-        return 1.0
-    k = math.floor(math.log10(x))
-    for m in (1.0, 2.0, 5.0, 10.0):
-        if m * 10.0**k >= x * (1.0 - 1e-12):
-            return m * 10.0**k
-    return 10.0 ** (k + 1)
 
 
 @dataclass(frozen=True)
@@ -72,42 +68,46 @@ def layout(framebuffer: tuple[int, int], scale: float = 1.0) -> list[Rect]:
 
 @dataclass
 class PlotLines:
-    """What one frame of plots draws: the line segments (2N, VERTEX_FLOATS) float32, two vertices
-    each (GL_LINES), the plot ranges (lo, hi) per plot, and the rectangles."""
+    """What one frame of plots draws: the points (N, VERTEX_FLOATS) float32, the line segments
+    as index pairs into them (M, 2) uint32 (GL_LINES), the plot ranges (lo, hi) per plot, and the
+    rectangles."""
 
-    vertices: NDArray[np.float32]
+    points: NDArray[np.float32]
+    segments: NDArray[np.uint32]
     ranges: list[tuple[float, float]]
     rects: list[Rect]
 
+    def segment_vertices(self) -> NDArray[np.float32]:
+        """(M, 2, VERTEX_FLOATS): both ends of every segment."""
+        return self.points[self.segments]
 
-def _range(k: int, lo: float, hi: float) -> tuple[float, float]:
-    """The range of plot ``k`` with data from ``lo`` to ``hi`` (NaN: none): v [0, 1], height
-    around its values, else [0, nice]."""
-    if k == 0 or not (math.isfinite(lo) and math.isfinite(hi)):
-        return 0.0, 1.0
-    if k < len(SERIES) and SERIES[k][0] == "height":
-        span = nice_ceiling(max(hi - lo, 1e-3))
-        base = math.floor(lo / span) * span
-        return base, base + 2.0 * span if hi > base + span else base + span
-    return 0.0, nice_ceiling(hi)
+
+#: Per plot (TITLES order), the kind of its range: v [0, 1], height around its values, the others
+#: from 0 (plot_lines.RANGE_*).
+RANGE_KINDS = np.array(
+    [
+        RANGE_UNIT,
+        *(RANGE_AROUND if name == "height" else RANGE_FROM_ZERO for name, _ in SERIES[1:]),
+        RANGE_FROM_ZERO,
+    ]
+)
 
 
 @functools.lru_cache(maxsize=8)
 def _rows(
     walkers: int, rects: tuple[Rect, ...], colors: tuple[tuple[float, float, float], ...]
-) -> tuple[NDArray[np.int64], NDArray[np.int64], Vec, Vec, Vec, Vec, NDArray[np.float32]]:
-    """Per History row (plot order): its plot, each plot's first row, and the row's x at now
-    (px), x per second, bottom and height (px) and colour (RGBA float32)."""
+) -> tuple[NDArray[np.int64], Vec, NDArray[np.float32]]:
+    """Per History row (plot order): its plot, its (right, px per s, bottom, height) and its
+    colour (RGBA float32)."""
     counts = [walkers] * len(SERIES) + [1]
     plot = np.repeat(np.arange(len(counts)), counts)
-    starts = np.cumsum([0, *counts[:-1]])
     seconds = np.array([V_HISTORY_S] + [HISTORY_S] * (len(counts) - 1))[plot]
-    right = np.array([r.left + r.width for r in rects])[plot]
-    per_s = np.array([r.width for r in rects])[plot] / seconds
-    bottom = np.array([r.top + r.height for r in rects])[plot]
-    height = np.array([r.height for r in rects])[plot]
+    geometry = np.array([(r.left + r.width, r.width, r.top + r.height, r.height) for r in rects])[
+        plot
+    ]
+    geometry[:, 1] /= seconds
     rgba = np.array([(*c, 1.0) for c in (*(colors * len(SERIES)), FRAME_TIME_RGB)], np.float32)
-    return plot, starts, right, per_s, bottom, height, rgba
+    return plot, geometry, rgba
 
 
 def plot_vertices(
@@ -118,26 +118,16 @@ def plot_vertices(
 ) -> PlotLines:
     """The lines of every plot for the windows ending at ``now`` (s): one per walker and series
     in its colour (``colors``, one per walker), and the frame time."""
-    t, v = history.window(now)  # rows in plot order, each oldest first
-    plot, starts, right, per_s, bottom, height, rgba = _rows(
-        history.walkers, tuple(rects), tuple(colors)
-    )
-    ok = ~np.isnan(v)
-    lo = np.minimum.reduceat(np.where(ok, v, np.inf).min(axis=1), starts)  # inf: no data
-    hi = np.maximum.reduceat(np.where(ok, v, -np.inf).max(axis=1), starts)
-    ranges = [_range(k, float(a), float(b)) for k, (a, b) in enumerate(zip(lo, hi, strict=True))]
-    r_lo, r_hi = (np.array(c)[plot][:, None] for c in zip(*ranges, strict=True))
-    rows, size = v.shape
-    points = np.empty((rows, size, VERTEX_FLOATS), np.float32)
-    points[..., 0] = right[:, None] + (t - now) * per_s[:, None]
-    with np.errstate(invalid="ignore"):  # NaN where there is no sample: not drawn
-        frac = np.clip((v - r_lo) / (r_hi - r_lo), 0.0, 1.0)
-    points[..., 1] = bottom[:, None] - frac * height[:, None]
-    points[..., 2:] = rgba[:, None, :]
-    pairs = np.empty((rows, size - 1, 2, VERTEX_FLOATS), np.float32)
-    pairs[:, :, 0], pairs[:, :, 1] = points[:, :-1], points[:, 1:]
-    out = pairs[ok[:, :-1] & ok[:, 1:]]  # the segments with both ends sampled and in view
-    return PlotLines(out.reshape(-1, VERTEX_FLOATS), ranges, list(rects))
+    plot, geometry, rgba = _rows(history.walkers, tuple(rects), tuple(colors))
+    rows, size = history.t.shape
+    ranges = np.empty((len(TITLES), 2))
+    points = np.empty((rows * size, VERTEX_FLOATS), np.float32)
+    segments = np.empty((rows * (size - 1), 2), np.uint32)
+    n = fill_lines(
+        history.t, history.v, history.heads, history.seconds, now, plot, RANGE_KINDS,
+        geometry, rgba, ranges, points, segments,
+    )  # fmt: skip
+    return PlotLines(points, segments[:n], [(lo, hi) for lo, hi in ranges.tolist()], list(rects))
 
 
 def range_label(title: str, lo: float, hi: float) -> str:
@@ -155,7 +145,7 @@ class Plots:
     """Draws PlotLines over the current framebuffer (blending on, depth test off): the
     backgrounds, then every line in one draw call."""
 
-    #: Line-vertex buffer capacity (vertices) at first; it doubles when a frame needs more.
+    #: Line buffers' capacity (points, and segments) at first; it doubles when a frame needs more.
     INITIAL_CAPACITY = 8192
 
     def __init__(self, ctx: moderngl.Context) -> None:
@@ -163,6 +153,7 @@ class Plots:
         self.program = program(ctx, "plot.vert.glsl", "plot.frag.glsl")
         self._capacity = 0
         self._vbo: moderngl.Buffer | None = None
+        self._ibo: moderngl.Buffer | None = None
         self._vao: moderngl.VertexArray | None = None
         self._ensure(self.INITIAL_CAPACITY)
         bg = len(TITLES) * 6
@@ -170,18 +161,26 @@ class Plots:
         self._bg_vao = self._vertex_array(self._bg_vbo)
         self._bg_rects: list[Rect] = []
 
-    def _vertex_array(self, vbo: moderngl.Buffer) -> moderngl.VertexArray:
-        return self.ctx.vertex_array(self.program, [(vbo, "2f 4f", "in_px", "in_color")])
+    def _vertex_array(
+        self, vbo: moderngl.Buffer, ibo: moderngl.Buffer | None = None
+    ) -> moderngl.VertexArray:
+        content = [(vbo, "2f 4f", "in_px", "in_color")]
+        return self.ctx.vertex_array(self.program, content, ibo, index_element_size=4)
+
+    def _release_lines(self) -> None:
+        for obj in (self._vao, self._vbo, self._ibo):
+            if obj is not None:
+                obj.release()
 
     def _ensure(self, n: int) -> None:
+        """Room for ``n`` points and ``n`` segments."""
         if n <= self._capacity:
             return
-        if self._vao is not None and self._vbo is not None:
-            self._vao.release()
-            self._vbo.release()
+        self._release_lines()
         self._capacity = max(n, 2 * self._capacity)
         self._vbo = self.ctx.buffer(reserve=self._capacity * VERTEX_FLOATS * 4)
-        self._vao = self._vertex_array(self._vbo)
+        self._ibo = self.ctx.buffer(reserve=self._capacity * 2 * 4)
+        self._vao = self._vertex_array(self._vbo, self._ibo)
 
     def draw(self, lines: PlotLines, framebuffer: tuple[int, int]) -> None:
         """The backgrounds, then every line, into a framebuffer of this size (pixels)."""
@@ -191,24 +190,23 @@ class Plots:
             bg[:, :2], bg[:, 2:] = quads, PLOT_BACKGROUND_RGBA
             self._bg_vbo.write(bg.tobytes())
             self._bg_rects = list(lines.rects)
-        n = len(lines.vertices)
-        self._ensure(n)
-        assert self._vbo is not None and self._vao is not None
+        n = len(lines.segments)
+        self._ensure(max(len(lines.points), n))
+        assert self._vbo is not None and self._ibo is not None and self._vao is not None
         if n:
-            self._vbo.write(lines.vertices.tobytes())
+            self._vbo.write(lines.points)
+            self._ibo.write(lines.segments)
         with self.ctx.scope(self.ctx.fbo, enable_only=moderngl.BLEND):
             self.ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
             self.ctx.viewport = (0, 0, *framebuffer)
             set_uniform(self.program, "viewport_px", (float(framebuffer[0]), float(framebuffer[1])))
             self._bg_vao.render(moderngl.TRIANGLES, vertices=6 * len(self._bg_rects))
             if n:
-                self._vao.render(moderngl.LINES, vertices=n)
+                self._vao.render(moderngl.LINES, vertices=2 * n)
 
     def release(self) -> None:
         """Free the GPU objects."""
-        if self._vao is not None and self._vbo is not None:
-            self._vao.release()
-            self._vbo.release()
+        self._release_lines()
         self._bg_vao.release()
         self._bg_vbo.release()
         self.program.release()
