@@ -402,18 +402,19 @@ def _tan(nz: float) -> float:
 @numba.njit(**_CALLED)
 def _accept(
     prm: Any, kind: int, hz: Any, gb: Any, ob: Any, px: float, py: float, gp: float,
-    tan_p: float, qx: float, qy: float,
+    tan_p: float, qx: float, qy: float, hint: int,
 ) -> tuple[int, float, float, float, float, bool]:  # fmt: skip
     """Whether a step from (px, py) (ground gp, slope tan_p) to (qx, qy) is taken, by the rules.
 
     Returns (status, ground z, normal (3) at q, falls): status ST_OK (falls: the step goes over
-    a ledge and the walker falls) or why it is refused.
+    a ledge and the walker falls) or why it is refused. ``hint``: the walker's ground hint
+    (I_HINT; any value gives the same answer).
     """
     z_ref = gp + prm[P_STEP_HEIGHT]
-    gq, nx, ny, nz = _ground(kind, hz, gb, qx, qy, z_ref)
+    gq, nx, ny, nz, row = _ground_hinted(kind, hz, gb, qx, qy, z_ref, hint)
     if gq != gq:
         if (prm[P_MAX_UP] < math.inf or prm[P_SLOPE_LIMIT] != 0.0) and z_ref < math.inf:
-            above, _, _, anz = _ground(kind, hz, gb, qx, qy, math.inf)
+            above, _, _, anz, _ = _ground_hinted(kind, hz, gb, qx, qy, math.inf, hint)
             if above == above:  # ground, but higher than the step height: a slope or a wall
                 if prm[P_SLOPE_LIMIT] != 0.0 and anz < prm[P_COS_SLOPE] - SLOPE_TOLERANCE:
                     return ST_TOO_STEEP, gq, nx, ny, nz, False
@@ -433,7 +434,7 @@ def _accept(
         falls = True
     r = prm[P_RADIUS]
     if r > 0.0:
-        code = _footprint(prm, kind, hz, gb, qx, qy, gq, tan_q, r)
+        code = _footprint(prm, kind, hz, gb, qx, qy, gq, tan_q, r, row)
         if code != ST_OK:
             return code, gq, nx, ny, nz, False
         if prm[P_COLLIDE] != 0.0:
@@ -458,8 +459,9 @@ def _covered(prm: Any, inv_s: float, x: float, y: float) -> bool:
 
 @numba.njit(**_CALLED)
 def _footprint(
-    prm: Any, kind: int, hz: Any, gb: Any, x: float, y: float, g: float, tan_g: float, r: float
-) -> int:
+    prm: Any, kind: int, hz: Any, gb: Any, x: float, y: float, g: float, tan_g: float, r: float,
+    hint: int,
+) -> int:  # fmt: skip
     """Whether a footprint of radius r at (x, y) (ground g) has ground all round: probes (rays
     from above) at the radius in 8 directions (world-fixed: the shape does not turn with the step). ST_NO_GROUND
     at the outer edge; ST_LEDGE where a probe finds a drop beyond max_step_down and ``ledge`` is
@@ -491,7 +493,7 @@ def _footprint(
             dy = d if k < 6 else -d
         if inv_s != 0.0 and _covered(prm, inv_s, x + dx, y + dy):
             continue
-        g2, _, _, n2z = _ground(kind, hz, gb, x + dx, y + dy, math.inf)
+        g2, _, _, n2z, _ = _ground_hinted(kind, hz, gb, x + dx, y + dy, math.inf, hint)
         if g2 != g2:
             return ST_NO_GROUND
         if block and (g - g2) - r * max(tan_g, _tan(n2z)) > prm[P_MAX_DOWN]:
@@ -502,7 +504,7 @@ def _footprint(
 @numba.njit(**_CALLED)
 def _move(
     prm: Any, kind: int, hz: Any, gb: Any, ob: Any, px: float, py: float, gp: float,
-    tan_p: float, dx: float, dy: float,
+    tan_p: float, dx: float, dy: float, hint: int,
 ) -> tuple[int, float, float, float, float, float, float, bool]:  # fmt: skip
     """The step (dx, dy) from (px, py), with slide: (status, x, y, ground z, normal (3), falls).
 
@@ -511,7 +513,9 @@ def _move(
     does: the rest projected on directions turned ±5°, ±10°, ... ±85° from it, the first that is
     accepted. x, y = px, py (and z NaN) when it does not move at all.
     """
-    code, g, nx, ny, nz, falls = _accept(prm, kind, hz, gb, ob, px, py, gp, tan_p, px + dx, py + dy)
+    code, g, nx, ny, nz, falls = _accept(
+        prm, kind, hz, gb, ob, px, py, gp, tan_p, px + dx, py + dy, hint
+    )
     if code == ST_OK:
         return code, px + dx, py + dy, g, nx, ny, nz, falls
     if prm[P_SLIDE] == 0.0:
@@ -521,7 +525,7 @@ def _move(
     for _ in range(CONTACT_BISECTIONS):
         mid = 0.5 * (lo + hi)
         c2, g2, n2x, n2y, n2z, f2 = _accept(
-            prm, kind, hz, gb, ob, px, py, gp, tan_p, px + mid * dx, py + mid * dy
+            prm, kind, hz, gb, ob, px, py, gp, tan_p, px + mid * dx, py + mid * dy, hint
         )
         if c2 == ST_OK and not f2:
             lo = mid
@@ -546,7 +550,7 @@ def _move(
             sx = c * (c * rx - sn * ry)
             sy = c * (sn * rx + c * ry)
             c2, g2, n2x, n2y, n2z, f2 = _accept(
-                prm, kind, hz, gb, ob, cx, cy, cg, tan_c, cx + sx, cy + sy
+                prm, kind, hz, gb, ob, cx, cy, cg, tan_c, cx + sx, cy + sy, hint
             )
             if c2 == ST_OK and not f2:
                 return code, cx + sx, cy + sy, g2, n2x, n2y, n2z, False
@@ -556,7 +560,7 @@ def _move(
 
 
 @numba.njit(**_CALLED)
-def _find_pop(F: Any, i: int, tc: float, prm: Any, kind: int, hz: Any, gb: Any) -> None:
+def _find_pop(F: Any, i: int, tc: float, prm: Any, kind: int, hz: Any, gb: Any, hint: int) -> None:
     """Where on the new segment the ground rises by a discontinuity (a step climbed), and by how
     much: bisection on the segment for the jump; sets the pending pop (F_POP_*) if there is one.
 
@@ -568,8 +572,8 @@ def _find_pop(F: Any, i: int, tc: float, prm: Any, kind: int, hz: Any, gb: Any) 
     x0, y0, z0 = F[i, F_SEG_P0], F[i, F_SEG_P0 + 1], F[i, F_SEG_P0 + 2]
     ex_, ey_, ez_ = F[i, F_TP] - x0, F[i, F_TP + 1] - y0, F[i, F_TP + 2] - z0
     length = math.sqrt(ex_ * ex_ + ey_ * ey_)
-    ga, _, _, nza = _ground(kind, hz, gb, x0, y0, (z0 - h) + sh)
-    gbb, _, _, nzb = _ground(kind, hz, gb, x0 + ex_, y0 + ey_, (z0 + ez_ - h) + sh)
+    ga, _, _, nza, _ = _ground_hinted(kind, hz, gb, x0, y0, (z0 - h) + sh, hint)
+    gbb, _, _, nzb, _ = _ground_hinted(kind, hz, gb, x0 + ex_, y0 + ey_, (z0 + ez_ - h) + sh, hint)
     if ga != ga or gbb != gbb:
         return
     ta = _tan(nza)
@@ -579,7 +583,8 @@ def _find_pop(F: Any, i: int, tc: float, prm: Any, kind: int, hz: Any, gb: Any) 
     a, b = 0.0, 1.0
     while (b - a) > POP_BISECT_TOL:
         m = 0.5 * (a + b)
-        gm, _, _, nzm = _ground(kind, hz, gb, x0 + ex_ * m, y0 + ey_ * m, (z0 + ez_ * m - h) + sh)
+        xm, ym, zm = x0 + ex_ * m, y0 + ey_ * m, (z0 + ez_ * m - h) + sh
+        gm, _, _, nzm, _ = _ground_hinted(kind, hz, gb, xm, ym, zm, hint)
         if gm != gm:
             return
         tm = _tan(nzm)
@@ -679,7 +684,18 @@ def _event(
         dx = sign * step * fx
         dy = sign * step * fy
         code, x, y, g, nx, ny, nz, falls = _move(
-            prm, kind, hz, gb, ob, F[i, F_TP], F[i, F_TP + 1], gp, _tan(F[i, F_TN + 2]), dx, dy
+            prm,
+            kind,
+            hz,
+            gb,
+            ob,
+            F[i, F_TP],
+            F[i, F_TP + 1],
+            gp,
+            _tan(F[i, F_TN + 2]),
+            dx,
+            dy,
+            ints[i, I_HINT],
         )
         ints[i, I_STATUS] = ST_FALLING if falls else code
         if g != g:
@@ -725,7 +741,7 @@ def _event(
         and g > gp
         and (prm[P_ON_GROUND] != 0.0 or mode == 0)
     ):
-        _find_pop(F, i, tc, prm, kind, hz, gb)
+        _find_pop(F, i, tc, prm, kind, hz, gb, ints[i, I_HINT])
 
 
 # ------------------------------------------------------------------------------------- pose
