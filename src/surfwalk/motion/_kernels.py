@@ -763,29 +763,85 @@ def _yaw_halves(turn: float) -> tuple[float, float, float, float]:
     return math.cos(yl / 2.0), math.sin(yl / 2.0), math.cos(yr / 2.0), math.sin(yr / 2.0)
 
 
-#: Rows of the tick's per-chunk summary after the 8 key rows (earliest next event per row): the
-#: latest segment start, whether any pose is unsettled (falling, a smoothing offset or a pending
-#: pop), the fewest frames of a frame-counted split (-1 when one has just started).
-S_SEG_T0_MAX, S_BUSY, S_FRAMES_MIN = 8, 9, 10
-N_SUMMARY = 11
+#: Rows of the tick's per-chunk summary: the earliest next event time (a lower bound: a hold
+#: released since may have no event then), the latest segment start, whether any pose is
+#: unsettled (falling, a smoothing offset or a pending pop), the fewest frames of a frame-counted
+#: split (-1 when one has just started).
+S_NEXT, S_SEG_T0_MAX, S_BUSY, S_FRAMES_MIN = 0, 1, 2, 3
+N_SUMMARY = 4
 #: Walkers per call of :func:`tick` on a thread, about (the walkers are split into equal chunks).
 TICK_CHUNK = 16384
 #: Crowds at least this large tick on all cores.
 PARALLEL_MIN_WALKERS = 8192
 
 
+@numba.njit(**_INLINE)
+def _events(
+    i: int, due: float, prm: Any, yaw: Any, kp: Any, kr: Any, kk: Any, kpend: Any, knext: Any,
+    F: Any, ints: Any, kind: int, hz: Any, gb: Any, ob: Any,
+) -> float:  # fmt: skip
+    """Walker i's due events (time <= due) in (time, action) order; returns its earliest next
+    event time (the least of its 8 key rows')."""
+    rate = prm[P_RATE]
+    _cap_events(i, due, rate, int(prm[P_MAX_EVENTS]), kp, kr, kk, kpend, knext)
+    frame_split = prm[P_PER_FRAME] != 0.0 and int(prm[P_MODE]) == 1
+    first = True
+    while True:
+        # the next due event: earliest time, ties in action order (an older hold first)
+        best_r = -1
+        best_te = math.inf
+        for a in range(4):
+            for slot in range(2):
+                r = a + 4 * (1 - slot)
+                if knext[r, i] > due:
+                    continue
+                if not kpend[r, i]:
+                    knext[r, i] = math.inf
+                    continue
+                te = kp[r, i] + kk[r, i] / rate  # timing.event_time
+                if te >= kr[r, i]:
+                    kpend[r, i] = False
+                    knext[r, i] = math.inf
+                    continue
+                if te < best_te:
+                    best_te = te
+                    best_r = r
+        if best_r < 0:
+            break
+        kk[best_r, i] += 1
+        te = kp[best_r, i] + kk[best_r, i] / rate
+        if te >= kr[best_r, i]:
+            kpend[best_r, i] = False
+            knext[best_r, i] = math.inf
+        else:
+            knext[best_r, i] = te
+        if first and frame_split:
+            # as the lecture's figure: this frame first ends its share of the running split
+            _linear_frame(F, ints, i, prm[P_RATIO])
+        first = False
+        _event(i, best_te, best_r % 4, prm, yaw, F, ints, kind, hz, gb, ob)
+    nxt = math.inf
+    for r in range(8):
+        nxt = min(nxt, knext[r, i])
+    return nxt
+
+
 @numba.njit(nogil=True, **_CALLED)
 def tick(
-    prm: Any, kp: Any, kr: Any, kk: Any, kpend: Any, knext: Any, F: Any, ints: Any, hz: Any,
-    gb: Any, ob: Any, summary: Any, k: int,
+    prm: Any, kp: Any, kr: Any, kk: Any, kpend: Any, knext: Any, kany: Any, F: Any, ints: Any,
+    hz: Any, gb: Any, ob: Any, summary: Any, k: int,
 ) -> None:  # fmt: skip
     """The tick of chunk k of summary.shape[1] equal chunks of the walkers (Crowd.update runs
     the chunks on threads: this releases the GIL). Per walker i: its due events in (time,
     action) order (due: time <= t + the event tolerance, so an event a rounding error after the
     frame time is this frame's; it keeps its own time), then its pose at prm[P_T].
 
-    summary[:, k] = the chunk's summary (rows: the 8 key rows' earliest next event time, then
-    S_*), so that Crowd.update needs no pass of its own over the walkers.
+    ``kany[i]`` is at most walker i's earliest next event time (the least of its key rows'
+    ``knext``): a walker whose kany is not due has no event and goes straight to its pose; one
+    whose events are looked at gets kany again from its rows.
+
+    summary[:, k] = the chunk's summary (rows S_*), so that Crowd.update needs no pass of its own
+    over the walkers.
     """
     n = F.shape[0]
     chunks = summary.shape[1]
@@ -795,59 +851,20 @@ def tick(
     hi = np.uint64((k + 1) * n // chunks)
     t = prm[P_T]
     due = t + prm[P_EVENT_TOL]
-    rate = prm[P_RATE]
     kind = int(prm[P_GROUND_KIND])
-    cap = int(prm[P_MAX_EVENTS])
-    frame_split = prm[P_PER_FRAME] != 0.0 and int(prm[P_MODE]) == 1
-    for r in range(8):
-        summary[r, k] = math.inf
+    next_min = math.inf
     t0_max = -math.inf
     busy = False
     frames_min = math.inf
     for i in range(lo, hi):
-        _cap_events(i, due, rate, cap, kp, kr, kk, kpend, knext)
-        first = True
-        while True:
-            # the next due event: earliest time, ties in action order (an older hold first)
-            best_r = -1
-            best_te = math.inf
-            for a in range(4):
-                for slot in range(2):
-                    r = a + 4 * (1 - slot)
-                    if knext[r, i] > due:
-                        continue
-                    if not kpend[r, i]:
-                        knext[r, i] = math.inf
-                        continue
-                    te = kp[r, i] + kk[r, i] / rate  # timing.event_time
-                    if te >= kr[r, i]:
-                        kpend[r, i] = False
-                        knext[r, i] = math.inf
-                        continue
-                    if te < best_te:
-                        best_te = te
-                        best_r = r
-            if best_r < 0:
-                break
-            kk[best_r, i] += 1
-            te = kp[best_r, i] + kk[best_r, i] / rate
-            if te >= kr[best_r, i]:
-                kpend[best_r, i] = False
-                knext[best_r, i] = math.inf
-            else:
-                knext[best_r, i] = te
-            if first and frame_split:
-                # as the lecture's figure: this frame first ends its share of the running split
-                _linear_frame(F, ints, i, prm[P_RATIO])
-            first = False
-            _event(i, best_te, best_r % 4, prm, yaw, F, ints, kind, hz, gb, ob)
+        if kany[i] <= due:
+            kany[i] = _events(i, due, prm, yaw, kp, kr, kk, kpend, knext, F, ints, kind, hz, gb, ob)
         _pose(i, t, prm, F, ints, kind, hz, gb)
-        for r in range(8):
-            if knext[r, i] < summary[r, k]:
-                summary[r, k] = knext[r, i]
+        next_min = min(next_min, kany[i])
         t0_max = max(t0_max, F[i, F_SEG_T0])
         busy |= F[i, F_FALL_LAND] > -math.inf or F[i, F_ZOFF] != 0.0 or F[i, F_POP_U] <= 1.0
         frames_min = min(frames_min, -1.0 if ints[i, I_FRESH] else float(ints[i, I_FRAMES]))
+    summary[S_NEXT, k] = next_min
     summary[S_SEG_T0_MAX, k] = t0_max
     summary[S_BUSY, k] = 1.0 if busy else 0.0
     summary[S_FRAMES_MIN, k] = frames_min

@@ -141,6 +141,7 @@ class _Keys:
         self.k = np.zeros((8, n), dtype=np.int64)
         self.pending = np.zeros((8, n), dtype=np.bool_)  # the hold may still have events
         self.next_te = np.full((8, n), math.inf)  # next event time of a pending hold, else inf
+        self.next_any = np.full(n, math.inf)  # per walker: at most its least next_te
         self.held = np.zeros((4, n), dtype=np.bool_)
         self.next_time = math.inf  # no pending event before this (a lower bound)
 
@@ -157,6 +158,7 @@ class _Keys:
         self.held[a, new] = True
         self.pending[a, new] = True
         self.next_te[a, new] = tn  # t_press + 0/rate
+        self.next_any[new] = np.minimum(self.next_any[new], tn)
         if tn.size:
             self.next_time = min(self.next_time, float(tn.min()))
 
@@ -172,6 +174,7 @@ class _Keys:
         self.held[:] = False
         self.pending[:] = False
         self.next_te[:] = math.inf
+        self.next_any[:] = math.inf
         self.k[:] = 0
         self.next_time = math.inf
 
@@ -450,8 +453,8 @@ class Crowd(InterpolationSwitches):
         kind, hz, gb = self._ground
         prm = self._fill_params(t, kind)
         args = (
-            prm, keys.t_press, keys.t_release, keys.k, keys.pending, keys.next_te, self._F,
-            self._I, hz, gb, self._obstacles, self._summary,
+            prm, keys.t_press, keys.t_release, keys.k, keys.pending, keys.next_te, keys.next_any,
+            self._F, self._I, hz, gb, self._obstacles, self._summary,
         )  # fmt: skip
         chunks = self._summary.shape[1]
         if chunks == 1:
@@ -459,7 +462,7 @@ class Crowd(InterpolationSwitches):
         else:  # the chunks on threads (the kernel releases the GIL), each takes the next free
             for _ in _pool().map(lambda k: kern.tick(*args, k), range(chunks)):
                 pass
-        keys.next_time = float(self._summary[:8].min())
+        keys.next_time = float(self._summary[kern.S_NEXT].min())
         self._t = t
         self._at_rest = self._poses_final(t)
 
