@@ -290,7 +290,9 @@ def _fractions(mode: int, dt: float, rate: float) -> tuple[float, float]:
         v = min(max(dt * rate, 0.0), 1.0)
         return v, v
     e = _FPS * max(dt, 0.0)
-    return 1.0 - (1.0 - _POS_FACTOR) ** e, 1.0 - (1.0 - _SLERP_FACTOR) ** e  # np.power's
+    # (1 − f)^e with the C library's pow, as np.power computes it (on AVX-512, numpy's own SVML
+    # pow rounds ~5 % of these differently: tests/motion/test_lecture_fixtures.py)
+    return 1.0 - (1.0 - _POS_FACTOR) ** e, 1.0 - (1.0 - _SLERP_FACTOR) ** e
 
 
 @numba.njit(**_INLINE)
