@@ -220,36 +220,21 @@ def crowd_scene(
     return views, models, params.height, times, crowds
 
 
-class _Timed:
-    """Wraps a method and adds up the wall time spent in it (the crowd's upload in a frame)."""
-
-    def __init__(self, owner: Any, name: str) -> None:
-        self.fn = getattr(owner, name)
-        self.seconds = 0.0
-        setattr(owner, name, self)
-
-    def __call__(self, *args: Any, **kw: Any) -> Any:
-        t0 = time.perf_counter()
-        try:
-            return self.fn(*args, **kw)
-        finally:
-            self.seconds += time.perf_counter() - t0
-
-
 def child_crowd(terrain: str, frames: int, size: tuple[int, int], sizes: list[int]) -> list[Any]:
     """Frames with a crowd of each size, interleaved frame by frame (see the module's docstring)."""
     from surfwalk.motion.script import parse_script
+    from surfwalk.viewer.crowd_tick import CrowdTicker
     from surfwalk.viewer.gl import offscreen_context
     from surfwalk.viewer.renderer import Renderer
 
     surface = load(terrain)
     views, models, radius, times, crowds = crowd_scene(surface, frames, sizes)
+    tickers = [None if crowd is None else CrowdTicker(crowd) for crowd in crowds]
     events = parse_script(PATH_SCRIPT).events
     ctx = offscreen_context()
     r = Renderer(ctx, surface, offscreen=True, size=size)
-    upload = _Timed(r.crowd, "upload")
     proj = r.projection()
-    keys = ("tick", "draw", "upload", "frame")
+    keys = ("tick", "pass", "write", "exposed", "frame")
     rec: dict[int, dict[str, list[float]]] = {n: {k: [] for k in keys} for n in sizes}
     levels: dict[int, list[dict[str, int]]] = {n: [] for n in sizes}
     pixels = np.empty((size[1], size[0], 3), dtype=np.uint8)
@@ -260,32 +245,38 @@ def child_crowd(terrain: str, frames: int, size: tuple[int, int], sizes: list[in
         due = [ev for ev in events[done:] if ev.t <= t]
         done += len(due)
         trail = models[max(0, k - 60) : k + 1, :3, 3]
-        for n, crowd in zip(sizes, crowds, strict=True):
+        for n, crowd, ticker in zip(sizes, crowds, tickers, strict=True):
             t0 = time.perf_counter()
-            if crowd is not None:
+            if crowd is not None and ticker is not None:
                 for ev in due:
                     (crowd.press if ev.kind == "press" else crowd.release)(ev.action, ev.t)
-                crowd.update(t)
-            t1 = time.perf_counter()
-            upload.seconds = 0.0
+                ticker.start([t])  # as the viewer does: the tick runs while the terrain is drawn
             r.draw(
                 views[k],
                 proj,
                 model=models[k],
                 trail=trail,
                 sphere_radius=radius,
-                crowd_positions=None if crowd is None else crowd.positions,
-                crowd_orientations=None if crowd is None else crowd.orientations,
+                crowd_source=None if ticker is None else ticker.result,
             )
             r.read_pixels(out=pixels)
             t2 = time.perf_counter()
             if i >= 0:
-                for key, v in zip(keys, (t1 - t0, t2 - t1, upload.seconds, t2 - t0), strict=True):
+                d = r.crowd
+                values = (
+                    (0.0, 0.0, 0.0, 0.0)
+                    if ticker is None
+                    else (ticker.tick_s, d.pass_s, d.write_s, d.upload_s)
+                )
+                for key, v in zip(keys, (*values, t2 - t0), strict=True):
                     rec[n][key].append(v)
                 levels[n].append(dict(r.stats.crowd_levels))
             if i == frames - 1:
                 dump(pixels, f"{short_name(terrain)}_crowd_{n}")
     info = {"gl_renderer": ctx.info["GL_RENDERER"], "gl_version": ctx.info["GL_VERSION"]}
+    for ticker in tickers:
+        if ticker is not None:
+            ticker.close()
     r.release()
     ctx.release()
     rows = []
@@ -301,10 +292,15 @@ def child_crowd(terrain: str, frames: int, size: tuple[int, int], sizes: list[in
                 "frame_median_ms": float(np.median(ms["frame"])),
                 "frame_p90_ms": float(np.percentile(ms["frame"], 90)),
                 "fps_at_median": float(1000.0 / np.median(ms["frame"])),
-                "draw_median_ms": float(np.median(ms["draw"])),
                 "tick_median_ms": float(np.median(ms["tick"])),
-                "upload_median_ms": float(np.median(ms["upload"])),
-                "tick_upload_share": float(np.median((ms["tick"] + ms["upload"]) / ms["frame"])),
+                "pass_median_ms": float(np.median(ms["pass"])),
+                "write_median_ms": float(np.median(ms["write"])),
+                "upload_median_ms": float(np.median(ms["pass"] + ms["write"])),
+                "exposed_median_ms": float(np.median(ms["exposed"])),
+                "tick_upload_share": float(
+                    np.median((ms["tick"] + ms["pass"] + ms["write"]) / ms["frame"])
+                ),
+                "exposed_share": float(np.median(ms["exposed"] / ms["frame"])),
                 "levels_median": {
                     name: int(np.median([d.get(name, 0) for d in levels[n]])) for name in names
                 },
@@ -575,7 +571,8 @@ def print_crowd_table(title: str, rows: list[dict[str, Any]], offscreen: bool) -
     print(f"\n{title}")
     header = f"{'walkers':>8}{'frame ms':>10}{'p90 ms':>8}{'fps':>7}{'ratio':>7}"
     if offscreen:
-        header += f"{'draw ms':>9}{'tick ms':>9}{'upload ms':>11}{'tick+up':>9}  drawn per level"
+        header += f"{'tick ms':>9}{'upload ms':>11}{'tick+up':>9}{'waited ms':>11}{'waited':>8}"
+        header += "  drawn per level"
     print(header)
     print("-" * max(len(header), 60))
     for r in rows:
@@ -587,8 +584,9 @@ def print_crowd_table(title: str, rows: list[dict[str, Any]], offscreen: bool) -
         if offscreen:
             lv = ", ".join(f"{k} {v}" for k, v in r.get("levels_median", {}).items())
             line += (
-                f"{r['draw_median_ms']:>9.2f}{r['tick_median_ms']:>9.2f}"
-                f"{r['upload_median_ms']:>11.2f}{100 * r['tick_upload_share']:>8.0f}%  {lv}"
+                f"{r['tick_median_ms']:>9.2f}{r['upload_median_ms']:>11.2f}"
+                f"{100 * r['tick_upload_share']:>8.0f}%{r['exposed_median_ms']:>11.2f}"
+                f"{100 * r['exposed_share']:>7.0f}%  {lv}"
             )
         print(line)
 
@@ -654,10 +652,13 @@ def main() -> None:
                 "frame_median_ms",
                 "frame_p90_ms",
                 "fps_at_median",
-                "draw_median_ms",
                 "tick_median_ms",
+                "pass_median_ms",
+                "write_median_ms",
                 "upload_median_ms",
+                "exposed_median_ms",
                 "tick_upload_share",
+                "exposed_share",
             ),
         )
         payload["crowd_rows"], payload["crowd_runs"] = rows, runs

@@ -10,23 +10,26 @@ from __future__ import annotations
 import math
 
 import moderngl
+import numba
 import numpy as np
 import pytest
 
 from surfwalk.camera import OrbitCamera
+from surfwalk.motion.crowd import Crowd
 from surfwalk.pose import perspective, pose_to_matrix, quat_from_yaw
 from surfwalk.surface import Surface, terrain
 from surfwalk.viewer import meshes
 from surfwalk.viewer.crowd_lod import (
-    CHUNK_WALKERS,
     HYSTERESIS,
     LEVELS,
     LOW_MIN_PX,
+    PARALLEL_MIN_WALKERS,
     SPHERE_MIN_PX,
     SPRITE_MIN_PX,
     SPRITE_SHIFT_RADII,
     CrowdLod,
 )
+from surfwalk.viewer.crowd_tick import CrowdTicker
 from surfwalk.viewer.renderer import Renderer
 
 W, H = 320, 180
@@ -287,9 +290,9 @@ def test_select_writes_each_levels_rows_as_float32_in_walker_order() -> None:
 
 
 def test_a_big_crowd_is_selected_in_chunks_in_walker_order() -> None:
-    """More walkers than one chunk: the pass runs chunk by chunk (on all cores) and gives the same
-    levels and, per level, the same rows in walker order as one small pass per walker would."""
-    n = 2 * CHUNK_WALKERS + 5
+    """A crowd passed on all cores, one chunk per thread, gives the same levels and, per level, the
+    same rows in walker order as one small pass per walker would."""
+    n = 2 * PARALLEL_MIN_WALKERS + 5
     view, _ = straight_ahead(0.0)
     proj = perspective(math.radians(60.0), 1.0, 0.1, 1000.0)
     rng = np.random.default_rng(11)
@@ -308,6 +311,76 @@ def test_a_big_crowd_is_selected_in_chunks_in_walker_order() -> None:
         walkers = np.flatnonzero(lod.levels == level)
         assert counts[level] == len(walkers) > 0
         rows = np.concatenate(lod.segments(level))
-        assert len(lod.segments(level)) >= 2  # parts from the two full chunks at least
+        assert len(lod.segments(level)) == numba.get_num_threads()  # a part from each chunk
         assert np.array_equal(rows[:, 7], walkers.astype(np.float32))
         assert np.allclose(rows[:, :3], p[walkers]) and np.allclose(rows[:, 3:7], q[walkers])
+
+
+def test_a_crowd_ticked_on_its_own_thread_is_drawn_at_the_frames_time(
+    renderer: Renderer, hills: Surface
+) -> None:
+    """The viewer's way (CrowdTicker, crowd_source): the crowd updated on the background thread is
+    the crowd updated in place, bit for bit, and the frame drawn from it is the frame drawn from
+    that crowd's arrays."""
+    model, view, _, _ = scene(hills)
+    proj = renderer.projection()
+    g = np.arange(-12.0, 13.0, 3.0)
+    xy = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2) + model[:2, 3]
+    starts = np.column_stack([xy, np.linspace(-math.pi, math.pi, len(xy))])
+    ticked, direct = Crowd(hills, starts), Crowd(hills, starts)
+    before = direct.positions.copy()
+    times = [0.1, 0.25, 0.6]
+    for crowd in (ticked, direct):
+        crowd.press("forward", 0.0)
+    ticker = CrowdTicker(ticked)
+    try:
+        ticker.start(times)
+        renderer.crowd.lod = CrowdLod()
+        renderer.draw(view, proj, model=model, sphere_radius=RADIUS, crowd_source=ticker.result)
+        got, got_levels = renderer.read_pixels(), dict(renderer.stats.crowd_levels)
+    finally:
+        ticker.close()
+    for t in times:
+        direct.update(t)
+    assert np.abs(direct.positions - before).max() > 0.5  # the walkers did move
+    assert np.array_equal(ticked.positions, direct.positions)
+    assert np.array_equal(ticked.orientations, direct.orientations)
+    renderer.crowd.lod = CrowdLod()
+    renderer.draw(
+        view,
+        proj,
+        model=model,
+        sphere_radius=RADIUS,
+        crowd_positions=direct.positions,
+        crowd_orientations=direct.orientations,
+    )
+    assert renderer.stats.crowd_levels == got_levels
+    assert sum(got_levels[name] for name in LEVELS) > 10
+    assert np.array_equal(renderer.read_pixels(), got)
+
+
+class _BrokenCrowd:
+    positions = np.zeros((1, 3))
+    orientations = None
+
+    def update(self, t: float) -> None:
+        raise ValueError(f"no update to {t}")
+
+
+def test_an_error_in_the_crowds_tick_reaches_the_frame(renderer: Renderer, hills: Surface) -> None:
+    model, view, _, _ = scene(hills)
+    ticker = CrowdTicker(_BrokenCrowd())
+    try:
+        ticker.start([2.5])
+        with pytest.raises(ValueError, match=r"no update to 2\.5"):
+            renderer.draw(
+                view,
+                renderer.projection(),
+                model=model,
+                sphere_radius=RADIUS,
+                crowd_source=ticker.result,
+            )
+        ticker.wait()  # nothing left pending
+    finally:
+        ticker.close()
+    renderer.draw(view, renderer.projection(), model=model, sphere_radius=RADIUS)  # draws again

@@ -52,6 +52,7 @@ from surfwalk.scale import WalkerScale, scaled_params, suggested_scale
 from surfwalk.surface.terrains import DEFAULT_TERRAIN, resolve_terrain
 from surfwalk.viewer import gl
 from surfwalk.viewer import input as keys
+from surfwalk.viewer.crowd_tick import CrowdTicker
 from surfwalk.viewer.hud import Hud
 from surfwalk.viewer.lab_view import LabView
 from surfwalk.viewer.record import Recorder, session_fields
@@ -240,6 +241,7 @@ class App:
             ),
         )
         self.renderer = Renderer(ctx, surface, lod=options.lod)
+        self.ticker = None if crowd is None else CrowdTicker(crowd)
         if crowd is not None:  # compile the crowd's culling now, not in the first frame
             self.renderer.crowd.lod.warm_up()
         self.hud = Hud(ctx, scale=window.content_scale)
@@ -288,6 +290,8 @@ class App:
             while not self.window.should_close and not self._limit_reached():
                 self.frame()
         finally:
+            if self.ticker is not None:
+                self.ticker.close()
             if self.recorder is not None:
                 self.recorder.close()
             self.lab.release()
@@ -301,10 +305,10 @@ class App:
         got = self.input.drain()
         t, events, updates = self._frame_input(got.events)
         changed = self.apply(events, got)  # key events to the walker (with their own times)
+        if self.ticker is not None:  # the crowd ticks while the frame goes on (crowd_tick)
+            self.ticker.start(updates)
         for tu in updates:  # once at t, or the simulated frames due by t
             self.walker.update(tu)
-            if self.crowd is not None:
-                self.crowd.update(tu)
             self.lab.update(tu)
         self.fps.tick(t)
         if self._last_frame_t is not None:
@@ -324,6 +328,8 @@ class App:
                 screenshot = self.save_screenshot()
         else:
             time.sleep(MINIMISED_IDLE_S)  # nothing to show: don't spin
+        if self.ticker is not None:
+            self.ticker.wait()  # (the draw waited already, unless there was none)
         self._screenshot_wanted = False
         self.record(t, events, view, proj, eye, screenshot, updates)
         self.window.swap()
@@ -472,9 +478,6 @@ class App:
     def draw(self, view: Mat, proj: Mat, eye: Mat) -> None:
         """The scene: terrain, walker, ghost of the target while interpolating, trail, crowd."""
         w = self.walker
-        crowd_p = crowd_q = None
-        if self.crowd is not None:
-            crowd_p, crowd_q = self.crowd.positions, self.crowd.orientations
         comparing = self.lab.compare is not None  # the compared walkers stand in for it
         self.renderer.draw(
             view,
@@ -483,8 +486,7 @@ class App:
             target=None if w.settled or comparing else w.target_matrix,
             trail=np.array(self.trail) if len(self.trail) >= 2 else None,
             sphere_radius=0.0 if comparing else self.sphere_radius,
-            crowd_positions=crowd_p,
-            crowd_orientations=crowd_q,
+            crowd_source=None if self.ticker is None else self.ticker.result,
             eye=eye,
         )
 

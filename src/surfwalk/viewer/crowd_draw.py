@@ -1,17 +1,26 @@
 """The crowd on the GPU: one pass over the walkers and one float32 buffer per frame, four draw calls.
 
-Per frame (``upload``): :class:`~surfwalk.viewer.crowd_lod.CrowdLod` culls the walkers to the view,
-gives each a level by its size on screen and writes the drawn ones' rows (``INSTANCE_FLOATS``
-float32: centre in the renderer's local frame, quaternion w, x, y, z, the walker's index for its
-colour) level by level, in one pass; each level's rows are written as they are into its part of one
-buffer (finest level first; a big crowd's pass runs in chunks, each level one write per chunk). ``draw`` then makes one draw call per level, each reading its part of
-that buffer: the full walker mesh instanced, the coarse one instanced, one point sprite per far
-walker (shaded as the sphere) and one round dot per walker only a few pixels across.
+Per frame (``start``, then ``upload``): :class:`~surfwalk.viewer.crowd_lod.CrowdLod` culls the
+walkers to the view, gives each a level by its size on screen and writes the drawn ones' rows
+(``INSTANCE_FLOATS`` float32: centre in the renderer's local frame, quaternion w, x, y, z, the
+walker's index for its colour) level by level, in one pass; each level's rows are written as they
+are into its part of one buffer (finest level first; a big crowd's pass runs in chunks, one per
+core, each level one write per chunk). ``draw`` then makes one draw call per level, each reading its
+part of that buffer: the full walker mesh instanced, the coarse one instanced, one point sprite per
+far walker (shaded as the sphere) and one round dot per walker only a few pixels across.
 No Python runs per walker.
+
+The pass runs on the drawer's own thread (no GL there): ``start`` hands it the frame's view and a
+source of the crowd's arrays (which may first wait for a crowd still ticking on another thread,
+``crowd_tick``), the renderer draws the terrain meanwhile, and ``upload`` waits for the pass and
+writes the buffer on the GL thread.
 """
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 from typing import Any
 
 import moderngl
@@ -25,6 +34,8 @@ from surfwalk.viewer.gl import matrix_bytes, program, set_uniform
 _STRIDE = 4 * INSTANCE_FLOATS
 #: The per-walker attributes in a buffer row: (name, format, byte offset).
 _INSTANCE_ATTRIBUTES = (("in_offset", "3f", 0), ("in_quat", "4f", 12), ("in_index", "1f", 28))
+#: A crowd's (n, 3) centres and (n, 4) orientations (or None), asked for when the pass runs.
+CrowdSource = Callable[[], tuple[NDArray[np.float64], NDArray[np.float64] | None]]
 #: The buffer starts with room for this many walkers and doubles when a frame needs more.
 MIN_CAPACITY = 1024
 
@@ -32,8 +43,11 @@ MIN_CAPACITY = 1024
 class CrowdDrawer:
     """Draws a crowd of spheres with heading noses at four levels of detail (see the module).
 
-    ``upload(...)`` once per frame, then ``draw(...)``; ``counts`` holds the walkers drawn per level
-    (``LEVELS`` order) and ``culled`` those outside the view, for the last upload.
+    ``start(...)`` and ``upload()`` once per frame, then ``draw(...)``; ``counts`` holds the walkers
+    drawn per level (``LEVELS`` order) and ``culled`` those outside the view, for the last upload.
+    Timings of the last frame (s): ``pass_s`` the pass on its thread (without waiting for the
+    source), ``upload_s`` how long ``upload()`` held up its caller (waiting, then the buffer
+    writes), ``write_s`` the buffer writes alone.
     """
 
     def __init__(self, ctx: moderngl.Context) -> None:
@@ -41,6 +55,9 @@ class CrowdDrawer:
         self.lod = CrowdLod()
         self.counts = np.zeros(len(LEVELS), dtype=np.int64)
         self.culled = 0
+        self.pass_s = self.upload_s = self.write_s = 0.0
+        self._executor = ThreadPoolExecutor(1, thread_name_prefix="surfwalk-crowd-pass")
+        self._pending: Future[NDArray[np.int64]] | None = None
         self._mesh_prog = program(ctx, "crowd.vert.glsl", "crowd.frag.glsl")
         self._sprite_prog = program(ctx, "crowd_sprite.vert.glsl", "crowd_sprite.frag.glsl")
         self._dot_prog = program(ctx, "crowd_dot.vert.glsl", "crowd_dot.frag.glsl")
@@ -91,21 +108,57 @@ class CrowdDrawer:
             self._dot_prog, [(self._buffer, "3f 16x 1f", "in_offset", "in_index")]
         )
 
-    def upload(
+    def start(
         self,
-        positions: NDArray[np.float64],
-        orientations: NDArray[np.float64] | None,
+        source: CrowdSource,
         centre: NDArray[np.float64],
         clip_from_world: NDArray[np.float64],
         focal_px: float,
         radius: float,
     ) -> None:
-        """Classify the walkers at ``positions`` (n, 3) world with ``orientations`` (n, 4)
-        (w, x, y, z; None: all facing +x) for this frame's ``clip_from_world`` (4, 4) and write the
-        drawn ones to the buffer, centres relative to ``centre`` (3,) (the renderer's local origin).
-        ``focal_px``: pixels per unit of y / distance; ``radius``: the spheres' radius (m)."""
+        """Begin this frame's pass on the drawer's thread: ``source()`` gives the walkers'
+        positions (n, 3) world and orientations (n, 4) (w, x, y, z; None: all facing +x), which
+        are classified for ``clip_from_world`` (4, 4) and packed with centres relative to
+        ``centre`` (3,) (the renderer's local origin). ``focal_px``: pixels per unit of
+        y / distance; ``radius``: the spheres' radius (m). Nothing may change the arrays until
+        ``upload()`` returns."""
+        self.wait()
+        m = np.array(clip_from_world, dtype=np.float64)
+        origin = np.array(centre, dtype=np.float64)
+        self._pending = self._executor.submit(self._pass, source, origin, m, focal_px, radius)
+
+    def _pass(
+        self,
+        source: CrowdSource,
+        origin: NDArray[np.float64],
+        m: NDArray[np.float64],
+        focal_px: float,
+        radius: float,
+    ) -> NDArray[np.int64]:
+        positions, orientations = source()
+        t0 = time.perf_counter()
+        counts = self.lod.select(positions, orientations, origin, m, focal_px, radius)
+        self.pass_s = time.perf_counter() - t0
+        return counts
+
+    def wait(self) -> NDArray[np.int64] | None:
+        """The counts of the pass begun by ``start`` once it is done (re-raising its error), or
+        None when none is pending."""
+        pending, self._pending = self._pending, None
+        return None if pending is None else pending.result()
+
+    def upload(self) -> None:
+        """Wait for the pass begun by ``start`` and write the drawn walkers' rows to the buffer."""
+        t0 = time.perf_counter()
+        counts = self.wait()
+        t1 = time.perf_counter()
+        if counts is not None:
+            self._write(counts)
+        t2 = time.perf_counter()
+        self.upload_s, self.write_s = t2 - t0, t2 - t1
+
+    def _write(self, counts: NDArray[np.int64]) -> None:
         lod = self.lod
-        counts = lod.select(positions, orientations, centre, clip_from_world, focal_px, radius)
         self.counts = counts.copy()
         k = int(counts.sum())
         self.culled = len(lod.levels) - k
@@ -174,7 +227,11 @@ class CrowdDrawer:
             )
 
     def release(self) -> None:
-        """Free the GPU objects."""
+        """Free the GPU objects (after the pending pass, if any; its thread ends)."""
+        try:
+            self.wait()
+        finally:
+            self._executor.shutdown()
         objects: list[Any] = [self._buffer, self._sprite_vao, self._dot_vao]
         for vbo, ibo, vao, _ in self._meshes:
             objects += [vao, vbo, ibo]

@@ -24,8 +24,10 @@ array (centre - origin, quaternion w x y z, walker index; each level in walker o
 crowd's state is read once per frame, row by row as it lies in memory, and the drawing code copies
 each level's rows to the GPU as they are.
 
-The pass is a compiled loop over the walkers (numba, cached; on all cores, chunk by chunk, for
-crowds of more than ``CHUNK_WALKERS``): the same steps in
+The pass is a compiled loop over the walkers (numba, cached; for crowds of more than
+``PARALLEL_MIN_WALKERS``, on all cores: one equal chunk of walkers per thread, since numba's prange
+hands each thread one block of iterations, and chunks of a fixed size left one thread two of
+100,000 walkers' four chunks of 32,768 and the other one and a bit): the same steps in
 vectorized numpy made a dozen (n, 9) temporaries and measured 20-100 ms for 100,000 walkers on the
 shared 2-core machine. A Crowd's positions and orientations are columns of a wider per-walker state
 array; the loop reads those views as they are (one pass touches each walker's cache lines once).
@@ -61,9 +63,9 @@ BOUND_RADII = NOSE_TIP_X
 SPRITE_SHIFT_RADII = 0.5 * (NOSE_TIP_X - 1.0)
 #: Floats per row of the instance array: centre 3, quaternion 4, walker index 1.
 INSTANCE_FLOATS = 8
-#: The pass runs on all cores in chunks of this many walkers (a crowd of at most one chunk: on the
-#: calling thread).
-CHUNK_WALKERS = 32768
+#: Crowds of more walkers than this are passed on all cores, one chunk per thread (smaller ones on
+#: the calling thread).
+PARALLEL_MIN_WALKERS = 32768
 
 
 def frustum_planes(clip_from_world: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -177,6 +179,7 @@ class CrowdLod:
         #: (len(LEVELS), n, INSTANCE_FLOATS) float32: the last ``select``'s rows, level by level.
         self._rows = np.empty((len(LEVELS), 0, INSTANCE_FLOATS), dtype=np.float32)
         self._chunk_counts = np.zeros((1, len(LEVELS)), dtype=np.int64)
+        self._chunk = 1  #: walkers per chunk in the last ``select``
 
     def classify(
         self,
@@ -234,7 +237,9 @@ class CrowdLod:
             ],
             dtype=np.float64,
         )
-        chunks = max(1, -(-n // CHUNK_WALKERS))
+        threads = numba.get_num_threads() if n > PARALLEL_MIN_WALKERS else 1
+        chunk = self._chunk = max(1, -(-n // threads))
+        chunks = max(1, -(-n // chunk))
         if self._chunk_counts.shape[0] != chunks:
             self._chunk_counts = np.zeros((chunks, len(LEVELS)), dtype=np.int64)
         with one_thread_unless(chunks > 1):
@@ -252,7 +257,7 @@ class CrowdLod:
                 self._chunk_counts,
                 self._rows,
                 write_rows,
-                CHUNK_WALKERS,
+                chunk,
             )
         self.counts = self._chunk_counts.sum(axis=0)
         self.levels = level
@@ -260,10 +265,11 @@ class CrowdLod:
 
     def segments(self, level: int) -> list[NDArray[np.float32]]:
         """The last ``select``'s rows of the walkers drawn at ``level``, in walker order: one
-        (k, ``INSTANCE_FLOATS``) float32 array per chunk of ``CHUNK_WALKERS`` walkers that has any
-        (views, valid until the next ``select``)."""
+        (k, ``INSTANCE_FLOATS``) float32 array per chunk of walkers that has any (views, valid
+        until the next ``select``)."""
+        c0 = self._chunk
         return [
-            self._rows[level, c * CHUNK_WALKERS : c * CHUNK_WALKERS + k]
+            self._rows[level, c * c0 : c * c0 + k]
             for c, k in enumerate(self._chunk_counts[:, level].tolist())
             if k
         ]

@@ -29,7 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 from surfwalk.pose import perspective
 from surfwalk.viewer import meshes
 from surfwalk.viewer.colors import terrain_albedo
-from surfwalk.viewer.crowd_draw import CrowdDrawer
+from surfwalk.viewer.crowd_draw import CrowdDrawer, CrowdSource
 from surfwalk.viewer.gl import matrix_bytes, program
 from surfwalk.viewer.gl import set_uniform as _set
 from surfwalk.viewer.terrain_mesh import (
@@ -310,6 +310,7 @@ class Renderer:
         crowd_positions: NDArray[np.float64] | None = None,
         crowd_orientations: NDArray[np.float64] | None = None,
         crowd_radius: float | None = None,
+        crowd_source: CrowdSource | None = None,
         eye: NDArray[np.float64] | None = None,
     ) -> None:
         """Clear to sky and draw one frame.
@@ -319,8 +320,11 @@ class Renderer:
         trail: (N, 3) past centre positions (a ribbon on the ground; None or N < 2: none);
         sphere_radius (m): the sphere's centre is ``model``'s origin; crowd_positions (N, 3) /
         crowd_orientations (N, 4) (w, x, y, z): spheres with heading noses of ``crowd_radius``
-        (default: sphere_radius), culled and drawn at a level of detail each (crowd_draw); eye
-        (3,): camera position in world (default: from ``view``), for level of detail and fog.
+        (default: sphere_radius), culled and drawn at a level of detail each (crowd_draw);
+        crowd_source: instead of the two arrays, a function returning them, called only after the
+        terrain and the walker are drawn (a crowd ticking on another thread meanwhile:
+        ``crowd_tick.CrowdTicker.result``); eye (3,): camera position in world (default: from
+        ``view``), for level of detail and fog.
         """
         width, height = self._size
         if width == 0 or height == 0:
@@ -347,8 +351,17 @@ class Renderer:
         walker_local = model[:3, 3] - self._centre
         radius = float(sphere_radius)
 
-        # Terrain: culled chunks at their level of detail.
         focal_px = float(proj[1, 1]) * height / 2.0
+        # The crowd's pass (cull, levels, rows) runs on its own thread while the terrain is drawn.
+        source = crowd_source
+        if source is None and crowd_positions is not None and len(crowd_positions) > 0:
+            arrays = (crowd_positions, crowd_orientations)
+            source = lambda: arrays  # noqa: E731
+        r_crowd = radius if crowd_radius is None else float(crowd_radius)
+        if source is not None:
+            self.crowd.start(source, self._centre, proj @ view, focal_px, r_crowd)
+
+        # Terrain: culled chunks at their level of detail.
         level = select_levels(
             self.chunks,
             clip_from_local,
@@ -380,11 +393,8 @@ class Renderer:
         _set(o, "u_eye", eye_local)
         ctx.enable(moderngl.CULL_FACE)
         self._draw_walker(local_from_world @ model @ scale, WALKER_RGB, 1.0)
-        if crowd_positions is not None and len(crowd_positions) > 0:
-            r_crowd = radius if crowd_radius is None else float(crowd_radius)
-            self.crowd.upload(
-                crowd_positions, crowd_orientations, self._centre, proj @ view, focal_px, r_crowd
-            )
+        if source is not None:
+            self.crowd.upload()
             self.crowd.draw(view @ world_from_local, proj, focal_px, r_crowd, eye_local)
             self.stats.crowd_levels = self.crowd.level_counts()
 
