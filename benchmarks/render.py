@@ -30,9 +30,15 @@ Set ``SURFWALK_BENCH_DUMP=DIR`` to save each case's last frame as a PNG.
 Crowd rows (``--parts crowd``): on ``CROWD_TERRAIN`` the same drive with a Crowd of each size in
 ``--crowds`` around the walker's start (placed as ``surfwalk view --crowd N`` places it, driven by
 the same keys), all sizes interleaved frame by frame in one process, so the ratio to the row
-without a crowd is measured side by side. Per frame: the crowd's tick (``Crowd.update``) and the
-frame (draw + read back), and inside the frame the crowd's upload (the one pass that culls, picks the
-levels and writes the rows, and the buffer writes), timed separately.
+without a crowd is measured side by side. Each frame is made as the viewer makes it: the crowd's
+tick (``Crowd.update``) starts on its own thread (``viewer.crowd_tick.CrowdTicker``), the renderer
+starts the crowd's pass (cull, levels, rows) on another and draws the terrain meanwhile, then waits
+for both, writes the crowd's buffer and draws the rest; frame = all that + read back. Per frame:
+the tick's own time (on its thread), the upload's (the pass on its thread + the buffer writes), their
+sum as a share of the frame ("tick+up", what they cost when they ran one after the other before
+the draw), and the time the frame's thread waited for them plus the buffer writes ("waited": the
+part of the frame they still hold up; its share of the frame is the 'tick + upload' that the frame
+pays).
 
 Window rows (``--parts window``): ``surfwalk view --terrain CROWD_TERRAIN --crowd N --no-vsync``
 in a real window on a virtual screen (Xvfb), driven by ``WINDOW_SCRIPT``; the frame time is the
