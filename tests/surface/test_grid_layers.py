@@ -59,7 +59,7 @@ def _cell_rows(index: GridIndex) -> list[list[int]]:
     out = []
     for c in range(nx * ny):
         base = int(cells[2 * c + 1]) & _kernels.BASE_MASK
-        out.append([base + int(k) for k in ids16[cells[2 * c] : cells[2 * c + 2]]])
+        out.append([base - int(k) for k in ids16[cells[2 * c] : cells[2 * c + 2]]])
     return out
 
 
@@ -84,6 +84,8 @@ def _two_sheets(seed: int) -> tuple[np.ndarray, np.ndarray]:
 def test_cells_are_marked_exactly_where_no_two_of_their_triangles_overlap():
     v, f = _two_sheets(3)
     index = GridIndex(v, f)
+    assert not _flags(index).any()  # not part of the build
+    assert index.mark_single_layers() == index.mark_single_layers()  # once
     xy = [[tuple(Fraction(c) for c in v[k, :2]) for k in tri] for tri in index.corners]
     expected = []
     for rows in _cell_rows(index):
@@ -92,7 +94,7 @@ def test_cells_are_marked_exactly_where_no_two_of_their_triangles_overlap():
         )
     flags = _flags(index)
     np.testing.assert_array_equal(flags, expected)
-    assert index.n_single_cells == int(np.count_nonzero(flags))
+    assert index.mark_single_layers() == int(np.count_nonzero(flags))
     assert 0 < np.count_nonzero(flags) < flags.size  # both kinds occur
 
 
@@ -101,6 +103,7 @@ def test_a_mesh_with_shared_edges_and_vertices_only_is_one_layer():
     xy = rng.uniform(0.0, 30.0, size=(300, 2))
     v = np.column_stack([xy + UTM, rng.normal(size=300)])
     index = GridIndex(v, Delaunay(xy).simplices)
+    index.mark_single_layers()
     assert _flags(index).all()
 
 
@@ -116,13 +119,17 @@ def _points(v: np.ndarray, f: np.ndarray, rng: np.random.Generator) -> np.ndarra
 
 def test_the_hinted_query_is_the_full_query_for_any_hint():
     rng = np.random.default_rng(11)
+    z_refs = (np.inf, 2.0, -0.5)
     for v, f in (_two_sheets(5), _two_sheets(6)):
         index = GridIndex(v, f)
         rows = index.n_faces
         pts = _points(v, f, rng)
-        for x, y in pts:
-            for z_ref in (np.inf, 2.0, -0.5):
-                want = index.query(x, y, z_ref)
+        # the answers of the unmarked index: every candidate of the cell tested
+        wants = [[index.query(x, y, z_ref) for z_ref in z_refs] for x, y in pts]
+        assert index.mark_single_layers() > 0
+        for (x, y), want_xy in zip(pts, wants, strict=True):
+            for z_ref, want in zip(z_refs, want_xy, strict=True):
+                assert index.query(x, y, z_ref) == want or np.isnan(want[0])
                 _, _, _, _, row = _kernels.grid_ground(index._buf, index.vertices, x, y, z_ref, -1)
                 hints = (-1, row, rows, rows + 7, -5, *rng.integers(0, rows, 3))
                 for hint in hints:
@@ -137,6 +144,7 @@ def test_the_hint_is_tried_first_and_found_again():
     # layer and the point inside its triangle, that row is the answer again
     v, f = _two_sheets(9)
     index = GridIndex(v, f)
+    index.mark_single_layers()
     t = np.linspace(0.0, 1.0, 2000)
     xs, ys = UTM[0] + 6.0 + 28.0 * t, UTM[1] + 8.0 + 24.0 * t  # under the deck and beside it
     hint = -1

@@ -197,6 +197,7 @@ def ground_of(surface: Any) -> tuple[int, Vec, Vec]:
         grid = np.array([hf.dx, hf.dy, hf.x0, hf.y0], dtype=np.float64)
         return kern.GROUND_HEIGHTFIELD, z, grid
     index = surface._index("grid")
+    index.mark_single_layers()  # where the hinted query may trust its hint (grid_ground)
     return kern.GROUND_GRID, index.vertices, index._buf
 
 

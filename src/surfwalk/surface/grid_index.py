@@ -17,8 +17,11 @@ entry (about four), and 8 per cell): the index keeps no copy of the coordinates.
 three int32 vertex indices into the mesh's own vertex array (shared with the Surface, which
 never changes it), and the rows are sorted by the cell of the triangle's centroid, so a cell's
 candidates are a few contiguous reads; ``face_id`` maps a row back to the caller's face index.
-The cell lists hold 2-byte offsets from a per-cell base row (4-byte rows when a cell spans more
-than 65,535 rows).
+The cell lists hold 2-byte offsets below a per-cell base row, the cell's largest (4-byte rows
+when a cell spans more than 65,535 rows), so that the first candidate is read from the cell
+itself. ``mark_single_layers`` (asked for by crowds, not part of the build) marks every cell
+none of whose triangles overlaps another seen from above (SINGLE_LAYER, an exact pairwise test):
+a query there stops at the first triangle that certainly holds the point in its interior.
 
 The cells are laid over coordinates relative to the centre (cx, cy) of the mesh's xy bounds,
 used only where that subtraction is exact for every coordinate in the grid (Sterbenz's lemma:
@@ -205,12 +208,23 @@ class GridIndex:
             self._allocate(params, n_cell_ints + 4 * m + refs)
             self.ints[n_cell_ints : n_cell_ints + 4 * m] = rows
             _kernels.grid_lists(v, self.params, pad, ref_count, self.ints, True)
-        self.n_single_cells = int(_kernels.grid_layers(v, self.ints, self.params))
         if face_ids is not None:  # ascending: ties (lowest index) still go the same way
             rows = self.face_id
             rows[:] = np.asarray(face_ids, dtype=np.int64)[rows]
         self.n_refs = int(refs)
+        self._single_cells: int | None = None
         self.query = self._make_query()
+
+    def mark_single_layers(self) -> int:
+        """Mark the cells none of whose triangles overlaps another seen from above (SINGLE_LAYER,
+        an exact pairwise test: about 0.2 s per million triangles on this machine's two cores),
+        so that a query there stops at the first triangle that certainly holds the point in its
+        interior; every answer stays the same. Once per index (later calls return at once);
+        returns the number of cells marked. Not part of the build (the build's time is a goal):
+        the motion kernel's crowds ask for it, for their hinted queries (grid_ground)."""
+        if self._single_cells is None:
+            self._single_cells = int(self._k.grid_layers(self.vertices, self.ints, self.params))
+        return self._single_cells
 
     def _allocate(self, params: NDArray[np.float64], n_ints: int) -> None:
         """One float64 buffer [params | ints (n_ints int32)], and its two views.
