@@ -21,10 +21,12 @@ multiply-adds; q / |q| is a division; pose.slerp's sin(·)/sin(theta)). Two exce
   same up to the first frame that has an event within the tolerance after its time (t = 395/60 s:
   4.5 + 25/12 s lands 1 ulp late), which it processes one frame earlier.
 
-The fixtures themselves hold on the kind of machine they were written on (x86-64 with AVX-512,
-numpy's SVML exp and sin): with NPY_DISABLE_CPU_FEATURES="AVX512_SPR AVX512_ICL X86_V4" the
-``hills`` terrain's heights differ in the last bits and even the reference model leaves them at
-t = 6.25 s.
+The fixtures themselves hold bit for bit on the kind of machine they were written on (x86-64 with
+AVX-512, where numpy's exp and sin are SVML's): with NPY_DISABLE_CPU_FEATURES="AVX512_SPR AVX512_ICL
+X86_V4" the ``hills`` terrain's heights differ in the last bits, and the reference model and the
+Walker leave the fixtures by up to 3.6e-15 m (measured). On such a machine (FIXTURE_MACHINE false)
+the fixture comparisons allow OTHER_MACHINE_ULPS; the Walker against the reference model, driven on
+the same machine, stays bit for bit everywhere.
 """
 
 from __future__ import annotations
@@ -48,6 +50,11 @@ from surfwalk.motion.script import parse_script
 from surfwalk.motion.timing import event_time
 from surfwalk.surface import terrain
 
+try:  # numpy >= 2
+    from numpy._core._multiarray_umath import __cpu_features__
+except ImportError:  # pragma: no cover
+    from numpy.core._multiarray_umath import __cpu_features__
+
 FIXTURES = Path(__file__).parent / "fixtures" / "lecture"
 sys.path.insert(0, str(FIXTURES))
 from write_lecture_fixtures import COLUMNS, FPS, TOUR, fixture_name  # noqa: E402
@@ -56,6 +63,10 @@ from write_lecture_fixtures import COLUMNS, FPS, TOUR, fixture_name  # noqa: E40
 #: units in the last place of max(|value|, 1).
 POWER_MODE = ("exponential", False)
 POWER_ULPS = 2.0
+#: Whether numpy here dispatches to the AVX-512 (SVML) loops the fixtures were written with.
+FIXTURE_MACHINE = bool(__cpu_features__.get("AVX512_SKX", False))
+#: Elsewhere, how far (units in the last place of max(|value|, 1)) the fixtures may be.
+OTHER_MACHINE_ULPS = 4.0
 
 
 def _read(name: str) -> np.ndarray:
@@ -87,11 +98,24 @@ def _differing_frames(got: np.ndarray, expected: np.ndarray) -> np.ndarray:
     return np.flatnonzero(np.any(got.view(np.uint64) != expected.view(np.uint64), axis=1))
 
 
+def _ulps(got: np.ndarray, expected: np.ndarray) -> float:
+    """The largest difference in units in the last place of max(|value|, 1)."""
+    return float((np.abs(got - expected) / np.spacing(np.maximum(np.abs(expected), 1.0))).max())
+
+
 def _assert_bit_for_bit(got: np.ndarray, expected: np.ndarray) -> None:
     differing = _differing_frames(got, expected)
     assert differing.size == 0, (
         f"{differing.size} frames differ, first at t={expected[differing[0], 0]}"
     )
+
+
+def _assert_fixture(got: np.ndarray, fixture: np.ndarray) -> None:
+    """Bit for bit on the fixtures' kind of machine, else within OTHER_MACHINE_ULPS (module doc)."""
+    if FIXTURE_MACHINE:
+        _assert_bit_for_bit(got, fixture)
+    else:
+        assert got.shape == fixture.shape and _ulps(got, fixture) <= OTHER_MACHINE_ULPS
 
 
 def _libm_power(dt: float, factor: float = 0.08, fps: float = 60.0) -> float:
@@ -104,7 +128,7 @@ def test_the_reference_model_reproduces_the_lecture_tour_bit_for_bit(  # type: i
     hills, mode: str, per_frame: bool
 ) -> None:
     expected = _read(fixture_name(mode, per_frame))
-    _assert_bit_for_bit(_drive(ReferenceWalker, hills, mode, per_frame), expected)
+    _assert_fixture(_drive(ReferenceWalker, hills, mode, per_frame), expected)
 
 
 @pytest.mark.parametrize(("mode", "per_frame"), [m for m in MODES if m != POWER_MODE])
@@ -112,7 +136,9 @@ def test_walker_with_motion_params_lecture_reproduces_the_lecture_tour_bit_for_b
     hills, mode: str, per_frame: bool
 ) -> None:
     expected = _read(fixture_name(mode, per_frame))
-    _assert_bit_for_bit(_drive(Walker, hills, mode, per_frame), expected)
+    got = _drive(Walker, hills, mode, per_frame)
+    _assert_fixture(got, expected)
+    _assert_bit_for_bit(got, _drive(ReferenceWalker, hills, mode, per_frame))
 
 
 def test_in_the_time_based_exponential_mode_only_np_power_differs(  # type: ignore[no-untyped-def]
@@ -120,8 +146,7 @@ def test_in_the_time_based_exponential_mode_only_np_power_differs(  # type: igno
 ) -> None:
     got = _drive(Walker, hills, *POWER_MODE)
     expected = _read(fixture_name(*POWER_MODE))
-    ulps = np.abs(got - expected) / np.spacing(np.maximum(np.abs(expected), 1.0))
-    assert ulps.max() <= POWER_ULPS
+    assert _ulps(got, expected) <= (POWER_ULPS if FIXTURE_MACHINE else OTHER_MACHINE_ULPS)
     monkeypatch.setattr(interp, "exponential_remaining", _libm_power)
     _assert_bit_for_bit(got, _drive(ReferenceWalker, hills, *POWER_MODE))
 
@@ -131,7 +156,8 @@ def test_item_11s_rounding_fix_changes_the_frame_counted_tour_from_its_first_use
 ) -> None:
     tolerance = MotionParams().event_tolerance
     assert tolerance > 0.0
-    expected = _read(fixture_name("linear", True))
+    # the lecture's drive (tolerance 0; the fixture itself on the fixtures' kind of machine)
+    expected = _drive(Walker, hills, "linear", True)
     got = _drive(Walker, hills, "linear", True, event_tolerance=tolerance)
     # the tour's key events: each hold's k-th repeat before its release (a press-release script)
     events, _ = script_events(parse_script(TOUR))
