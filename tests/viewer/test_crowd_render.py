@@ -19,6 +19,7 @@ from surfwalk.motion.crowd import Crowd
 from surfwalk.pose import perspective, pose_to_matrix, quat_from_yaw
 from surfwalk.surface import Surface, terrain
 from surfwalk.viewer import meshes
+from surfwalk.viewer.app import mean_row
 from surfwalk.viewer.crowd_lod import (
     HYSTERESIS,
     LEVELS,
@@ -384,3 +385,9 @@ def test_an_error_in_the_crowds_tick_reaches_the_frame(renderer: Renderer, hills
     finally:
         ticker.close()
     renderer.draw(view, renderer.projection(), model=model, sphere_radius=RADIUS)  # draws again
+
+
+def test_the_recorded_crowd_mean_is_the_mean_of_the_positions() -> None:
+    state = np.random.default_rng(5).uniform(-500.0, 500.0, (1001, 12))
+    p = state[:, 4:7]  # as a Crowd's positions: columns of a wider array
+    assert np.allclose(mean_row(p), [p[:, k].sum() / len(p) for k in range(3)], rtol=0, atol=1e-9)

@@ -611,10 +611,17 @@ class App:
                 "crowd": 0 if self.crowd is None else len(self.crowd),
                 "crowd_levels": self.renderer.stats.crowd_levels,
                 "crowd_mean_position": (
-                    None if self.crowd is None else self.crowd.positions.mean(axis=0)
+                    None if self.crowd is None else mean_row(self.crowd.positions)
                 ),
             }
         )
+
+
+def mean_row(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The mean of the rows of ``a`` (n, k), n > 0, as one matrix-vector product: a Crowd's
+    positions are columns of a wider array, whose ``mean(axis=0)`` took 10 ms a frame for 100,000
+    walkers under load, the product 1.6 ms."""
+    return np.ones(len(a)) @ a / len(a)
 
 
 def terrain_label(arg: str) -> str:
