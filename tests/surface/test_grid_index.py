@@ -150,8 +150,8 @@ def test_cells_list_exactly_the_triangles_whose_padded_box_they_touch():
     for c in range(nx * ny):
         i, j = c % nx, c // nx
         base = cells[2 * c + 1] & _kernels.BASE_MASK  # the top bit: SINGLE_LAYER
-        rows = base - ids16[cells[2 * c] : cells[2 * c + 2]].astype(np.int64)
-        assert (np.diff(rows) < 0).all()  # descending from the base row
+        rows = base + ids16[cells[2 * c] : cells[2 * c + 2]].astype(np.int64)
+        assert (np.diff(rows) > 0).all()
         x0, y0 = gx0 + i / inv_s, gy0 + j / inv_s
         x1, y1 = x0 + 1 / inv_s, y0 + 1 / inv_s
         surely = (lo[:, 0] < x1 - pad) & (hi[:, 0] > x0 + pad)

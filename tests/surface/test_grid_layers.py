@@ -59,7 +59,7 @@ def _cell_rows(index: GridIndex) -> list[list[int]]:
     out = []
     for c in range(nx * ny):
         base = int(cells[2 * c + 1]) & _kernels.BASE_MASK
-        out.append([base - int(k) for k in ids16[cells[2 * c] : cells[2 * c + 2]]])
+        out.append([base + int(k) for k in ids16[cells[2 * c] : cells[2 * c + 2]]])
     return out
 
 

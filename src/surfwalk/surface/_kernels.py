@@ -304,11 +304,10 @@ see vertical_hit) and the layout of the one int32 array ``ints``:
 ``cells`` interleaves, per grid cell c (n = nx*ny + 1 cells, the last one the empty 'outside'
 cell), the start of its list and a base row: cells[2c] = start, cells[2c + 1] = base,
 cells[2c + 2] = end. Row r is the triangle ``corners[3r : 3r + 3]`` (vertex indices), face
-``face_id[r]`` of the caller. ``ids`` lists the rows of every cell in descending order, as
-uint16 offsets below the cell's base, its largest row (two per int32 slot; the first offset is
-0; rows listed in one cell are close together because triangles are stored in cell order), or,
-when some cell spans more than 65,535 rows (P_WIDE = 1), as absolute int32 rows. The top bit of
-the base is the cell's SINGLE_LAYER flag. Few array arguments per compiled call (numba's dispatcher unboxes each
+``face_id[r]`` of the caller. ``ids`` lists the rows of every cell as uint16 offsets from the
+cell's base (two per int32 slot; rows listed in one cell are close together because triangles
+are stored in cell order), or, when some cell spans more than 65,535 rows (P_WIDE = 1), as
+absolute int32 rows. The top bit of the base is the cell's SINGLE_LAYER flag. Few array arguments per compiled call (numba's dispatcher unboxes each
 one), and 2 bytes per list entry instead of 4."""
 
 UINT16_SPAN = 65_535
@@ -497,8 +496,8 @@ def grid_sort_pack(f, keys, key_count, face_id, corners):  # pragma: no cover
 @njit(cache=True, nogil=True, error_model="numpy")
 def grid_lists(verts, params, pad, ref_count, ints, wide):  # pragma: no cover
     """Fill the cells and lists of ``ints`` (layout in N_PARAMS's docstring) from its rows and
-    grid_count's ref_count (consumed). Rows are visited last first, so every cell lists
-    descending rows and its base is its first (largest) one. Returns the largest row span of one cell (with wide
+    grid_count's ref_count (consumed). Rows are visited in order, so every cell lists ascending
+    rows and its base is its first one. Returns the largest row span of one cell (with wide
     False the uint16 offsets are only right when it is at most UINT16_SPAN). One thread: bands
     of cells on two threads measured no faster (the time is in scattered writes)."""
     gx0, gy0, inv_s = params[P_GX0], params[P_GY0], params[P_INV_S]
@@ -518,7 +517,7 @@ def grid_lists(verts, params, pad, ref_count, ints, wide):  # pragma: no cover
     ints[2 * n] = total
     ints[2 * n + 1] = 0
     span = 0
-    for r in range(corners.shape[0] // 3 - 1, -1, -1):
+    for r in range(corners.shape[0] // 3):
         ax, ay, bx, by, ccx, ccy = _tri_xy(
             verts, corners[3 * r], corners[3 * r + 1], corners[3 * r + 2], cx, cy
         )
@@ -535,7 +534,7 @@ def grid_lists(verts, params, pad, ref_count, ints, wide):  # pragma: no cover
                     continue
                 if k == ints[2 * c]:
                     ints[2 * c + 1] = r
-                off = ints[2 * c + 1] - r
+                off = r - ints[2 * c + 1]
                 span = max(span, off)
                 ids16[k] = off
     return span
@@ -631,10 +630,10 @@ def _layers_impl(verts, corners, cells, ids32, ids16, wide, n, bound):  # pragma
         base = cells[2 * c + 1] & BASE_MASK
         single = True
         for k in range(start, stop):
-            ra = ids32[k] if wide else base - ids16[k]
+            ra = ids32[k] if wide else base + ids16[k]
             a = _tri_of_row(verts, corners, ra)
             for j in range(k + 1, stop):
-                rb = ids32[j] if wide else base - ids16[j]
+                rb = ids32[j] if wide else base + ids16[j]
                 if not _interiors_disjoint(a, _tri_of_row(verts, corners, rb), bound):
                     single = False
                     break
@@ -658,37 +657,42 @@ def _grid_cell(params, px, py):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _hit_list(
-    verts, corners, face_id, ids, base, sgn, start, stop, x, y, z_ref, bound, single
-):  # pragma: no cover
-    """(z, row) of the highest hit <= z_ref among rows base + sgn * ids[start:stop] (row -1:
-    none; sgn -1: the uint16 offsets below the base row, the first one 0; +1: absolute rows);
-    equal heights: the lowest original face index face_id[row]. ``single``: the rows are
-    pairwise disjoint seen from above (SINGLE_LAYER), so a point certainly inside one of them
-    is in no other: its hit is the answer (none above z_ref), the rest is not tested.
+def _row_hit(verts, corners, t, x, y, bound):  # pragma: no cover
+    """vertical_hit_inside of row t's triangle (unsigned t: no wraparound on the corner reads).
 
-    A cell lists its rows in descending storage order: the triangles whose centroid is in the
-    cell before those of the cells before it, and it is those that mostly hold the cell's
-    points (the others only reach in); the first is the base row itself, tested without
-    waiting for the list. The edge functions take
-    differences of the caller's coordinates (vertex - point): where the centre is used,
-    (v - c) - (p - c) == v - p exactly (both subtractions are exact), so this is the centred
-    computation without its two subtractions per vertex."""
+    The edge functions take differences of the caller's coordinates (vertex - point): where the
+    centre is used, (v - c) - (p - c) == v - p exactly (both subtractions are exact), so this
+    is the centred computation without its two subtractions per vertex."""
+    ia = corners[3 * t]
+    ib = corners[3 * t + 1]
+    ic = corners[3 * t + 2]
+    return vertical_hit_inside(
+        verts[ia, 0], verts[ia, 1], verts[ia, 2],
+        verts[ib, 0], verts[ib, 1], verts[ib, 2],
+        verts[ic, 0], verts[ic, 1], verts[ic, 2],
+        x, y, bound,
+    )  # fmt: skip
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _hit_list(
+    verts, corners, face_id, ids, base, start, stop, x, y, z_ref, bound, single
+):  # pragma: no cover
+    """(z, row) of the highest hit <= z_ref among rows base + ids[start:stop] (row -1: none);
+    equal heights: the lowest original face index face_id[row].
+
+    ``single``: the rows are pairwise disjoint seen from above (SINGLE_LAYER), so a point
+    certainly inside one of them is in no other: its hit is the answer (none above z_ref) and
+    the rest is not tested. They are then visited last first: a cell lists its rows in storage
+    order, the triangles whose centroid is in the cell after those of the cells before it, and
+    it is those that mostly hold the cell's points (the others only reach in)."""
     best = -np.inf
     best_face = -1
-    for k in range(start, stop):
-        # unsigned: no wraparound on the corner reads
-        t = np.uint32(base if (k == start) & (sgn < 0) else base + sgn * ids[k])
-        ia = corners[3 * t]
-        ib = corners[3 * t + 1]
-        ic = corners[3 * t + 2]
-        hit, z, inside = vertical_hit_inside(
-            verts[ia, 0], verts[ia, 1], verts[ia, 2],
-            verts[ib, 0], verts[ib, 1], verts[ib, 2],
-            verts[ic, 0], verts[ic, 1], verts[ic, 2],
-            x, y, bound,
-        )  # fmt: skip
-        if inside and single:
+    for j in range(stop - start):
+        k = stop - 1 - j if single else start + j
+        t = np.uint32(base + ids[k])
+        hit, z, inside = _row_hit(verts, corners, t, x, y, bound)
+        if single and inside:
             if z <= z_ref:
                 return z, int(t)
             return -np.inf, -1
@@ -708,13 +712,9 @@ def _grid_cell_hit(
     single = cells[2 * cell + 1] < 0
     ids32, ids16, wide = ids
     if wide:
-        return _hit_list(
-            verts, corners, face_id, ids32, 0, 1, start, stop, x, y, z_ref, bound, single
-        )
+        return _hit_list(verts, corners, face_id, ids32, 0, start, stop, x, y, z_ref, bound, single)
     base = cells[2 * cell + 1] & BASE_MASK
-    return _hit_list(
-        verts, corners, face_id, ids16, base, -1, start, stop, x, y, z_ref, bound, single
-    )
+    return _hit_list(verts, corners, face_id, ids16, base, start, stop, x, y, z_ref, bound, single)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")

@@ -17,9 +17,8 @@ entry (about four), and 8 per cell): the index keeps no copy of the coordinates.
 three int32 vertex indices into the mesh's own vertex array (shared with the Surface, which
 never changes it), and the rows are sorted by the cell of the triangle's centroid, so a cell's
 candidates are a few contiguous reads; ``face_id`` maps a row back to the caller's face index.
-The cell lists hold 2-byte offsets below a per-cell base row, the cell's largest (4-byte rows
-when a cell spans more than 65,535 rows), so that the first candidate is read from the cell
-itself. ``mark_single_layers`` (asked for by crowds, not part of the build) marks every cell
+The cell lists hold 2-byte offsets from a per-cell base row (4-byte rows when a cell spans more
+than 65,535 rows). ``mark_single_layers`` (asked for by crowds, not part of the build) marks every cell
 none of whose triangles overlaps another seen from above (SINGLE_LAYER, an exact pairwise test):
 a query there stops at the first triangle that certainly holds the point in its interior.
 
