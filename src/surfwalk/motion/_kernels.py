@@ -109,6 +109,8 @@ F_POP_U = 45  # a pending pop: where on the segment (fraction; inf: none),
 F_POP_DZ = 46  # its height (m),
 F_POP_T = 47  # its time (time-based modes; inf in frame-counted ones)
 NF = 48
+#: F_ROT's theta when the segment's slerp is one quaternion for every t (it does not turn).
+ROT_FIXED = -1.0
 # int state ints (n, NI)
 I_FRAMES = 0  # the lecture's i: updates after the one that started the segment
 I_FRESH = 1  # no update has run since the segment started
@@ -268,7 +270,8 @@ def _slerp4(
 @numba.njit(**_INLINE)
 def _rot_setup(F: Any, i: int) -> None:
     """Prepare the segment's slerp(q0, q_t, ·) once (_slerp_prep): q0 normalized in place;
-    F_ROT = (b (4), theta, sin(theta) or 0)."""
+    F_ROT = (b (4), theta, sin(theta) or 0), or (the slerp (4), ROT_FIXED, 0) when it is the
+    same for every t."""
     q0, r = F_SEG_Q0, F_ROT
     p = _slerp_prep(
         F[i, q0], F[i, q0 + 1], F[i, q0 + 2], F[i, q0 + 3],
@@ -277,6 +280,12 @@ def _rot_setup(F: Any, i: int) -> None:
     F[i, q0], F[i, q0 + 1], F[i, q0 + 2], F[i, q0 + 3] = p[0], p[1], p[2], p[3]
     F[i, r], F[i, r + 1], F[i, r + 2], F[i, r + 3] = p[4], p[5], p[6], p[7]
     F[i, r + 4], F[i, r + 5] = p[8], p[9]
+    if p[9] == 0.0 and p[0] == p[4] and p[1] == p[5] and p[2] == p[6] and p[3] == p[7]:
+        # a segment that does not turn: the normalized lerp's a + (b − a)·t is a (a zero as
+        # +0) for every t, so its slerp is one quaternion, computed once (theta = −1 says so)
+        c = _slerp_eval(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], 0.0, 0.0)
+        F[i, r], F[i, r + 1], F[i, r + 2], F[i, r + 3] = c[0], c[1], c[2], c[3]
+        F[i, r + 4] = ROT_FIXED
 
 
 @numba.njit(cache=True)
@@ -290,6 +299,10 @@ def rot_setup_all(F: Any) -> None:
 def _rot_at(F: Any, i: int, t: float, out: int) -> None:
     """F[i, out:out+4] = slerp(q0, q_t, t) from the prepared F_ROT."""
     q0, r = F_SEG_Q0, F_ROT
+    if F[i, r + 4] == ROT_FIXED:  # a segment that does not turn (_rot_setup)
+        for c in range(4):
+            F[i, out + c] = F[i, r + c]
+        return
     r0, r1, r2, r3 = _slerp_eval(
         F[i, q0], F[i, q0 + 1], F[i, q0 + 2], F[i, q0 + 3],
         F[i, r], F[i, r + 1], F[i, r + 2], F[i, r + 3], F[i, r + 4], F[i, r + 5], t,
