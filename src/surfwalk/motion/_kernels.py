@@ -197,11 +197,33 @@ def _dot4(
     return _fma(a3, b3, _fma(a2, b2, _fma(a1, b1, _fma(a0, b0, 0.0))))
 
 
+def _div4_typing(typingctx: Any, w: Any, x: Any, y: Any, z: Any, n: Any) -> Any:
+    """(w/n, x/n, y/n, z/n) as one vector division (each lane IEEE-rounded: the same bits)."""
+    f8 = types.float64
+    sig = types.UniTuple(f8, 4)(f8, f8, f8, f8, f8)
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        vt = ir.VectorType(ir.DoubleType(), 4)
+        v = ir.Constant(vt, ir.Undefined)
+        d = ir.Constant(vt, ir.Undefined)
+        for k in range(4):
+            v = builder.insert_element(v, args[k], ir.Constant(ir.IntType(32), k))
+            d = builder.insert_element(d, args[4], ir.Constant(ir.IntType(32), k))
+        q = builder.fdiv(v, d)
+        out = [builder.extract_element(q, ir.Constant(ir.IntType(32), k)) for k in range(4)]
+        return context.make_tuple(builder, signature.return_type, out)
+
+    return sig, codegen
+
+
+_div4: Any = intrinsic(_div4_typing)
+
+
 @numba.njit(**_INLINE)
 def _unit4(w: float, x: float, y: float, z: float) -> tuple[float, float, float, float]:
     """pose.normalize_quat: q / np.linalg.norm(q) (a division, not a product by 1/|q|)."""
     n = math.sqrt(_dot4(w, x, y, z, w, x, y, z))
-    return w / n, x / n, y / n, z / n
+    return _div4(w, x, y, z, n)
 
 
 @numba.njit(**_INLINE)
@@ -619,8 +641,17 @@ def _find_pop(F: Any, i: int, tc: float, prm: Any, kind: int, hz: Any, gb: Any) 
     ex_, ey_, ez_ = F[i, F_TP] - x0, F[i, F_TP + 1] - y0, F[i, F_TP + 2] - z0
     length = math.sqrt(ex_ * ex_ + ey_ * ey_)
     ga, _, _, nza = _ground(kind, hz, gb, x0, y0, (z0 - h) + sh)
-    gbb, _, _, nzb = _ground(kind, hz, gb, x0 + ex_, y0 + ey_, (z0 + ez_ - h) + sh)
-    if ga != ga or gbb != gbb:
+    if ga != ga:
+        return
+    xb, yb, zb_ref = x0 + ex_, y0 + ey_, (z0 + ez_ - h) + sh
+    if kind == GROUND_HEIGHTFIELD and xb == F[i, F_TP] and yb == F[i, F_TP + 1] and xb * yb != 0.0:
+        # the target's own point (not a signed zero): a heightfield's ground there is the
+        # step's (F_TGZ, F_TN), whatever z_ref, which only says whether it counts
+        gbb = F[i, F_TGZ] if F[i, F_TGZ] <= zb_ref else math.nan
+        nzb = F[i, F_TN + 2]
+    else:
+        gbb, _, _, nzb = _ground(kind, hz, gb, xb, yb, zb_ref)
+    if gbb != gbb:
         return
     ta = _tan(nza)
     tb = _tan(nzb)
@@ -805,7 +836,8 @@ def _pose(i: int, t: float, prm: Any, F: Any, ints: Any, kind: int, hz: Any, gb:
         g, _, _, _, row = _ground_hinted(kind, hz, gb, x, y, z_ref, ints[i, I_HINT])
         if g != g:  # a straight line more than step_height under a crest takes the top
             g, _, _, _, row = _ground_hinted(kind, hz, gb, x, y, math.inf, ints[i, I_HINT])
-        ints[i, I_HINT] = row
+        if kind != GROUND_HEIGHTFIELD:  # (a heightfield needs no hint: no store per walker)
+            ints[i, I_HINT] = row
         if g == g:
             F[i, F_SH + 2] = g + h
     tau = prm[P_ZTAU]
