@@ -305,7 +305,7 @@ def _rot_setup(F: Any, i: int) -> None:
     if p[9] == 0.0 and p[0] == p[4] and p[1] == p[5] and p[2] == p[6] and p[3] == p[7]:
         # a segment that does not turn: the normalized lerp's a + (b − a)·t is a (a zero as
         # +0) for every t, so its slerp is one quaternion, computed once (theta = −1 says so)
-        c = _slerp_eval(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], 0.0, 0.0)
+        c = _unit4(p[0] + 0.0, p[1] + 0.0, p[2] + 0.0, p[3] + 0.0)  # _slerp_eval's lerp at t = 0
         F[i, r], F[i, r + 1], F[i, r + 2], F[i, r + 3] = c[0], c[1], c[2], c[3]
         F[i, r + 4] = ROT_FIXED
 
