@@ -466,7 +466,7 @@ class App:
 
     def _extend_trail(self) -> None:
         p = self.walker.position
-        if not self.trail or float(np.linalg.norm(p - self.trail[-1])) >= TRAIL_SPACING_M:
+        if not self.trail or math.dist(p, self.trail[-1]) >= TRAIL_SPACING_M:
             self.trail.append(p)
 
     def draw(self, view: Mat, proj: Mat, eye: Mat) -> None:

@@ -22,6 +22,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -241,6 +242,19 @@ SERIES: tuple[tuple[str, str], ...] = (
 )
 
 
+@numba.njit(cache=True)
+def _keep_largest(t: Vec, v: Vec, column: int, new: bool, time: float, values: Vec) -> None:
+    """Column ``column`` of the rings ``t``, ``v`` (n, size) takes ``values`` (n,) at ``time``:
+    all of them in a new bin, else each that is larger than the bin's (or the bin has none).
+    One compiled call: the viewer adds samples every frame, and a dozen small numpy calls per
+    sample cost more than the samples."""
+    for i in range(values.shape[0]):
+        x, current = values[i], v[i, column]
+        if new or x > current or (math.isnan(current) and not math.isnan(x)):
+            v[i, column] = x
+            t[i, column] = time
+
+
 class _BinnedRing:
     """``n`` series sampled at the same times: per time bin of ``seconds / bins`` (bins counted
     from t = 0, so a bin's point stays put as the window moves) the largest sample of each series
@@ -262,17 +276,12 @@ class _BinnedRing:
     def add(self, t: float, values: Vec) -> None:
         """One sample of every series (``values`` (n,), NaN for none) at time ``t`` (s)."""
         b = math.floor(t / self.bin_s)
-        h = self._head
-        if b != self._bin:
-            h = self._head = (h + 1) % self.t.shape[1]
-            self._heads[:] = h
+        new = b != self._bin
+        if new:
+            self._head = (self._head + 1) % self.t.shape[1]
+            self._heads[:] = self._head
             self._bin = b
-            self.t[:, h], self.v[:, h] = t, values
-            return
-        current = self.v[:, h]
-        larger = (values > current) | (np.isnan(current) & ~np.isnan(values))
-        self.v[larger, h] = values[larger]
-        self.t[larger, h] = t
+        _keep_largest(self.t, self.v, self._head, new, t, values)
 
     def window(self, now: float) -> tuple[Vec, Vec]:
         """(times, values), each (n, bins + 2), oldest first; NaN values outside the window of
@@ -306,6 +315,7 @@ class History:
             for b, seconds in zip(blocks, (V_HISTORY_S, HISTORY_S, HISTORY_S), strict=True)
         )
         self._sample = np.empty((len(SERIES), walkers))
+        self._frame = np.empty(1)
 
     def add(self, t: float, probes: Sequence[Probe]) -> None:
         """One sample of every walker's probe (in walker order) at time ``t`` (s)."""
@@ -319,7 +329,8 @@ class History:
 
     def add_frame(self, t: float, frame_s: float) -> None:
         """The displayed frame at time ``t`` (s) took ``frame_s`` s since the previous one."""
-        self._frames.add(t, np.array([1000.0 * frame_s]))
+        self._frame[0] = 1000.0 * frame_s
+        self._frames.add(t, self._frame)
 
     def window(self, now: float) -> tuple[Vec, Vec]:
         """(times, values), each (walkers x len(SERIES) + 1, HISTORY_BINS + 2): the rows in plot

@@ -58,12 +58,14 @@ class Rect:
     height: float
 
 
-def layout(framebuffer: tuple[int, int], scale: float = 1.0) -> list[Rect]:
-    """One Rect per plot (TITLES order), stacked down the right edge of the framebuffer."""
+@functools.lru_cache(maxsize=8)
+def layout(framebuffer: tuple[int, int], scale: float = 1.0) -> tuple[Rect, ...]:
+    """One Rect per plot (TITLES order), stacked down the right edge of the framebuffer (the
+    same tuple for the same arguments: the frame's plots find their cached rows by it)."""
     w, h = PLOT_SIZE_PX[0] * scale, PLOT_SIZE_PX[1] * scale
     gap, margin = PLOT_GAP_PX * scale, PLOT_MARGIN_PX * scale
     left = framebuffer[0] - margin - w
-    return [Rect(left, margin + gap + k * (h + gap), w, h) for k in range(len(TITLES))]
+    return tuple(Rect(left, margin + gap + k * (h + gap), w, h) for k in range(len(TITLES)))
 
 
 @dataclass
