@@ -165,6 +165,7 @@ class SpringArmCamera:
         self.eye: Mat = np.zeros(3)
         #: Arm length used in the last frame as a fraction of the wanted one (1: not shortened).
         self.arm_fraction = 1.0
+        self._samples: Mat = np.zeros(0)
 
     @property
     def lag(self) -> float:
@@ -224,6 +225,12 @@ class SpringArmCamera:
         hit = surface.ground(p[0], p[1], z_ref)
         return hit is not None and (p[2] - hit.z) * hit.normal[2] < self.probe_radius
 
+    def _fractions(self, n: int) -> Mat:
+        """np.linspace(0, 1, n + 1), kept while n stays (the arm's length rarely changes)."""
+        if self._samples.shape[0] != n + 1:
+            self._samples = np.linspace(0.0, 1.0, n + 1)
+        return self._samples
+
     def _probe(self, obj: Mat, wanted: Mat) -> Mat:
         """The eye: along obj → wanted up to the first contact, then over the ground."""
         self.arm_fraction = 1.0
@@ -232,12 +239,12 @@ class SpringArmCamera:
             return wanted
         z_ref = self._z_ref(surface, obj)
         d = wanted - obj
-        length = float(np.linalg.norm(d))
+        length = math.sqrt(float(np.dot(d, d)))  # np.linalg.norm's value, without its checks
         eye = wanted
         if length > 0.0:
             spacing = max(SPRING_SAMPLE_SPACING * self.probe_radius, length / SPRING_MAX_SAMPLES)
             n = max(1, math.ceil(length / spacing))
-            s = np.linspace(0.0, 1.0, n + 1)
+            s = self._fractions(n)
             blocked = self._blocked(surface, obj + s[:, None] * d, z_ref)
             if blocked.any():
                 i = int(np.argmax(blocked))
