@@ -18,9 +18,9 @@ A walker's tick to time t (:func:`tick`, per walker):
 
 The state of every walker is two arrays: ``F`` (n, NF) float64 and ``ints`` (n, NI) int64, columns
 named by the ``F_*`` / ``I_*`` constants below; the keys are (8, n) arrays (rows 0-3 the current
-hold of each action, rows 4-7 an older released hold still delivering events); ``prm`` holds the
-options (``P_*``). The ground is queried inline: the heightfield query or the grid index's
-(surface/_kernels.py); obstacles (non-walkable faces) through the obstacle index
+hold of each action, rows 4-7 an older released hold still delivering events) and one (n,) array
+(each walker's earliest next event time, a lower bound); ``prm`` holds the options (``P_*``).
+The ground is queried inline: the heightfield query or the grid index's (surface/_kernels.py); obstacles (non-walkable faces) through the obstacle index
 (surface/_obstacle_kernels.py). numba's cache is keyed on a hash of this file *and* those two
 (motion/_numba_cache.py), so an edit to any of them recompiles.
 """
@@ -32,14 +32,16 @@ from typing import Any
 
 import numba
 import numpy as np
+from llvmlite import ir
 from numba import types
+from numba.core import cgutils
 from numba.extending import intrinsic
 
 from surfwalk.motion import _numba_cache
 
 _numba_cache.register()
 
-from surfwalk.surface._kernels import _hf_point, grid_query  # noqa: E402 (after the locator)
+from surfwalk.surface._kernels import _hf_point, grid_ground  # noqa: E402 (after the locator)
 from surfwalk.surface._obstacle_kernels import obstacle_nearest  # noqa: E402
 
 #: Options of the small per-walker helpers: inlined by LLVM (``forceinline``; numba's own
@@ -112,7 +114,8 @@ I_FRAMES = 0  # the lecture's i: updates after the one that started the segment
 I_FRESH = 1  # no update has run since the segment started
 I_STATUS = 2
 I_EVENTS = 3  # events processed
-NI = 4
+I_HINT = 4  # the grid index's row of the shown pose's last ground (a hint: any value is safe)
+NI = 5
 
 # options prm
 (
@@ -125,6 +128,39 @@ N_PARAMS = 30
 # P_COV_*: the coverage grid of a general mesh (motion/coverage.py): its corner (m), 1 / cell
 # size (1/m; 0: none) and cells; its cells (1.0: covered) follow the options in prm, row by row
 GROUND_HEIGHTFIELD, GROUND_GRID = 0, 1
+
+#: The tick asks for walker i + PREFETCH_AHEAD's state row while it computes walker i's (a
+#: software prefetch: the rows' cache misses overlap the work instead of stalling it; 1.17x less
+#: CPU per tick at 100,000 walkers, about the same for 2 to 12 ahead).
+PREFETCH_AHEAD = 4
+
+
+def _prefetch_row_impl(typingctx: Any, arr: Any, i: Any) -> Any:  # pragma: no cover
+    """Code of LLVM's prefetch (to write) of every cache line of the state row arr[i, :NF]."""
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        zero = context.get_constant(types.intp, 0)
+        ptr = cgutils.get_item_pointer(
+            context, builder, signature.args[0], ary, [args[1], zero], wraparound=False
+        )
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
+        base = builder.bitcast(ptr, i8p)
+        write, locality, data = ir.Constant(i32, 1), ir.Constant(i32, 3), ir.Constant(i32, 1)
+        for off in range(0, NF * 8 + 64, 64):  # the row need not start on a cache line
+            line = builder.gep(base, [ir.Constant(ir.IntType(64), off)])
+            builder.call(fn, [line, write, locality, data])
+        return context.get_dummy_value()
+
+    return types.void(arr, i), codegen
+
+
+_prefetch_row: Any = intrinsic(_prefetch_row_impl)
+"""_prefetch_row(F, i): ask for the cache lines of F[i] (compiled code only; a hint, never
+faults, even past the end)."""
 
 # ------------------------------------------------------------------------------- rotations
 # The lecture path does numpy's operations in numpy's order (motion/reference.py; the lecture
@@ -290,7 +326,9 @@ def _fractions(mode: int, dt: float, rate: float) -> tuple[float, float]:
         v = min(max(dt * rate, 0.0), 1.0)
         return v, v
     e = _FPS * max(dt, 0.0)
-    return 1.0 - (1.0 - _POS_FACTOR) ** e, 1.0 - (1.0 - _SLERP_FACTOR) ** e  # np.power's
+    # (1 − f)^e with the C library's pow, as np.power computes it (on AVX-512, numpy's own SVML
+    # pow rounds ~5 % of these differently: tests/motion/test_lecture_fixtures.py)
+    return 1.0 - (1.0 - _POS_FACTOR) ** e, 1.0 - (1.0 - _SLERP_FACTOR) ** e
 
 
 @numba.njit(**_INLINE)
@@ -367,11 +405,20 @@ def _ground(
     """(z, nx, ny, nz) of the ground under (x, y) at or below z_ref; NaN where there is none.
     ``kind`` GROUND_HEIGHTFIELD: hz the heights, gb = (dx, dy, x0, y0); GROUND_GRID: hz the
     vertices, gb the grid index's buffer."""
-    if kind == GROUND_HEIGHTFIELD:
-        z, nx, ny, nz, _ = _hf_point(hz, gb[0], gb[1], gb[2], gb[3], x, y, z_ref)
-    else:
-        z, nx, ny, nz, _ = grid_query(gb, hz, x, y, z_ref)
+    z, nx, ny, nz, _ = _ground_hinted(kind, hz, gb, x, y, z_ref, -1)
     return z, nx, ny, nz
+
+
+@numba.njit(**_INLINE)
+def _ground_hinted(
+    kind: int, hz: Any, gb: Any, x: float, y: float, z_ref: float, hint: int
+) -> tuple[float, float, float, float, int]:
+    """_ground and the grid index's row of the face found (-1: none; on a heightfield its
+    face), which the next query of the same walker takes as its ``hint``: the face tried first
+    (surface/_kernels.py grid_ground; the answer is the same for any hint)."""
+    if kind == GROUND_HEIGHTFIELD:
+        return _hf_point(hz, gb[0], gb[1], gb[2], gb[3], x, y, z_ref)
+    return grid_ground(gb, hz, x, y, z_ref, hint)
 
 
 @numba.njit(cache=True)
@@ -741,9 +788,11 @@ def _pose(i: int, t: float, prm: Any, F: Any, ints: Any, kind: int, hz: Any, gb:
     if prm[P_ON_GROUND] != 0.0:
         x = F[i, F_CP]
         y = F[i, F_CP + 1]
-        g = _ground(kind, hz, gb, x, y, (F[i, F_CP + 2] - h) + prm[P_STEP_HEIGHT])[0]
+        z_ref = (F[i, F_CP + 2] - h) + prm[P_STEP_HEIGHT]
+        g, _, _, _, row = _ground_hinted(kind, hz, gb, x, y, z_ref, ints[i, I_HINT])
         if g != g:  # a straight line more than step_height under a crest takes the top
-            g = _ground(kind, hz, gb, x, y, math.inf)[0]
+            g, _, _, _, row = _ground_hinted(kind, hz, gb, x, y, math.inf, ints[i, I_HINT])
+        ints[i, I_HINT] = row
         if g == g:
             F[i, F_SH + 2] = g + h
     tau = prm[P_ZTAU]
@@ -790,29 +839,85 @@ def _yaw_halves(turn: float) -> tuple[float, float, float, float]:
     return math.cos(yl / 2.0), math.sin(yl / 2.0), math.cos(yr / 2.0), math.sin(yr / 2.0)
 
 
-#: Rows of the tick's per-chunk summary after the 8 key rows (earliest next event per row): the
-#: latest segment start, whether any pose is unsettled (falling, a smoothing offset or a pending
-#: pop), the fewest frames of a frame-counted split (-1 when one has just started).
-S_SEG_T0_MAX, S_BUSY, S_FRAMES_MIN = 8, 9, 10
-N_SUMMARY = 11
+#: Rows of the tick's per-chunk summary: the earliest next event time (a lower bound: a hold
+#: released since may have no event then), the latest segment start, whether any pose is
+#: unsettled (falling, a smoothing offset or a pending pop), the fewest frames of a frame-counted
+#: split (-1 when one has just started).
+S_NEXT, S_SEG_T0_MAX, S_BUSY, S_FRAMES_MIN = 0, 1, 2, 3
+N_SUMMARY = 4
 #: Walkers per call of :func:`tick` on a thread, about (the walkers are split into equal chunks).
 TICK_CHUNK = 16384
 #: Crowds at least this large tick on all cores.
 PARALLEL_MIN_WALKERS = 8192
 
 
+@numba.njit(**_INLINE)
+def _events(
+    i: int, due: float, prm: Any, yaw: Any, kp: Any, kr: Any, kk: Any, kpend: Any, knext: Any,
+    F: Any, ints: Any, kind: int, hz: Any, gb: Any, ob: Any,
+) -> float:  # fmt: skip
+    """Walker i's due events (time <= due) in (time, action) order; returns its earliest next
+    event time (the least of its 8 key rows')."""
+    rate = prm[P_RATE]
+    _cap_events(i, due, rate, int(prm[P_MAX_EVENTS]), kp, kr, kk, kpend, knext)
+    frame_split = prm[P_PER_FRAME] != 0.0 and int(prm[P_MODE]) == 1
+    first = True
+    while True:
+        # the next due event: earliest time, ties in action order (an older hold first)
+        best_r = -1
+        best_te = math.inf
+        for a in range(4):
+            for slot in range(2):
+                r = a + 4 * (1 - slot)
+                if knext[r, i] > due:
+                    continue
+                if not kpend[r, i]:
+                    knext[r, i] = math.inf
+                    continue
+                te = kp[r, i] + kk[r, i] / rate  # timing.event_time
+                if te >= kr[r, i]:
+                    kpend[r, i] = False
+                    knext[r, i] = math.inf
+                    continue
+                if te < best_te:
+                    best_te = te
+                    best_r = r
+        if best_r < 0:
+            break
+        kk[best_r, i] += 1
+        te = kp[best_r, i] + kk[best_r, i] / rate
+        if te >= kr[best_r, i]:
+            kpend[best_r, i] = False
+            knext[best_r, i] = math.inf
+        else:
+            knext[best_r, i] = te
+        if first and frame_split:
+            # as the lecture's figure: this frame first ends its share of the running split
+            _linear_frame(F, ints, i, prm[P_RATIO])
+        first = False
+        _event(i, best_te, best_r % 4, prm, yaw, F, ints, kind, hz, gb, ob)
+    nxt = math.inf
+    for r in range(8):
+        nxt = min(nxt, knext[r, i])
+    return nxt
+
+
 @numba.njit(nogil=True, **_CALLED)
 def tick(
-    prm: Any, kp: Any, kr: Any, kk: Any, kpend: Any, knext: Any, F: Any, ints: Any, hz: Any,
-    gb: Any, ob: Any, summary: Any, k: int,
+    prm: Any, kp: Any, kr: Any, kk: Any, kpend: Any, knext: Any, kany: Any, F: Any, ints: Any,
+    hz: Any, gb: Any, ob: Any, summary: Any, k: int,
 ) -> None:  # fmt: skip
     """The tick of chunk k of summary.shape[1] equal chunks of the walkers (Crowd.update runs
     the chunks on threads: this releases the GIL). Per walker i: its due events in (time,
     action) order (due: time <= t + the event tolerance, so an event a rounding error after the
     frame time is this frame's; it keeps its own time), then its pose at prm[P_T].
 
-    summary[:, k] = the chunk's summary (rows: the 8 key rows' earliest next event time, then
-    S_*), so that Crowd.update needs no pass of its own over the walkers.
+    ``kany[i]`` is at most walker i's earliest next event time (the least of its key rows'
+    ``knext``): a walker whose kany is not due has no event and goes straight to its pose; one
+    whose events are looked at gets kany again from its rows.
+
+    summary[:, k] = the chunk's summary (rows S_*), so that Crowd.update needs no pass of its own
+    over the walkers.
     """
     n = F.shape[0]
     chunks = summary.shape[1]
@@ -822,59 +927,23 @@ def tick(
     hi = np.uint64((k + 1) * n // chunks)
     t = prm[P_T]
     due = t + prm[P_EVENT_TOL]
-    rate = prm[P_RATE]
     kind = int(prm[P_GROUND_KIND])
-    cap = int(prm[P_MAX_EVENTS])
-    frame_split = prm[P_PER_FRAME] != 0.0 and int(prm[P_MODE]) == 1
-    for r in range(8):
-        summary[r, k] = math.inf
+    next_min = math.inf
     t0_max = -math.inf
     busy = False
     frames_min = math.inf
+    ahead = np.uint64(PREFETCH_AHEAD)
     for i in range(lo, hi):
-        _cap_events(i, due, rate, cap, kp, kr, kk, kpend, knext)
-        first = True
-        while True:
-            # the next due event: earliest time, ties in action order (an older hold first)
-            best_r = -1
-            best_te = math.inf
-            for a in range(4):
-                for slot in range(2):
-                    r = a + 4 * (1 - slot)
-                    if knext[r, i] > due:
-                        continue
-                    if not kpend[r, i]:
-                        knext[r, i] = math.inf
-                        continue
-                    te = kp[r, i] + kk[r, i] / rate  # timing.event_time
-                    if te >= kr[r, i]:
-                        kpend[r, i] = False
-                        knext[r, i] = math.inf
-                        continue
-                    if te < best_te:
-                        best_te = te
-                        best_r = r
-            if best_r < 0:
-                break
-            kk[best_r, i] += 1
-            te = kp[best_r, i] + kk[best_r, i] / rate
-            if te >= kr[best_r, i]:
-                kpend[best_r, i] = False
-                knext[best_r, i] = math.inf
-            else:
-                knext[best_r, i] = te
-            if first and frame_split:
-                # as the lecture's figure: this frame first ends its share of the running split
-                _linear_frame(F, ints, i, prm[P_RATIO])
-            first = False
-            _event(i, best_te, best_r % 4, prm, yaw, F, ints, kind, hz, gb, ob)
+        if i + ahead < hi:
+            _prefetch_row(F, i + ahead)
+        if kany[i] <= due:
+            kany[i] = _events(i, due, prm, yaw, kp, kr, kk, kpend, knext, F, ints, kind, hz, gb, ob)
         _pose(i, t, prm, F, ints, kind, hz, gb)
-        for r in range(8):
-            if knext[r, i] < summary[r, k]:
-                summary[r, k] = knext[r, i]
+        next_min = min(next_min, kany[i])
         t0_max = max(t0_max, F[i, F_SEG_T0])
         busy |= F[i, F_FALL_LAND] > -math.inf or F[i, F_ZOFF] != 0.0 or F[i, F_POP_U] <= 1.0
         frames_min = min(frames_min, -1.0 if ints[i, I_FRESH] else float(ints[i, I_FRAMES]))
+    summary[S_NEXT, k] = next_min
     summary[S_SEG_T0_MAX, k] = t0_max
     summary[S_BUSY, k] = 1.0 if busy else 0.0
     summary[S_FRAMES_MIN, k] = frames_min
