@@ -62,8 +62,10 @@ def fill_lines(
     ``geometry`` (rows, 4); per plot its range kind. Returns M, the segments drawn: those with
     both ends sampled, finite and in the window."""
     rows, size = t.shape
-    lo = np.full(len(kinds), np.inf)
-    hi = np.full(len(kinds), -np.inf)
+    lo = np.empty(len(kinds))
+    hi = np.empty(len(kinds))
+    lo[:] = np.inf
+    hi[:] = -np.inf
     for r in range(rows):
         start, p = now - seconds[r], row_plot[r]
         for k in range(size):
@@ -93,7 +95,8 @@ def fill_lines(
             ok = tk >= start and math.isfinite(x)
             points[i, 0] = (tk - now) * per_s + right if ok else right
             points[i, 1] = bottom + (r_lo - x) * scale if ok else bottom
-            points[i, 2:] = rgba[r]
+            for c in range(4):
+                points[i, 2 + c] = rgba[r, c]
             if ok and previous:
                 segments[m, 0], segments[m, 1] = i - 1, i
                 m += 1
