@@ -109,6 +109,8 @@ F_POP_U = 45  # a pending pop: where on the segment (fraction; inf: none),
 F_POP_DZ = 46  # its height (m),
 F_POP_T = 47  # its time (time-based modes; inf in frame-counted ones)
 NF = 48
+#: F_ROT's theta when the segment's slerp is one quaternion for every t (it does not turn).
+ROT_FIXED = -1.0
 # int state ints (n, NI)
 I_FRAMES = 0  # the lecture's i: updates after the one that started the segment
 I_FRESH = 1  # no update has run since the segment started
@@ -195,11 +197,33 @@ def _dot4(
     return _fma(a3, b3, _fma(a2, b2, _fma(a1, b1, _fma(a0, b0, 0.0))))
 
 
+def _div4_typing(typingctx: Any, w: Any, x: Any, y: Any, z: Any, n: Any) -> Any:
+    """(w/n, x/n, y/n, z/n) as one vector division (each lane IEEE-rounded: the same bits)."""
+    f8 = types.float64
+    sig = types.UniTuple(f8, 4)(f8, f8, f8, f8, f8)
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        vt = ir.VectorType(ir.DoubleType(), 4)
+        v = ir.Constant(vt, ir.Undefined)
+        d = ir.Constant(vt, ir.Undefined)
+        for k in range(4):
+            v = builder.insert_element(v, args[k], ir.Constant(ir.IntType(32), k))
+            d = builder.insert_element(d, args[4], ir.Constant(ir.IntType(32), k))
+        q = builder.fdiv(v, d)
+        out = [builder.extract_element(q, ir.Constant(ir.IntType(32), k)) for k in range(4)]
+        return context.make_tuple(builder, signature.return_type, out)
+
+    return sig, codegen
+
+
+_div4: Any = intrinsic(_div4_typing)
+
+
 @numba.njit(**_INLINE)
 def _unit4(w: float, x: float, y: float, z: float) -> tuple[float, float, float, float]:
     """pose.normalize_quat: q / np.linalg.norm(q) (a division, not a product by 1/|q|)."""
     n = math.sqrt(_dot4(w, x, y, z, w, x, y, z))
-    return w / n, x / n, y / n, z / n
+    return _div4(w, x, y, z, n)
 
 
 @numba.njit(**_INLINE)
@@ -268,7 +292,8 @@ def _slerp4(
 @numba.njit(**_INLINE)
 def _rot_setup(F: Any, i: int) -> None:
     """Prepare the segment's slerp(q0, q_t, ·) once (_slerp_prep): q0 normalized in place;
-    F_ROT = (b (4), theta, sin(theta) or 0)."""
+    F_ROT = (b (4), theta, sin(theta) or 0), or (the slerp (4), ROT_FIXED, 0) when it is the
+    same for every t."""
     q0, r = F_SEG_Q0, F_ROT
     p = _slerp_prep(
         F[i, q0], F[i, q0 + 1], F[i, q0 + 2], F[i, q0 + 3],
@@ -277,6 +302,12 @@ def _rot_setup(F: Any, i: int) -> None:
     F[i, q0], F[i, q0 + 1], F[i, q0 + 2], F[i, q0 + 3] = p[0], p[1], p[2], p[3]
     F[i, r], F[i, r + 1], F[i, r + 2], F[i, r + 3] = p[4], p[5], p[6], p[7]
     F[i, r + 4], F[i, r + 5] = p[8], p[9]
+    if p[9] == 0.0 and p[0] == p[4] and p[1] == p[5] and p[2] == p[6] and p[3] == p[7]:
+        # a segment that does not turn: the normalized lerp's a + (b − a)·t is a (a zero as
+        # +0) for every t, so its slerp is one quaternion, computed once (theta = −1 says so)
+        c = _unit4(p[0] + 0.0, p[1] + 0.0, p[2] + 0.0, p[3] + 0.0)  # _slerp_eval's lerp at t = 0
+        F[i, r], F[i, r + 1], F[i, r + 2], F[i, r + 3] = c[0], c[1], c[2], c[3]
+        F[i, r + 4] = ROT_FIXED
 
 
 @numba.njit(cache=True)
@@ -290,6 +321,10 @@ def rot_setup_all(F: Any) -> None:
 def _rot_at(F: Any, i: int, t: float, out: int) -> None:
     """F[i, out:out+4] = slerp(q0, q_t, t) from the prepared F_ROT."""
     q0, r = F_SEG_Q0, F_ROT
+    if F[i, r + 4] == ROT_FIXED:  # a segment that does not turn (_rot_setup)
+        for c in range(4):
+            F[i, out + c] = F[i, r + c]
+        return
     r0, r1, r2, r3 = _slerp_eval(
         F[i, q0], F[i, q0 + 1], F[i, q0 + 2], F[i, q0 + 3],
         F[i, r], F[i, r + 1], F[i, r + 2], F[i, r + 3], F[i, r + 4], F[i, r + 5], t,
@@ -610,8 +645,17 @@ def _find_pop(F: Any, i: int, tc: float, prm: Any, kind: int, hz: Any, gb: Any, 
     ex_, ey_, ez_ = F[i, F_TP] - x0, F[i, F_TP + 1] - y0, F[i, F_TP + 2] - z0
     length = math.sqrt(ex_ * ex_ + ey_ * ey_)
     ga, _, _, nza, _ = _ground_hinted(kind, hz, gb, x0, y0, (z0 - h) + sh, hint)
-    gbb, _, _, nzb, _ = _ground_hinted(kind, hz, gb, x0 + ex_, y0 + ey_, (z0 + ez_ - h) + sh, hint)
-    if ga != ga or gbb != gbb:
+    if ga != ga:
+        return
+    xb, yb, zb_ref = x0 + ex_, y0 + ey_, (z0 + ez_ - h) + sh
+    if kind == GROUND_HEIGHTFIELD and xb == F[i, F_TP] and yb == F[i, F_TP + 1] and xb * yb != 0.0:
+        # the target's own point (not a signed zero): a heightfield's ground there is the
+        # step's (F_TGZ, F_TN), whatever z_ref, which only says whether it counts
+        gbb = F[i, F_TGZ] if F[i, F_TGZ] <= zb_ref else math.nan
+        nzb = F[i, F_TN + 2]
+    else:
+        gbb, _, _, nzb, _ = _ground_hinted(kind, hz, gb, xb, yb, zb_ref, hint)
+    if gbb != gbb:
         return
     ta = _tan(nza)
     tb = _tan(nzb)
@@ -808,7 +852,8 @@ def _pose(i: int, t: float, prm: Any, F: Any, ints: Any, kind: int, hz: Any, gb:
         g, _, _, _, row = _ground_hinted(kind, hz, gb, x, y, z_ref, ints[i, I_HINT])
         if g != g:  # a straight line more than step_height under a crest takes the top
             g, _, _, _, row = _ground_hinted(kind, hz, gb, x, y, math.inf, ints[i, I_HINT])
-        ints[i, I_HINT] = row
+        if kind != GROUND_HEIGHTFIELD:  # (a heightfield needs no hint: no store per walker)
+            ints[i, I_HINT] = row
         if g == g:
             F[i, F_SH + 2] = g + h
     tau = prm[P_ZTAU]
