@@ -293,7 +293,7 @@ def test_bigger_walkers_stand_farther_apart() -> None:
     ("args", "words"),
     [
         (["--record", "/no/such/dir/r.jsonl"], ["--record", "no such directory"]),
-        (["--screenshot-dir", "/no/such/dir"], ["--screenshot-dir", "not a directory"]),
+        (["--screenshot-dir", "/etc/hostname/shots"], ["--screenshot-dir", "not a directory"]),
         (["--script", "q 1s"], ["--script", "unknown key 'q'"]),
         (["--exit-after-script"], ["--exit-after-script", "--script"]),
         (["--size", "10x10"], ["--size"]),

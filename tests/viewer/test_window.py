@@ -140,8 +140,7 @@ def display() -> Iterator[str]:
 @contextmanager
 def running_viewer(display: str, tmp: Path, *extra: str) -> Iterator[Viewer]:
     """A `surfwalk view` with --record and F12 shots in ``tmp``, focused, its first frames shown."""
-    shots = tmp / "shots"
-    shots.mkdir()
+    shots = tmp / "shots" / "new"  # missing: the viewer makes it at the first F12
     record, out, err = tmp / "record.jsonl", tmp / "stdout.txt", tmp / "stderr.txt"
     args = [
         "--record", str(record), "--size", f"{SIZE[0]}x{SIZE[1]}", "--fps-cap", str(FPS_CAP),

@@ -150,7 +150,7 @@ def register(subparsers: Any) -> None:
         "--screenshot-dir",
         default=".",
         metavar="DIR",
-        help="where F12 saves screenshots (default: the current directory)",
+        help="where F12 saves screenshots, made if missing (default: the current directory)",
     )
     p.add_argument(
         "--no-lod", dest="lod", action="store_false", help="draw the terrain at full detail"
@@ -228,7 +228,9 @@ def _lab_options(args: argparse.Namespace) -> dict[str, Any]:
 def _outputs(args: argparse.Namespace) -> tuple[Path | None, Path]:
     """--record FILE and --screenshot-dir DIR, checked before a terrain is loaded or a window
     opened: the record and its ``.partial`` file as any output (no link, directory, device or
-    FIFO at the name; an existing folder), the screenshot folder an existing, writable one."""
+    FIFO at the name; an existing folder), the screenshot folder a writable one or one that can be
+    made (it is made at the first screenshot)."""
+    from surfwalk.headless.out_dir import check_out_dir
     from surfwalk.outputs import check_output, partial_path
 
     record = None
@@ -236,12 +238,11 @@ def _outputs(args: argparse.Namespace) -> tuple[Path | None, Path]:
         record = check_output(args.record, label="--record")
         check_output(partial_path(record), label="--record")
     folder = args.screenshot_dir
-    if not folder:
-        raise UsageError("--screenshot-dir: empty folder name")
-    screenshot_dir = Path(folder)
-    if not screenshot_dir.is_dir():
-        raise UsageError(f"--screenshot-dir {folder}: not a directory")
-    if not os.access(screenshot_dir, os.W_OK | os.X_OK):
+    screenshot_dir = check_out_dir(folder, "--screenshot-dir")  # made at the first screenshot
+    existing = screenshot_dir
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not os.access(existing, os.W_OK | os.X_OK):
         raise UsageError(f"--screenshot-dir {folder}: permission denied (cannot write there)")
     return record, screenshot_dir
 

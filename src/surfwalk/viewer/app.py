@@ -545,6 +545,13 @@ class App:
         data = self.ctx.screen.read(viewport=(0, 0, fw, fh), components=3, alignment=1)
         image = Image.frombytes("RGB", (fw, fh), data).transpose(Image.Transpose.FLIP_TOP_BOTTOM)
         directory = self.options.screenshot_dir
+        try:
+            directory.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            warnings.warn(
+                f"screenshot: cannot make {directory}: {exc.strerror or exc}", stacklevel=1
+            )
+            return None
         path = directory / screenshot_name(dt.datetime.now())
         n = 1
         while path.exists():
