@@ -307,8 +307,9 @@ cells[2c + 2] = end. Row r is the triangle ``corners[3r : 3r + 3]`` (vertex indi
 ``face_id[r]`` of the caller. ``ids`` lists the rows of every cell as uint16 offsets from the
 cell's base (two per int32 slot; rows listed in one cell are close together because triangles
 are stored in cell order), or, when some cell spans more than 65,535 rows (P_WIDE = 1), as
-absolute int32 rows. The top bit of the base is the cell's SINGLE_LAYER flag. Few array arguments per compiled call (numba's dispatcher unboxes each
-one), and 2 bytes per list entry instead of 4."""
+absolute int32 rows. The top bit of the base is the cell's SINGLE_LAYER flag. Few array
+arguments per compiled call (numba's dispatcher unboxes each one), and 2 bytes per list entry
+instead of 4."""
 
 UINT16_SPAN = 65_535
 
