@@ -211,6 +211,8 @@ def _empty(name: str) -> Callable[[Path], None]:
 
 
 DRIVE = ("drive", "--out", "out", "--no-plot", "--quiet")
+#: A day of frames, --max-frames raised past them, a 2 GB memory limit (the fps is the case's).
+A_DAY_IN_2_GB = ("--duration", "86400", "--max-frames", "100000000", "--max-memory", "2")
 OUTSIDE = ("model.gltf", "outside the file's folder")
 
 CASES: dict[str, Case] = {
@@ -399,17 +401,7 @@ CASES: dict[str, Case] = {
         ("view", "--fps-cap", "1e-300"), ("--fps-cap", "0 (uncapped) or at least 1")
     ),
     "--max-frames raised past the memory": Case(
-        (
-            *DRIVE,
-            "--fps",
-            "1000",
-            "--duration",
-            "86400",
-            "--max-frames",
-            "100000000",
-            "--max-memory",
-            "2",
-        ),
+        (*DRIVE, "--fps", "1000", *A_DAY_IN_2_GB),
         (
             "86,400,001 frames",
             "more than 2 GB (the --max-memory limit)",
@@ -433,35 +425,11 @@ CASES: dict[str, Case] = {
         ("--sim-fps '30,60,30.0'", "30 given more than once"),
     ),
     "--compare with --max-frames raised past the memory": Case(
-        (
-            *DRIVE,
-            "--compare",
-            "--fps",
-            "1000",
-            "--duration",
-            "86400",
-            "--max-frames",
-            "100000000",
-            "--max-memory",
-            "2",
-        ),
+        (*DRIVE, "--compare", "--fps", "1000", *A_DAY_IN_2_GB),
         ("86,400,001 frames × 5 modes", "more than 2 GB (the --max-memory limit)"),
     ),
     "--sim-fps with --max-frames raised past the memory": Case(
-        (
-            "drive",
-            "--out",
-            "out",
-            "--quiet",
-            "--sim-fps",
-            "30,1000",
-            "--duration",
-            "86400",
-            "--max-frames",
-            "100000000",
-            "--max-memory",
-            "2",
-        ),
+        ("drive", "--out", "out", "--quiet", "--sim-fps", "30,1000", *A_DAY_IN_2_GB),
         ("at 1000 fps: 86,400,001 frames", "more than 2 GB (the --max-memory limit)"),
     ),
     # 100 frames x 5 modes x 400 B = 0.2 MB of trajectories; the record itself plans 6 x 12.5 KB
